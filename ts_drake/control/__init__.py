@@ -1,0 +1,1 @@
+"""Controllers: pose-based tracking (eq. 14)."""

@@ -1,0 +1,48 @@
+"""Pose-based trajectory tracking (the paper's eq. 14/15) as a discrete LeafSystem."""
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from ts_drake import se2
+
+
+@dataclass
+class PoseControllerConfig:
+    # Gain on the heading error [1/s].
+    k_theta: float = 1.0
+    # Gain on the lateral error [rad/(m s)].
+    k_y: float = 1.0
+    # Gain on the longitudinal error [1/s]; 0 is the paper's law (v = v*).
+    k_x: float = 0.0
+
+
+def pose_tracking_law(pose, desired_pose, desired_twist, config: PoseControllerConfig):
+    """(v, w) from eq. (14): [x~, y~, th~] = g^-1 g*, v = v* + k_x x~, w = w* + k_th th~ + k_y y~."""
+    x_err, y_err, th_err = se2.relative(pose, desired_pose)
+    v_d, w_d = desired_twist
+    return np.array([v_d + config.k_x * x_err, w_d + config.k_theta * th_err + config.k_y * y_err])
+
+
+class PoseTrackingController(LeafSystem):
+    """Samples its pose input and the desired trajectory at `rate_hz` and holds the command.
+
+    Inputs: `pose` (the pose source: ground truth, odometry or SLAM),
+    `desired_pose`, `desired_twist`. Output: `command` (v, w).
+    """
+
+    def __init__(self, config: PoseControllerConfig, rate_hz: float, initial_command=(0.0, 0.0)):
+        super().__init__()
+        self._config = config
+        self.pose_input = self.DeclareVectorInputPort("pose", 3)
+        self.desired_pose_input = self.DeclareVectorInputPort("desired_pose", 3)
+        self.desired_twist_input = self.DeclareVectorInputPort("desired_twist", 2)
+        state = self.DeclareDiscreteState(BasicVector(np.asarray(initial_command, float)))
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate_hz, 0.0, self._update)
+        self.command_output = self.DeclareStateOutputPort("command", state)
+
+    def _update(self, context, discrete_state):
+        command = pose_tracking_law(self.pose_input.Eval(context), self.desired_pose_input.Eval(context),
+                                    self.desired_twist_input.Eval(context), self._config)
+        discrete_state.set_value(0, command)

@@ -1,0 +1,1 @@
+"""The robot: kinematic unicycle plant and its geometry for rendering and replay."""

@@ -1,0 +1,92 @@
+"""Kinematic differential-drive plant with a first-order wheel response and wheel slip."""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from ts_drake.noise import SeededNoise
+from ts_drake.se2 import integrate_unicycle
+
+
+@dataclass
+class PlantConfig:
+    # Period of the discrete plant update [s]; commands are held in between.
+    time_step: float = 0.005
+    # Time constant of the first-order wheel-speed response to a command [s].
+    velocity_time_constant: float = 0.1
+    # Distance between the wheel contact points [m] (Kobuki: 0.23).
+    wheel_separation: float = 0.23
+    # Wheel radius [m] (Kobuki: 0.035).
+    wheel_radius: float = 0.035
+    # Wheel slip: a wheel's ground speed is its rim speed times (1 + s), with s a
+    # Gauss-Markov process per wheel of this standard deviation (unitless) ...
+    slip_std: float = 0.03
+    # ... and this correlation time [s]. Calibrated against the paper's PO level (README).
+    slip_correlation_time: float = 0.3
+
+
+def wheel_rates(v, w, wheel_separation, wheel_radius):
+    """Wheel angular rates (left, right) [rad/s] for a body twist (v, w)."""
+    half = 0.5 * wheel_separation
+    return np.array([(v - w * half) / wheel_radius, (v + w * half) / wheel_radius])
+
+
+def body_twist(left_speed, right_speed, wheel_separation):
+    """Body twist (v, w) from the wheels' ground speeds [m/s]."""
+    return np.array([0.5 * (left_speed + right_speed), (right_speed - left_speed) / wheel_separation])
+
+
+class UnicyclePlant(LeafSystem):
+    """Discrete Hilare kinematics: x' = v cos th, y' = v sin th, th' = w.
+
+    State: (x, y, theta, wheel rate left, wheel rate right, slip left, slip right).
+    Input `command`: commanded (v, w). Outputs: `pose` (x, y, theta) with theta
+    unwrapped, `twist` (the true body (v, w) over the ground), and
+    `wheel_rates` (what ideal encoders read: the rim rates, blind to slip).
+    """
+
+    def __init__(self, config: PlantConfig, seed: int, initial_pose, initial_twist=(0.0, 0.0)):
+        super().__init__()
+        self._config = config
+        self._slip_noise = SeededNoise(seed, "plant/slip", 2)
+        self.command_input = self.DeclareVectorInputPort("command", 2)
+        initial = np.zeros(7)
+        initial[:3] = initial_pose
+        initial[3:5] = wheel_rates(*initial_twist, config.wheel_separation, config.wheel_radius)
+        self._state = self.DeclareDiscreteState(BasicVector(initial))
+        self.DeclarePeriodicDiscreteUpdateEvent(config.time_step, 0.0, self._update)
+        self.pose_output = self.DeclareVectorOutputPort(
+            "pose", 3, lambda context, out: out.SetFromVector(context.get_discrete_state(0).value()[:3]),
+            prerequisites_of_calc={self.xd_ticket()})
+        self.twist_output = self.DeclareVectorOutputPort(
+            "twist", 2, self._calc_twist, prerequisites_of_calc={self.xd_ticket()})
+        self.wheel_rates_output = self.DeclareVectorOutputPort(
+            "wheel_rates", 2, lambda context, out: out.SetFromVector(context.get_discrete_state(0).value()[3:5]),
+            prerequisites_of_calc={self.xd_ticket()})
+
+    def _ground_twist(self, state):
+        c = self._config
+        speeds = c.wheel_radius * state[3:5] * (1.0 + state[5:7])
+        return body_twist(speeds[0], speeds[1], c.wheel_separation)
+
+    def _calc_twist(self, context, out):
+        out.SetFromVector(self._ground_twist(context.get_discrete_state(0).value()))
+
+    def _update(self, context, discrete_state):
+        c = self._config
+        dt = c.time_step
+        state = context.get_discrete_state(0).value().copy()
+        v_cmd, w_cmd = self.command_input.Eval(context)
+        k = int(round(context.get_time() / dt))
+        # Slip evolves as an exact discretisation of an Ornstein-Uhlenbeck process.
+        decay = math.exp(-dt / c.slip_correlation_time)
+        state[5:7] = decay * state[5:7] + c.slip_std * math.sqrt(1 - decay * decay) * self._slip_noise.at(k)
+        v0, w0 = self._ground_twist(state)
+        # First-order wheel response towards the commanded rates.
+        target = wheel_rates(v_cmd, w_cmd, c.wheel_separation, c.wheel_radius)
+        state[3:5] = target + (state[3:5] - target) * math.exp(-dt / c.velocity_time_constant)
+        v1, w1 = self._ground_twist(state)
+        state[:3] = integrate_unicycle(state[:3], 0.5 * (v0 + v1), 0.5 * (w0 + w1), dt)
+        discrete_state.set_value(0, state)

@@ -1,0 +1,85 @@
+"""CameraFrameGrabber: samples the cameras at the frame rate, once per frame."""
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
+from pydrake.systems.sensors import ImageDepth32F, ImageRgba8U
+
+from ts_drake.noise import SeededNoise
+
+
+@dataclass(frozen=True)
+class CameraFrame:
+    """One synchronised capture. Arrays are read-only; `index` -1 means no frame yet."""
+
+    index: int
+    time: float
+    left: np.ndarray  # H x W x 3 uint8 RGB
+    right: np.ndarray | None = None  # stereo mode
+    depth: np.ndarray | None = None  # rgbd mode, H x W float32 metres (inf where nothing is in range)
+
+    def __deepcopy__(self, memo):
+        # Immutable: Drake copies abstract state on every update, and images are large.
+        return self
+
+
+EMPTY_FRAME = CameraFrame(-1, -np.inf, np.zeros((0, 0, 3), np.uint8))
+
+
+def add_pixel_noise(image, sigma, rng):
+    """Adds Gaussian noise of `sigma` grey levels, clipped to uint8."""
+    if sigma <= 0:
+        return image
+    noisy = image.astype(np.float32) + rng.normal(0.0, sigma, image.shape).astype(np.float32)
+    return np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
+
+
+def _readonly(array):
+    array.setflags(write=False)
+    return array
+
+
+class CameraFrameGrabber(LeafSystem):
+    """At `rate_hz`, evaluates the image inputs (which renders them) and stores a CameraFrame.
+
+    Inputs: `left_image` (RGBA8), and `right_image` (stereo) or `depth_image`
+    (rgbd). Output: `frame`, the latest CameraFrame. `render_seconds` records the
+    wall time of each capture (rendering happens inside the evaluation).
+    """
+
+    def __init__(self, rate_hz, mode, pixel_noise_std, seed):
+        super().__init__()
+        self._rate_hz = rate_hz
+        self._mode = mode
+        self._pixel_noise_std = pixel_noise_std
+        self._seed = seed
+        self.render_seconds = []
+        self.left_input = self.DeclareAbstractInputPort("left_image", AbstractValue.Make(ImageRgba8U()))
+        self.right_input = self.depth_input = None
+        if mode == "stereo":
+            self.right_input = self.DeclareAbstractInputPort("right_image", AbstractValue.Make(ImageRgba8U()))
+        else:
+            self.depth_input = self.DeclareAbstractInputPort("depth_image", AbstractValue.Make(ImageDepth32F()))
+        index = self.DeclareAbstractState(AbstractValue.Make(EMPTY_FRAME))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(1.0 / rate_hz, 0.0, self._capture)
+        self.frame_output = self.DeclareStateOutputPort("frame", index)
+
+    def _capture(self, context, state):
+        k = int(round(context.get_time() * self._rate_hz))
+        rng = np.random.default_rng([self._seed, 0xCA3E, k])
+        start = time.perf_counter()
+        left = np.array(self.left_input.Eval(context).data[:, :, :3])
+        right = depth = None
+        if self.right_input is not None:
+            right = np.array(self.right_input.Eval(context).data[:, :, :3])
+        else:
+            depth = np.array(self.depth_input.Eval(context).data[:, :, 0])
+        self.render_seconds.append(time.perf_counter() - start)
+        left = _readonly(add_pixel_noise(left, self._pixel_noise_std, rng))
+        if right is not None:
+            right = _readonly(add_pixel_noise(right, self._pixel_noise_std, rng))
+        frame = CameraFrame(k, context.get_time(), left, right, None if depth is None else _readonly(depth))
+        state.get_mutable_abstract_state(0).set_value(frame)

@@ -1,0 +1,83 @@
+"""Pose sources for pose-based control: noisy ground truth (PO) and wheel odometry (RO)."""
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from ts_drake.noise import SeededNoise
+from ts_drake.plant.unicycle import body_twist
+from ts_drake.se2 import integrate_unicycle
+
+
+@dataclass
+class GroundTruthPoseConfig:
+    # Rate of the pose readings [Hz] (the paper's Gazebo p3d plugin: 100 Hz).
+    rate_hz: float = 100.0
+    # Standard deviation of the position noise per axis [m] (paper's simulator: 0.01).
+    position_noise_m: float = 0.01
+    # Standard deviation of the heading noise [rad].
+    yaw_noise_rad: float = 0.01
+
+
+@dataclass
+class OdometryConfig:
+    # Rate at which the encoders are read and integrated [Hz] (Kobuki: 50 Hz).
+    rate_hz: float = 50.0
+    # Standard deviation of the encoder rate noise per wheel [rad/s].
+    encoder_noise: float = 0.05
+    # Per-run relative error of the wheel radii assumed by the odometry (unitless, std).
+    wheel_radius_error: float = 0.005
+    # Per-run relative error of the assumed wheel separation (unitless, std).
+    wheel_separation_error: float = 0.01
+
+
+class GroundTruthPoseSensor(LeafSystem):
+    """Samples the true pose at `rate_hz` with additive Gaussian noise; holds it between samples."""
+
+    def __init__(self, config: GroundTruthPoseConfig, seed: int):
+        super().__init__()
+        self._config = config
+        self._noise = SeededNoise(seed, "pose_sensor", 3)
+        self._sigma = np.array([config.position_noise_m, config.position_noise_m, config.yaw_noise_rad])
+        self.true_pose_input = self.DeclareVectorInputPort("true_pose", 3)
+        state = self.DeclareDiscreteState(3)
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / config.rate_hz, 0.0, self._update)
+        self.pose_output = self.DeclareStateOutputPort("pose", state)
+
+    def _update(self, context, discrete_state):
+        k = int(round(context.get_time() * self._config.rate_hz))
+        discrete_state.set_value(0, self.true_pose_input.Eval(context) + self._sigma * self._noise.at(k))
+
+
+class WheelOdometry(LeafSystem):
+    """Dead reckoning from noisy encoder rates with miscalibrated wheel geometry.
+
+    It integrates (v, w) from the `wheel_rates` input with the geometry it
+    believes in; wheel slip and the calibration errors make it drift, as a real
+    robot's odometry does. It starts at the true initial pose.
+    """
+
+    def __init__(self, config: OdometryConfig, wheel_separation, wheel_radius, seed: int):
+        super().__init__()
+        self._config = config
+        self._noise = SeededNoise(seed, "odometry/encoders", 2)
+        calibration = SeededNoise(seed, "odometry/calibration", 3).constant()
+        self._radii = wheel_radius * (1.0 + config.wheel_radius_error * calibration[:2])
+        self._separation = wheel_separation * (1.0 + config.wheel_separation_error * calibration[2])
+        self.wheel_rates_input = self.DeclareVectorInputPort("wheel_rates", 2)
+        self.true_pose_input = self.DeclareVectorInputPort("true_pose", 3)
+        state = self.DeclareDiscreteState(3)
+        self.DeclareInitializationDiscreteUpdateEvent(
+            lambda context, xd: xd.set_value(0, self.true_pose_input.Eval(context)))
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / config.rate_hz, 0.0, self._update)
+        self.pose_output = self.DeclareStateOutputPort("pose", state)
+
+    def _update(self, context, discrete_state):
+        k = int(round(context.get_time() * self._config.rate_hz))
+        rates = self.wheel_rates_input.Eval(context) + self._config.encoder_noise * self._noise.at(k)
+        speeds = self._radii * rates
+        v, w = body_twist(speeds[0], speeds[1], self._separation)
+        pose = context.get_discrete_state(0).value()
+        discrete_state.set_value(0, integrate_unicycle(pose, v, w, 1.0 / self._config.rate_hz))

@@ -1,0 +1,1 @@
+"""Desired trajectories: template paths, Hermite splines, the near-identity tracker, the source system."""

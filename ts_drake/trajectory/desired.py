@@ -1,0 +1,71 @@
+"""The desired trajectory g*(t), v*(t), w*(t) in the world frame."""
+
+import numpy as np
+from pydrake.trajectories import PiecewisePolynomial
+
+from ts_drake import se2
+from ts_drake.trajectory.near_identity import simulate_near_identity
+from ts_drake.trajectory.spline import HermitePath
+
+
+class DesiredTrajectory:
+    """Samples (t_k, g*_k, v*_k, w*_k) with smooth interpolation in between.
+
+    Positions use cubic Hermite interpolation with the sampled velocities as
+    derivatives, the heading is interpolated with w* as its derivative (theta is
+    kept unwrapped), and v*, w* are linear between samples.
+    """
+
+    def __init__(self, times, poses, v, w, path=None):
+        self.times = np.asarray(times, float)
+        self.poses = np.asarray(poses, float)
+        self.v = np.asarray(v, float)
+        self.w = np.asarray(w, float)
+        self.path = path  # the world-frame Hermite path points (N x 2), for pictures and tests
+        th = self.poses[:, 2]
+        rates = np.vstack([self.v * np.cos(th), self.v * np.sin(th), self.w])
+        self._pose = PiecewisePolynomial.CubicHermite(self.times, self.poses.T, rates)
+        self._twist = PiecewisePolynomial.FirstOrderHold(self.times, np.vstack([self.v, self.w]))
+
+    @property
+    def duration(self):
+        return float(self.times[-1] - self.times[0])
+
+    @property
+    def length(self):
+        """Distance travelled along g*, in metres."""
+        return float(np.sum(np.linalg.norm(np.diff(self.poses[:, :2], axis=0), axis=1)))
+
+    def pose(self, t):
+        """g*(t) = (x, y, theta); theta unwrapped."""
+        return self._pose.value(float(np.clip(t, self.times[0], self.times[-1])))[:, 0]
+
+    def twist(self, t):
+        """(v*(t), w*(t))."""
+        return self._twist.value(float(np.clip(t, self.times[0], self.times[-1])))[:, 0]
+
+    def poses_at(self, times):
+        """g* at many times, shape (N, 3)."""
+        t = np.clip(np.asarray(times, float), self.times[0], self.times[-1])
+        return self._pose.vector_values(t).T
+
+
+def make_desired_trajectory(waypoints_deg, start_pose_deg, speed, near_identity, sample_period):
+    """Waypoints (start frame, yaw in degrees) -> Hermite path -> NID tracker -> world-frame g*(t)."""
+    waypoints = np.array(waypoints_deg, float)
+    waypoints[:, 2] = np.radians(waypoints[:, 2])
+    # Re-express the path relative to its first waypoint so the tracker starts at the origin.
+    first = waypoints[0].copy()
+    local = np.array([se2.relative(first, wp) for wp in waypoints])
+    path = HermitePath(local)
+    times, poses, v, w = simulate_near_identity(path, speed, near_identity, sample_period)
+
+    start = np.array([start_pose_deg[0], start_pose_deg[1], np.radians(start_pose_deg[2])])
+    origin = se2.compose(start, first)
+    c, s = np.cos(origin[2]), np.sin(origin[2])
+    rotation = np.array([[c, -s], [s, c]])
+    world = np.empty_like(poses)
+    world[:, :2] = poses[:, :2] @ rotation.T + origin[:2]
+    world[:, 2] = poses[:, 2] + origin[2]
+    path_world = path.points @ rotation.T + origin[:2]
+    return DesiredTrajectory(times, world, v, w, path_world)

@@ -1,0 +1,1 @@
+"""The simulated building: its floor plan, procedural textures and mesh writer."""
