@@ -8,7 +8,7 @@ renderers and Meshcat. The plant itself is never simulated.
 
 from dataclasses import dataclass
 
-from pydrake.geometry import SceneGraph
+from pydrake.geometry import Role, SceneGraph
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import PlanarJoint
@@ -38,7 +38,16 @@ def add_scene_geometry(builder, world_sdf):
     base = plant.GetBodyByName("base_link", robot)
     plant.AddJoint(PlanarJoint("base_planar", plant.world_frame(), base.body_frame(), [0.0, 0.0, 0.0]))
     plant.Finalize()
+    _hide_ceilings_from_illustration(scene_graph, plant)
     to_pose = builder.AddSystem(MultibodyPositionToGeometryPose(plant))
     to_pose.set_name("robot_geometry_pose")
     builder.Connect(to_pose.get_output_port(), scene_graph.get_source_pose_port(plant.get_source_id()))
     return SceneGeometry(scene_graph, plant, to_pose, plant.GetBodyFrameIdOrThrow(base.index()))
+
+
+def _hide_ceilings_from_illustration(scene_graph, plant):
+    """Visuals named "ceiling" stay visible to the cameras but not to Meshcat."""
+    inspector = scene_graph.model_inspector()
+    for geometry_id in inspector.GetAllGeometryIds(Role.kIllustration):
+        if inspector.GetName(geometry_id).split("::")[-1] == "ceiling":
+            scene_graph.RemoveRole(plant.get_source_id(), geometry_id, Role.kIllustration)

@@ -22,7 +22,7 @@ class PlantConfig:
     wheel_radius: float = 0.035
     # Wheel slip: a wheel's ground speed is its rim speed times (1 + s), with s a
     # Gauss-Markov process per wheel of this standard deviation (unitless) ...
-    slip_std: float = 0.03
+    slip_std: float = 0.015
     # ... and this correlation time [s]. Calibrated against the paper's PO level (README).
     slip_correlation_time: float = 0.3
 

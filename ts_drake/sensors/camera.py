@@ -103,3 +103,21 @@ def add_cameras(builder, scene_graph, parent_frame_id, config: CameraConfig):
         builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
         sensors[side] = sensor
     return sensors
+
+
+def project_points(config: CameraConfig, X_WC: RigidTransform, points_W):
+    """Pinhole projection of world points (N x 3) into the camera: (u, v, depth) arrays.
+
+    Pixel coordinates follow Drake's renderer: the centre of the pixel in
+    column i, row j is at (i + 0.5, j + 0.5). (OpenCV puts it at (i, j).)
+    """
+    p_C = X_WC.inverse().multiply(np.asarray(points_W, float).T)
+    K = intrinsic_matrix(config)
+    z = p_C[2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return K[0, 0] * p_C[0] / z + K[0, 2], K[1, 1] * p_C[1] / z + K[1, 2], z
+
+
+def robot_pose_transform(pose):
+    """X_WR of a planar robot pose (x, y, theta)."""
+    return RigidTransform(RotationMatrix.MakeZRotation(pose[2]), [pose[0], pose[1], 0.0])

@@ -27,9 +27,9 @@ class OdometryConfig:
     # Standard deviation of the encoder rate noise per wheel [rad/s].
     encoder_noise: float = 0.05
     # Per-run relative error of the wheel radii assumed by the odometry (unitless, std).
-    wheel_radius_error: float = 0.005
+    wheel_radius_error: float = 0.001
     # Per-run relative error of the assumed wheel separation (unitless, std).
-    wheel_separation_error: float = 0.01
+    wheel_separation_error: float = 0.005
 
 
 class GroundTruthPoseSensor(LeafSystem):

@@ -104,15 +104,15 @@ def write_world(folder, seed=0):
                         [cv2.IMWRITE_PNG_COMPRESSION, 9])
             materials.append(f"newmtl {name}\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nmap_Kd textures/{name}.png\n")
 
-    obj = _ObjWriter()
-    obj.lines.append("mtllib building.mtl")
+    building, ceiling = _ObjWriter(), _ObjWriter()
     for wall in layout.walls():
-        _wall_box(obj, rng, wall)
-    _tiled_plane(obj, rng, "floor", FLOOR_TEXTURES, 0.0, facing_up=True)
-    _tiled_plane(obj, rng, "ceiling", CEILING_TEXTURES, layout.WALL_HEIGHT, facing_up=False)
+        _wall_box(building, rng, wall)
+    _tiled_plane(building, rng, "floor", FLOOR_TEXTURES, 0.0, facing_up=True)
+    _tiled_plane(ceiling, rng, "ceiling", CEILING_TEXTURES, layout.WALL_HEIGHT, facing_up=False)
 
     (folder / "building.mtl").write_text("\n".join(materials))
-    (folder / "building.obj").write_text("\n".join(obj.lines) + "\n")
+    for name, obj in (("building", building), ("ceiling", ceiling)):
+        (folder / f"{name}.obj").write_text("\n".join(["mtllib building.mtl", *obj.lines]) + "\n")
     sdf = folder / "world.sdf"
     sdf.write_text(_SDF)
     return sdf
@@ -127,6 +127,13 @@ _SDF = """<?xml version="1.0"?>
       <visual name="surfaces">
         <geometry>
           <mesh><uri>building.obj</uri></mesh>
+        </geometry>
+      </visual>
+      <!-- Seen by the cameras only: ts_drake removes its illustration role so
+           that the replay can look into the building from above. -->
+      <visual name="ceiling">
+        <geometry>
+          <mesh><uri>ceiling.obj</uri></mesh>
         </geometry>
       </visual>
     </link>

@@ -1,0 +1,4 @@
+# PO on the short straight, without rendering: the quickest closed loop.
+method: po
+trajectory:
+  name: SS

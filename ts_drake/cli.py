@@ -1,0 +1,120 @@
+"""ts-drake: command-line entry point.
+
+    ts-drake run [SCENARIO_FILE] [--scenario-text YAML] [--seed N] [--out DIR]
+    ts-drake diagram [SCENARIO_FILE] [--scenario-text YAML] --out FILE.svg
+"""
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from ts_drake import DIAGRAMS_DIR
+
+DEFAULT_SCENARIO = DIAGRAMS_DIR / "default.yaml"
+EXIT_USAGE = 2
+
+
+class CliError(Exception):
+    """A user-facing error: printed as one line, exit status 2."""
+
+
+def _load(args):
+    from ts_drake.scenario import load_scenario
+
+    return load_scenario(args.scenario, args.scenario_text, getattr(args, "seed", None))
+
+
+def _default_out(scenario):
+    return Path("out") / f"{scenario.trajectory.name}_{scenario.method}_seed{scenario.random_seed}"
+
+
+def cmd_run(args):
+    from pydrake.common.yaml import yaml_dump_typed
+
+    from ts_drake.report.files import check_writable, write_run_outputs
+    from ts_drake.simulation import run
+
+    scenario = _load(args)
+    out_dir = Path(args.out) if args.out else _default_out(scenario)
+    check_writable(out_dir)
+    result = run(scenario, progress=not args.quiet)
+    write_run_outputs(out_dir, result, yaml_dump_typed(scenario), plots=scenario.outputs.plots)
+    m = result.metrics
+    status = f"FAILED ({m['failure_reason']})" if m["failed"] else "ok"
+    print(f"{m['method']} on {m['trajectory']} (seed {m['seed']}): ALE {m['ale_cm']:.2f} cm, "
+          f"TE {m['te_cm']:.2f} cm, ACS {m['acs']:.3f}, ANCE {m['ance']:.4f}, "
+          f"{m['length_m']:.1f} m in {m['sim_time_s']:.1f} sim s / {m['wall_time_s']:.1f} wall s: {status}")
+    print(f"wrote {out_dir}/: " + ", ".join(sorted(p.name for p in out_dir.iterdir() if not p.name.startswith("."))))
+    if args.json:
+        print(json.dumps(m))
+    return 0
+
+
+def cmd_diagram(args):
+    from ts_drake.simulation import build_loop
+
+    scenario = _load(args)
+    dot = shutil.which("dot")
+    if dot is None:
+        raise CliError("graphviz 'dot' not found (install the Debian package graphviz)")
+    out = Path(args.out)
+    if not out.parent.is_dir():
+        raise CliError(f"output folder {out.parent} does not exist")
+    loop = build_loop(scenario)
+    graph = loop.diagram.GetGraphvizString(max_depth=2)
+    fmt = out.suffix.lstrip(".") or "svg"
+    done = subprocess.run([dot, f"-T{fmt}"], input=graph.encode(), capture_output=True)
+    if done.returncode != 0:
+        raise CliError(f"dot failed: {done.stderr.decode().strip().splitlines()[0]}")
+    try:
+        out.write_bytes(done.stdout)
+    except OSError as e:
+        raise CliError(f"cannot write {out} ({e.strerror})") from None
+    print(f"wrote {out}")
+    return 0
+
+
+def _parser():
+    parser = argparse.ArgumentParser(prog="ts-drake", description="Trajectory servoing in a Drake diagram.")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    def scenario_args(p):
+        p.add_argument("scenario", nargs="?", default=str(DEFAULT_SCENARIO),
+                       help=f"scenario YAML file (default: {DEFAULT_SCENARIO.relative_to(DIAGRAMS_DIR.parent)})")
+        p.add_argument("--scenario-text", default="", help="YAML text layered over the file, e.g. '{method: ro}'")
+
+    run = sub.add_parser("run", help="run one closed-loop simulation and write its outputs")
+    scenario_args(run)
+    run.add_argument("--seed", type=int, help="override random_seed")
+    run.add_argument("--out", help="output folder (default: out/<trajectory>_<method>_seed<N>)")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--json", action="store_true", help="also print metrics.json on one line")
+    run.set_defaults(func=cmd_run)
+
+    diagram = sub.add_parser("diagram", help="draw the system diagram with Graphviz")
+    scenario_args(diagram)
+    diagram.add_argument("--out", required=True, help="output file (.svg, .png or .pdf)")
+    diagram.set_defaults(func=cmd_diagram)
+    return parser
+
+
+def main(argv=None):
+    args = _parser().parse_args(argv)
+    from ts_drake.report.files import OutputError
+    from ts_drake.scenario import ScenarioError
+
+    try:
+        return args.func(args)
+    except (CliError, ScenarioError, OutputError) as e:
+        print(f"ts-drake: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("ts-drake: interrupted; earlier results were left as they were", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

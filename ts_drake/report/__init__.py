@@ -1,0 +1,1 @@
+"""What a run writes: metrics, TUM trajectories, the tracking plot and the Meshcat replay."""

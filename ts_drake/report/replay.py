@@ -1,0 +1,29 @@
+"""The Meshcat replay: the recorded robot in the textured world, with the desired and driven paths."""
+
+import numpy as np
+from pydrake.geometry import Rgba
+
+DESIRED_COLOUR = Rgba(0.1, 0.8, 0.1, 1.0)
+ACTUAL_COLOUR = Rgba(0.9, 0.1, 0.1, 1.0)
+LINE_HEIGHT = 0.03  # lines float just above the floor
+
+
+def _polyline(poses_xy):
+    xyz = np.zeros((3, len(poses_xy)))
+    xyz[:2] = np.asarray(poses_xy)[:, :2].T
+    xyz[2] = LINE_HEIGHT
+    return xyz
+
+
+def finish_replay(meshcat, visualizer, trajectory, actual_poses):
+    """Publishes the recording, adds the paths and returns the self-contained HTML."""
+    visualizer.StopRecording()
+    visualizer.PublishRecording()
+    meshcat.SetLine("paths/desired", _polyline(trajectory.poses), 4.0, DESIRED_COLOUR)
+    meshcat.SetLine("paths/driven", _polyline(actual_poses[::5]), 4.0, ACTUAL_COLOUR)
+    # Look down at the path from above and behind its start.
+    centre = trajectory.poses[:, :2].mean(axis=0)
+    span = max(np.ptp(trajectory.poses[:, 0]), np.ptp(trajectory.poses[:, 1]), 4.0)
+    eye = np.array([centre[0], centre[1] - 0.9 * span, 1.1 * span])
+    meshcat.SetCameraPose(eye, np.array([centre[0], centre[1], 0.0]))
+    return meshcat.StaticHtml()

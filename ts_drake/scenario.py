@@ -1,0 +1,243 @@
+"""The Scenario: one dataclass tree that defines a simulated diagram.
+
+Loaded with Drake's `yaml_load_typed` from a file in `diagrams/` and layered
+with override text, as in Drake's hardware_sim. Every field has a comment;
+`validate` turns bad values into one-line `ScenarioError`s naming the field.
+"""
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+
+from ts_drake import MODELS_DIR
+from ts_drake.control.pose_controller import PoseControllerConfig
+from ts_drake.plant.unicycle import PlantConfig
+from ts_drake.sensors.camera import CameraConfig
+from ts_drake.sensors.pose_sources import GroundTruthPoseConfig, OdometryConfig
+from ts_drake.trajectory.near_identity import NearIdentityConfig
+from ts_drake.trajectory.templates import TEMPLATES
+
+METHODS = ("po", "ro")  # built
+PLANNED_METHODS = ("slam", "ts", "ts_po", "vs_plus")  # the paper's other methods, not built yet
+IMAGE_METHODS = ()  # methods whose controller consumes camera images
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be run; the message is one line naming the field."""
+
+
+@dataclass
+class TrajectoryConfig:
+    # Template name (SS, SWT, SST, STS, STT, LRU, LLU, LST, LZZ), or "custom" to use `waypoints`.
+    name: str = "SS"
+    # Custom path: [[x m, y m, yaw deg], ...] in the start frame; only with name "custom".
+    waypoints: list[list[float]] = field(default_factory=list)
+    # Pose of the start frame in the world [x m, y m, yaw deg]; empty: the template's default
+    # (custom paths: the SS start, in the corridor).
+    start_pose: list[float] = field(default_factory=list)
+    # Speed of the carrot along the path [m/s] (paper: 0.3).
+    speed: float = 0.3
+    # Sample period of the generated g*(t), v*(t), w*(t) [s] (paper: 0.1).
+    sample_period: float = 0.1
+    # The near-identity tracker that makes the path a feasible trajectory.
+    near_identity: NearIdentityConfig = field(default_factory=NearIdentityConfig)
+
+
+@dataclass
+class FailureConfig:
+    # A run stops as failed when the robot is farther than this from g*(t) [m] ...
+    max_position_error_m: float = 2.0
+    # ... or when its centre comes closer than this to a wall [m] (Kobuki radius: 0.175).
+    min_wall_distance_m: float = 0.2
+
+
+@dataclass
+class OutputConfig:
+    # Write replay.html, the Meshcat replay (about 10 MB with the world's textures).
+    replay: bool = True
+    # Rate at which the replay records the robot's pose [Hz].
+    replay_rate_hz: float = 10.0
+    # Write tracking.png.
+    plots: bool = True
+    # Period of the logged poses used for the metrics and the TUM files [s].
+    log_period: float = 0.01
+
+
+@dataclass
+class Scenario:
+    # Tracking method: "po" (pose-based on ground truth) or "ro" (pose-based on wheel
+    # odometry); "slam", "ts", "ts_po" and "vs_plus" are planned.
+    method: str = "po"
+    # Seed of every random source in the diagram (plant slip, sensor noise, pixel noise).
+    random_seed: int = 0
+    # World model: a folder name under models/world/ or a path to an SDF file.
+    world: str = "corridors"
+    # The desired trajectory.
+    trajectory: TrajectoryConfig = field(default_factory=TrajectoryConfig)
+    # The kinematic robot and its process noise.
+    plant: PlantConfig = field(default_factory=PlantConfig)
+    # The stereo pair or RGB-D camera.
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    # Ground-truth pose source of "po".
+    ground_truth: GroundTruthPoseConfig = field(default_factory=GroundTruthPoseConfig)
+    # Wheel-odometry pose source of "ro".
+    odometry: OdometryConfig = field(default_factory=OdometryConfig)
+    # Pose-based tracking law (eq. 14).
+    pose_controller: PoseControllerConfig = field(default_factory=PoseControllerConfig)
+    # When a run is declared failed.
+    failure: FailureConfig = field(default_factory=FailureConfig)
+    # What the run writes.
+    outputs: OutputConfig = field(default_factory=OutputConfig)
+
+
+def _check_keys(data, schema, where):
+    """Rejects keys that are not fields, naming the accepted ones."""
+    if data is None:
+        return
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{where or 'scenario'}: expected a mapping of fields, got {type(data).__name__}")
+    fields = {f.name: f for f in dataclasses.fields(schema)}
+    for key, value in data.items():
+        name = f"{where}.{key}" if where else str(key)
+        if key not in fields:
+            raise ScenarioError(f"unknown scenario field '{name}' (accepted: {', '.join(fields)})")
+        factory = fields[key].default_factory
+        if isinstance(factory, type) and dataclasses.is_dataclass(factory):
+            _check_keys(value, factory, name)
+
+
+def _parse_yaml(text, source):
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise ScenarioError(f"{source}: malformed YAML{at}") from None
+    _check_keys(data, Scenario, "")
+    return data
+
+
+def _typed(scenario, text, source):
+    try:
+        return yaml_load_typed(schema=Scenario, data=text, defaults=scenario)
+    except (RuntimeError, TypeError, ValueError) as e:
+        raise ScenarioError(f"{source}: {str(e).splitlines()[0]}") from None
+
+
+def load_scenario(filename=None, scenario_text="", seed=None):
+    """Scenario defaults, then the file, then the override text, then the seed."""
+    scenario = Scenario()
+    if filename is not None:
+        path = Path(filename)
+        if not path.is_file():
+            raise ScenarioError(f"scenario file not found: {filename}")
+        text = path.read_text()
+        if _parse_yaml(text, str(path)) is not None:
+            scenario = _typed(scenario, text, str(path))
+    if scenario_text:
+        if _parse_yaml(scenario_text, "--scenario-text") is not None:
+            scenario = _typed(scenario, scenario_text, "--scenario-text")
+    if seed is not None:
+        scenario.random_seed = seed
+    validate(scenario)
+    return scenario
+
+
+def world_sdf(scenario):
+    """The SDF file of the scenario's world."""
+    path = Path(scenario.world)
+    if path.suffix == ".sdf":
+        return path
+    return MODELS_DIR / "world" / scenario.world / "world.sdf"
+
+
+def uses_camera(scenario):
+    return scenario.camera.enabled == "on" or (scenario.camera.enabled == "auto" and scenario.method in IMAGE_METHODS)
+
+
+def _require(ok, message):
+    if not ok:
+        raise ScenarioError(message)
+
+
+def _positive(value, name, unit=""):
+    _require(isinstance(value, (int, float)) and math.isfinite(value) and value > 0,
+             f"{name} must be a positive number{unit}, got {value!r}")
+
+
+def _non_negative(value, name):
+    _require(isinstance(value, (int, float)) and math.isfinite(value) and value >= 0,
+             f"{name} must be >= 0, got {value!r}")
+
+
+def _check_pose_list(values, name, allow_empty):
+    if allow_empty and len(values) == 0:
+        return
+    _require(len(values) == 3 and all(isinstance(v, (int, float)) and math.isfinite(v) for v in values),
+             f"{name} must be [x, y, yaw_deg] (three finite numbers), got {values!r}")
+
+
+def validate(s: Scenario):
+    _require(isinstance(s.random_seed, int) and s.random_seed >= 0,
+             f"random_seed must be a non-negative integer, got {s.random_seed!r}")
+    if s.method in PLANNED_METHODS:
+        raise ScenarioError(f"method '{s.method}' is not built yet (available: {', '.join(METHODS)})")
+    _require(s.method in METHODS, f"unknown method '{s.method}' (accepted: {', '.join(METHODS)})")
+    _require(world_sdf(s).is_file(), f"world '{s.world}' not found (expected {world_sdf(s)})")
+
+    t = s.trajectory
+    names = (*TEMPLATES, "custom")
+    _require(t.name in names, f"unknown trajectory.name '{t.name}' (accepted: {', '.join(names)})")
+    if t.name == "custom":
+        _require(len(t.waypoints) >= 2, "trajectory.waypoints needs at least two [x, y, yaw_deg] rows for a "
+                 "custom trajectory")
+        for i, row in enumerate(t.waypoints):
+            _check_pose_list(row, f"trajectory.waypoints[{i}]", allow_empty=False)
+        for i in range(1, len(t.waypoints)):
+            gap = math.dist(t.waypoints[i][:2], t.waypoints[i - 1][:2])
+            _require(gap > 1e-3, f"trajectory.waypoints[{i}] repeats the position of the waypoint before it")
+    else:
+        _require(not t.waypoints, f"trajectory.waypoints is only used with trajectory.name 'custom' "
+                 f"(got name '{t.name}')")
+    _check_pose_list(t.start_pose, "trajectory.start_pose", allow_empty=True)
+    _positive(t.speed, "trajectory.speed", " [m/s]")
+    _positive(t.sample_period, "trajectory.sample_period", " [s]")
+    for f in dataclasses.fields(t.near_identity):
+        _positive(getattr(t.near_identity, f.name), f"trajectory.near_identity.{f.name}")
+
+    p = s.plant
+    for name in ("time_step", "velocity_time_constant", "wheel_separation", "wheel_radius",
+                 "slip_correlation_time"):
+        _positive(getattr(p, name), f"plant.{name}")
+    _non_negative(p.slip_std, "plant.slip_std")
+
+    c = s.camera
+    _require(c.mode in ("stereo", "rgbd"), f"camera.mode must be one of stereo, rgbd, got '{c.mode}'")
+    _require(c.enabled in ("auto", "on", "off"), f"camera.enabled must be one of auto, on, off, got '{c.enabled}'")
+    _positive(c.rate_hz, "camera.rate_hz", " [Hz]")
+    for name in ("width", "height"):
+        value = getattr(c, name)
+        _require(isinstance(value, int) and value > 0, f"camera.{name} must be a positive integer, got {value!r}")
+    _require(0 < c.hfov_deg < 180, f"camera.hfov_deg must be in (0, 180), got {c.hfov_deg!r}")
+    _require(len(c.principal_point) in (0, 2), "camera.principal_point must be [] or [cx, cy]")
+    _positive(c.baseline, "camera.baseline", " [m]")
+    _require(len(c.mount_xyz) == 3, "camera.mount_xyz must be [x, y, z]")
+    _require(len(c.mount_rpy_deg) == 3, "camera.mount_rpy_deg must be [roll, pitch, yaw]")
+    _positive(c.near, "camera.near", " [m]")
+    _require(c.far > c.near, f"camera.far must exceed camera.near ({c.near}), got {c.far!r}")
+    _non_negative(c.pixel_noise_std, "camera.pixel_noise_std")
+
+    _positive(s.ground_truth.rate_hz, "ground_truth.rate_hz", " [Hz]")
+    _non_negative(s.ground_truth.position_noise_m, "ground_truth.position_noise_m")
+    _non_negative(s.ground_truth.yaw_noise_rad, "ground_truth.yaw_noise_rad")
+    _positive(s.odometry.rate_hz, "odometry.rate_hz", " [Hz]")
+    for name in ("encoder_noise", "wheel_radius_error", "wheel_separation_error"):
+        _non_negative(getattr(s.odometry, name), f"odometry.{name}")
+    _positive(s.failure.max_position_error_m, "failure.max_position_error_m", " [m]")
+    _non_negative(s.failure.min_wall_distance_m, "failure.min_wall_distance_m")
+    _positive(s.outputs.replay_rate_hz, "outputs.replay_rate_hz", " [Hz]")
+    _positive(s.outputs.log_period, "outputs.log_period", " [s]")
