@@ -24,6 +24,7 @@ def finish_replay(meshcat, visualizer, trajectory, actual_poses):
     # Look down at the path from above and behind its start.
     centre = trajectory.poses[:, :2].mean(axis=0)
     span = max(np.ptp(trajectory.poses[:, 0]), np.ptp(trajectory.poses[:, 1]), 4.0)
-    eye = np.array([centre[0], centre[1] - 0.9 * span, 1.1 * span])
+    eye = np.array([centre[0], centre[1] - 0.6 * span, 1.4 * span])
+    meshcat.SetProperty("/Grid", "visible", False)  # it would show through the textured floor
     meshcat.SetCameraPose(eye, np.array([centre[0], centre[1], 0.0]))
     return meshcat.StaticHtml()

@@ -1,0 +1,79 @@
+"""Bad input: one line naming the problem, exit status 2, no traceback, earlier results intact."""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from ts_drake.scenario import Scenario, ScenarioError, load_scenario
+
+
+def cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "ts_drake.cli", *args], capture_output=True, text=True, cwd=cwd,
+                          timeout=300)
+
+
+def test_defaults_layer_file_then_text_then_seed(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text("method: ro\ntrajectory: {name: LZZ}\ncamera: {rate_hz: 15}\n")
+    s = load_scenario(path, "{camera: {width: 320}}", seed=7)
+    assert (s.method, s.trajectory.name, s.random_seed) == ("ro", "LZZ", 7)
+    assert (s.camera.rate_hz, s.camera.width, s.camera.height) == (15, 320, 480)  # untouched fields keep defaults
+    assert s.plant == Scenario().plant
+
+
+BAD = {
+    "unknown key": ("{trajectory: {nme: SS}}", "unknown scenario field 'trajectory.nme'"),
+    "unknown top key": ("{mehtod: po}", "unknown scenario field 'mehtod'"),
+    "unknown template": ("{trajectory: {name: SXX}}", "unknown trajectory.name 'SXX'"),
+    "waypoint row": ("{trajectory: {name: custom, waypoints: [[0, 0, 0], [1, 2]]}}", "trajectory.waypoints[1]"),
+    "waypoint type": ("{trajectory: {name: custom, waypoints: [[0, 0, 0], [a, 2, 3]]}}", "--scenario-text"),
+    "one waypoint": ("{trajectory: {name: custom, waypoints: [[0, 0, 0]]}}", "at least two"),
+    "negative rate": ("{camera: {rate_hz: -30}}", "camera.rate_hz must be a positive number"),
+    "zero resolution": ("{camera: {width: 0}}", "camera.width must be a positive integer"),
+    "bad mode": ("{camera: {mode: mono}}", "camera.mode must be one of stereo, rgbd"),
+    "not built": ("{method: ts}", "method 'ts' is not built yet (available: po, ro)"),
+    "unknown method": ("{method: gps}", "unknown method 'gps'"),
+    "malformed yaml": ("{method: [po", "malformed YAML"),
+    "not a mapping": ("[1, 2]", "expected a mapping"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD))
+def test_bad_scenario_text_is_rejected(case):
+    text, message = BAD[case]
+    with pytest.raises(ScenarioError) as error:
+        load_scenario(None, text)
+    assert message in str(error.value)
+    assert "\n" not in str(error.value)
+
+
+@pytest.mark.parametrize("case", ["unknown key", "negative rate", "not built", "waypoint row"])
+def test_cli_errors_are_one_line_exit_2_and_keep_earlier_results(tmp_path, case):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "metrics.json").write_text('{"earlier": true}\n')
+    done = cli("run", "--scenario-text", BAD[case][0], "--out", str(out))
+    assert done.returncode == 2
+    assert done.stderr.strip().count("\n") == 0 and "Traceback" not in done.stderr
+    assert BAD[case][1] in done.stderr
+    assert json.loads((out / "metrics.json").read_text()) == {"earlier": True}
+    assert sorted(p.name for p in out.iterdir()) == ["metrics.json"]
+
+
+def test_cli_missing_scenario_file(tmp_path):
+    done = cli("run", str(tmp_path / "nope.yaml"))
+    assert done.returncode == 2 and "scenario file not found" in done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_cli_unwritable_output_folder(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("a file where a folder should be")
+    done = cli("run", "diagrams/po_short.yaml", "--out", str(blocker / "out"),
+               cwd=os.path.dirname(os.path.dirname(__file__)))
+    assert done.returncode == 2 and "is not writable" in done.stderr
+    assert done.stderr.strip().count("\n") == 0 and "Traceback" not in done.stderr
+    assert blocker.read_text() == "a file where a folder should be"

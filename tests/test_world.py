@@ -1,0 +1,41 @@
+"""The rendered world: every view along every template is lit and rich in ORB features."""
+
+import cv2
+import numpy as np
+import pytest
+
+from ts_drake.scenario import load_scenario
+from ts_drake.simulation import make_trajectory
+from ts_drake.trajectory.templates import TEMPLATES
+from ts_drake.world import layout
+
+# The paper's SLAM front end: ORB, 800 features, scale 1.15, 12 levels.
+ORB = cv2.ORB_create(nfeatures=800, scaleFactor=1.15, nlevels=12)
+
+
+def poses_every(g, spacing):
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(g.poses[:, :2], axis=0), axis=1))])
+    return [g.poses[np.searchsorted(arc, s)] for s in np.arange(0.0, arc[-1], spacing)]
+
+
+def test_floor_plan():
+    walls = layout.walls()
+    xs = [c for w in walls for c in (w.x0, w.x1)]
+    assert max(xs) - min(xs) == pytest.approx(30.0)
+    assert all(w.height == 2.5 for w in walls)
+    # Inside a room, in the corridor, and inside a wall.
+    d = layout.distance_to_walls([[-7.5, 8.0], [5.0, 0.0], [0.0, 8.0]])
+    assert d[0] > 5 and d[1] == pytest.approx(1.9) and d[2] < 0
+
+
+@pytest.mark.parametrize("name", list(TEMPLATES))
+def test_every_view_is_lit_and_has_orb_features(world_cameras, name):
+    g = make_trajectory(load_scenario(None, f"{{trajectory: {{name: {name}}}}}"))
+    counts = []
+    for pose in poses_every(g, 0.5):
+        image = world_cameras.color(pose)
+        grey = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
+        counts.append(len(ORB.detect(grey)))
+        assert 60 < grey.mean() < 190, f"view at {pose} is too dark or too bright"
+        assert (grey < 8).mean() < 0.05 and (grey > 247).mean() < 0.05, f"view at {pose} is clipped"
+    assert min(counts) >= 300, f"{name}: fewest ORB keypoints {min(counts)} (median {np.median(counts)})"
