@@ -29,11 +29,12 @@ def test_floor_plan():
 
 
 @pytest.mark.parametrize("name", list(TEMPLATES))
-def test_every_view_is_lit_and_has_orb_features(world_cameras, name):
+def test_every_view_is_lit_and_has_orb_features(camera_views, name):
     g = make_trajectory(load_scenario(None, f"{{trajectory: {{name: {name}}}}}"))
     counts = []
     for pose in poses_every(g, 0.5):
-        image = world_cameras.color(pose)
+        camera_views.set_pose(pose)
+        image = camera_views.color()
         grey = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
         counts.append(len(ORB.detect(grey)))
         assert 60 < grey.mean() < 190, f"view at {pose} is too dark or too bright"

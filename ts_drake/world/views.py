@@ -1,0 +1,42 @@
+"""Views of the world from the robot's cameras at given poses, without the closed loop.
+
+For tests, benchmarks and offline SLAM experiments: the same world, robot and
+camera systems as the simulation, posed directly.
+"""
+
+import numpy as np
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from ts_drake.plant.geometry import add_scene_geometry
+from ts_drake.sensors.camera import CameraConfig, add_cameras
+
+
+class CameraViews:
+    def __init__(self, world_sdf, config: CameraConfig | None = None):
+        self.config = config or CameraConfig()
+        builder = DiagramBuilder()
+        geometry = add_scene_geometry(builder, world_sdf)
+        self.sensors = add_cameras(builder, geometry.scene_graph, geometry.base_frame_id, self.config)
+        self._pose = builder.AddSystem(ConstantVectorSource(np.zeros(3)))
+        builder.Connect(self._pose.get_output_port(), geometry.to_pose.get_input_port())
+        self.diagram = builder.Build()
+        self.context = self.diagram.CreateDefaultContext()
+
+    def set_pose(self, pose):
+        """Moves the robot to the planar pose (x, y, theta)."""
+        self._pose.GetMyContextFromRoot(self.context).get_mutable_numeric_parameter(0).SetFromVector(pose)
+
+    def _sensor_context(self, side):
+        sensor = self.sensors[side]
+        return sensor, sensor.GetMyContextFromRoot(self.context)
+
+    def color(self, side="left"):
+        """H x W x 3 RGB uint8 image of `side` at the current pose."""
+        sensor, context = self._sensor_context(side)
+        return np.array(sensor.color_image_output_port().Eval(context).data)[..., :3]
+
+    def depth(self, side="left"):
+        """H x W float32 depth [m] (inf beyond the far clip) of `side` at the current pose."""
+        sensor, context = self._sensor_context(side)
+        return np.array(sensor.depth_image_32F_output_port().Eval(context).data)[..., 0]
