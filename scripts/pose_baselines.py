@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """PO and RO on every template and seed: a table of mean ALE, TE and ACS.
 
-Usage: scripts/pose_baselines.py [--seeds 3] [--jobs 2] [--methods po ro] [--out out/pose_baselines]
+Usage: scripts/pose_baselines.py [--seeds 3] [--jobs 2] [--methods po ro] [--suite all|short|long]
+                                 [--scenario-text YAML] [--out out/pose_baselines]
 
 Each trial runs in its own worker process (Drake's Python systems are never
 freed in-process). Writes results.csv and table.md into --out and prints the
@@ -27,12 +28,15 @@ FIELDS = ("method", "trajectory", "seed", "ale_cm", "te_cm", "acs", "ance", "len
 
 
 def trial(args):
-    method, name, seed = args
+    method, name, seed, extra = args
     from ts_drake.scenario import load_scenario
     from ts_drake.simulation import run
 
     scenario = load_scenario(None, f"{{method: {method}, trajectory: {{name: {name}}}, "
                                    "outputs: {replay: false, plots: false}}", seed)
+    if extra:
+        from ts_drake.scenario import layer_text
+        scenario = layer_text(scenario, extra)
     return run(scenario, progress=False).metrics
 
 
@@ -41,10 +45,13 @@ def main():
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--methods", nargs="+", default=["po", "ro"])
+    parser.add_argument("--suite", choices=("all", "short", "long"), default="all")
+    parser.add_argument("--scenario-text", default="", help="YAML layered over every trial's scenario")
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "pose_baselines")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    trials = [(m, name, seed) for name in TEMPLATES for m in args.methods for seed in range(args.seeds)]
+    names = [n for n, t in TEMPLATES.items() if args.suite in ("all", t.suite)]
+    trials = [(m, name, seed, args.scenario_text) for name in names for m in args.methods for seed in range(args.seeds)]
     with multiprocessing.get_context("spawn").Pool(args.jobs, maxtasksperchild=1) as pool:
         rows = list(tqdm(pool.imap(trial, trials), total=len(trials), unit="trial"))
     with open(args.out / "results.csv", "w", newline="") as f:
@@ -53,16 +60,17 @@ def main():
         writer.writerows(rows)
 
     header = "| template | " + " | ".join(f"{m.upper()} {k}" for k in ("ALE cm", "TE cm", "ACS") for m in args.methods) + " |"
-    lines = [f"Mean over seeds 0-{args.seeds - 1}; failed trials: "
+    lines = [f"Mean over seeds 0-{args.seeds - 1}{'; ' + args.scenario_text if args.scenario_text else ''}; failed trials: "
              f"{sum(r['failed'] for r in rows)} of {len(rows)}.", "", header,
              "|" + "---|" * (1 + 3 * len(args.methods))]
-    for name in [*TEMPLATES, "avg short", "avg long"]:
-        names = {"avg short": [n for n, t in TEMPLATES.items() if t.suite == "short"],
-                 "avg long": [n for n, t in TEMPLATES.items() if t.suite == "long"]}.get(name, [name])
+    averages = {f"avg {suite}": [n for n in names if TEMPLATES[n].suite == suite] for suite in ("short", "long")}
+    averages = {k: v for k, v in averages.items() if v}
+    for name in [*names, *averages]:
+        group = averages.get(name, [name])
         cells = []
         for key in ("ale_cm", "te_cm", "acs"):
             for m in args.methods:
-                values = [r[key] for r in rows if r["method"] == m and r["trajectory"] in names]
+                values = [r[key] for r in rows if r["method"] == m and r["trajectory"] in group]
                 cells.append(f"{np.mean(values):.3f}" if key == "acs" else f"{np.mean(values):.2f}")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     failed = [r for r in rows if r["failed"]]

@@ -103,3 +103,14 @@ def test_frame_grabber_captures_once_per_frame(mode):
     else:
         assert frame.right is None and frame.depth.shape == (120, 160)
         assert np.nanmedian(frame.depth[frame.depth < np.inf]) > 0.5
+
+
+def test_pixel_noise_is_seeded_and_of_the_configured_size():
+    from ts_drake.sensors.frame_grabber import add_pixel_noise
+
+    image = np.full((200, 300, 3), 128, np.uint8)
+    a = add_pixel_noise(image, 4.0, np.random.default_rng([1, 2]))
+    b = add_pixel_noise(image, 4.0, np.random.default_rng([1, 2]))
+    np.testing.assert_array_equal(a, b)
+    assert (a.astype(float) - 128).std() == pytest.approx(4.0, rel=0.05)
+    assert add_pixel_noise(image, 0.0, None) is image

@@ -121,11 +121,21 @@ def _parse_yaml(text, source):
     return data
 
 
-def _typed(scenario, text, source):
+def _layer(scenario, text, source):
+    """`scenario` with the YAML `text` layered over it (not yet validated)."""
+    if _parse_yaml(text, source) is None:
+        return scenario
     try:
         return yaml_load_typed(schema=Scenario, data=text, defaults=scenario)
     except (RuntimeError, TypeError, ValueError) as e:
         raise ScenarioError(f"{source}: {str(e).splitlines()[0]}") from None
+
+
+def layer_text(scenario, scenario_text, source="--scenario-text"):
+    """The scenario with YAML override text layered over it, validated."""
+    scenario = _layer(scenario, scenario_text, source)
+    validate(scenario)
+    return scenario
 
 
 def load_scenario(filename=None, scenario_text="", seed=None):
@@ -135,12 +145,9 @@ def load_scenario(filename=None, scenario_text="", seed=None):
         path = Path(filename)
         if not path.is_file():
             raise ScenarioError(f"scenario file not found: {filename}")
-        text = path.read_text()
-        if _parse_yaml(text, str(path)) is not None:
-            scenario = _typed(scenario, text, str(path))
+        scenario = _layer(scenario, path.read_text(), str(path))
     if scenario_text:
-        if _parse_yaml(scenario_text, "--scenario-text") is not None:
-            scenario = _typed(scenario, scenario_text, "--scenario-text")
+        scenario = _layer(scenario, scenario_text, "--scenario-text")
     if seed is not None:
         scenario.random_seed = seed
     validate(scenario)
