@@ -1,0 +1,94 @@
+"""Back end: GTSAM local bundle adjustment over a sliding window of keyframes.
+
+The graph holds the window's keyframe poses X(k) and the map points L(j) they
+observe, joined by stereo reprojection factors with a Huber loss; the oldest
+keyframe of the window is held by a tight prior (stereo fixes the scale, so one
+pose fixes the gauge). Levenberg-Marquardt solves it; afterwards, observations
+whose stereo reprojection error exceeds the 95 % chi-square bound are dropped.
+"""
+
+from dataclasses import dataclass
+
+import gtsam
+import numpy as np
+from gtsam.symbol_shorthand import L, X
+
+from ts_drake.slam.camera_model import StereoRig
+from ts_drake.slam.map import SlamMap
+from ts_drake.slam.tracking import invert, transform
+
+CHI2_STEREO_95 = 7.815  # 3 degrees of freedom
+
+
+@dataclass
+class BackEndConfig:
+    # Run local bundle adjustment at each new keyframe.
+    enabled: bool = True
+    # Keyframes in the sliding window.
+    window: int = 6
+    # Levenberg-Marquardt iterations.
+    iterations: int = 8
+    # Measurement noise of a level-0 keypoint [px]; scaled by the pyramid scale per octave.
+    pixel_sigma: float = 1.0
+    # Huber threshold on the whitened error.
+    huber_k: float = 2.447
+
+
+def _pose3(T):
+    return gtsam.Pose3(gtsam.Rot3.ClosestTo(T[:3, :3]), T[:3, 3])
+
+
+def local_bundle_adjustment(slam_map: SlamMap, rig: StereoRig, config: BackEndConfig, scale_factor: float):
+    """Refines the window's keyframe poses and points in place; returns the number of dropped observations."""
+    keyframes = slam_map.keyframes[-config.window:]
+    if len(keyframes) < 2:
+        return 0
+    points = slam_map.points
+    K = gtsam.Cal3_S2Stereo(rig.fx, rig.fy, 0.0, rig.cx, rig.cy, rig.baseline)
+    huber = gtsam.noiseModel.mEstimator.Huber.Create(config.huber_k)
+    noise_by_octave = {}
+    graph, values = gtsam.NonlinearFactorGraph(), gtsam.Values()
+    landmarks = set()
+    for kf in keyframes:
+        values.insert(X(kf.index), _pose3(kf.T_MC))
+        stereo = np.isfinite(kf.u_right) & points.alive[kf.point_ids]
+        for pid, u, ur, v, octave in zip(kf.point_ids[stereo], kf.u_left[stereo], kf.u_right[stereo], kf.v[stereo],
+                                         kf.octave[stereo]):
+            noise = noise_by_octave.get(octave)
+            if noise is None:
+                sigma = config.pixel_sigma * scale_factor ** octave
+                noise = noise_by_octave[octave] = gtsam.noiseModel.Robust.Create(
+                    huber, gtsam.noiseModel.Isotropic.Sigma(3, sigma))
+            graph.add(gtsam.GenericStereoFactor3D(gtsam.StereoPoint2(u, ur, v), noise, X(kf.index), L(pid), K))
+            if pid not in landmarks:
+                landmarks.add(pid)
+                values.insert(L(pid), points.position[pid])
+    oldest = keyframes[0]
+    graph.add(gtsam.PriorFactorPose3(X(oldest.index), _pose3(oldest.T_MC), gtsam.noiseModel.Isotropic.Sigma(6, 1e-6)))
+    params = gtsam.LevenbergMarquardtParams()
+    params.setMaxIterations(config.iterations)
+    result = gtsam.LevenbergMarquardtOptimizer(graph, values, params).optimize()
+
+    for kf in keyframes:
+        kf.T_MC = result.atPose3(X(kf.index)).matrix()
+    for pid in landmarks:
+        points.position[pid] = result.atPoint3(L(pid))
+    return _drop_outliers(slam_map, keyframes, rig, config, scale_factor)
+
+
+def _drop_outliers(slam_map, keyframes, rig, config, scale_factor):
+    points, dropped = slam_map.points, 0
+    for kf in keyframes:
+        stereo = np.isfinite(kf.u_right) & points.alive[kf.point_ids]
+        ids = kf.point_ids[stereo]
+        if len(ids) == 0:
+            continue
+        p_C = transform(invert(kf.T_MC), points.position[ids])
+        u, v, ur = rig.project(p_C)
+        sigma = config.pixel_sigma * scale_factor ** kf.octave[stereo]
+        chi2 = ((u - kf.u_left[stereo]) ** 2 + (v - kf.v[stereo]) ** 2 + (ur - kf.u_right[stereo]) ** 2) / sigma**2
+        bad = ids[(chi2 > CHI2_STEREO_95) | (p_C[:, 2] <= 0)]
+        for pid in bad:
+            slam_map.remove_observation(kf.index, pid)
+        dropped += len(bad)
+    return dropped

@@ -1,0 +1,282 @@
+"""StereoSlam: one call per frame, from images to the camera pose and the tracked map points.
+
+Per frame: features (frontend) -> predict the pose with a constant-velocity
+model -> find map points by projection around the prediction -> PnP RANSAC and
+refinement -> track the local map (a second, tighter projection search with
+the refined pose) -> keyframe decision: new map points, local bundle
+adjustment, culling. When too few points are tracked the frame is reported
+"lost" and the next frames try to relocalise against the map points near the
+last good pose.
+"""
+
+import time
+from dataclasses import dataclass, field
+
+import cv2
+import gtsam
+import numpy as np
+
+from ts_drake.slam.backend import BackEndConfig, local_bundle_adjustment
+from ts_drake.slam.camera_model import StereoRig
+from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
+from ts_drake.slam.map import Keyframe, SlamMap
+from ts_drake.slam.tracking import (estimate_pose, feature_tree, invert, match_by_projection, project_into,
+                                    transform)
+
+
+@dataclass
+class SlamConfig:
+    frontend: FrontEndConfig = field(default_factory=FrontEndConfig)
+    backend: BackEndConfig = field(default_factory=BackEndConfig)
+    # Projection search radius around the predicted pixel [px], and the tighter one after refinement.
+    search_radius_px: float = 15.0
+    refine_radius_px: float = 4.0
+    # Largest Hamming distance of a map point to its feature.
+    max_hamming: int = 80
+    # Reprojection error bound of an inlier [px].
+    inlier_threshold_px: float = 2.5
+    # Fewer tracked points than this and the frame is lost.
+    min_tracked: int = 25
+    # Features with depth needed to initialise the map.
+    min_initial_points: int = 60
+    # Keyframe when tracking falls below this fraction of the last keyframe's points,
+    # below `keyframe_min_tracked` points, or `keyframe_max_interval` frames have passed.
+    keyframe_ratio: float = 0.7
+    keyframe_min_tracked: int = 150
+    keyframe_max_interval: int = 15
+    # Relocalisation: map points within this distance of the last good camera position [m].
+    relocalise_radius_m: float = 6.0
+
+
+@dataclass(frozen=True)
+class SlamResult:
+    """What the estimator reports for one frame (pixels in OpenCV convention)."""
+
+    frame: int
+    time: float
+    status: str  # "initialised", "ok", "relocalised", "lost"
+    T_MC: np.ndarray  # left camera in the map frame (the first camera pose)
+    ids: np.ndarray  # tracked map point ids
+    uv: np.ndarray  # their left-image pixels (N x 2)
+    depth: np.ndarray  # their depth in this camera (N,)
+    p_C: np.ndarray  # their positions in this camera (N x 3)
+    p_M: np.ndarray  # their positions in the map frame (N x 3)
+    timings: dict  # seconds per stage
+
+    @property
+    def tracking(self):
+        return self.status != "lost"
+
+    def __deepcopy__(self, memo):
+        return self  # immutable; Drake copies abstract state on every update
+
+
+def _gray(image, name, rig):
+    if image is None:
+        raise ValueError(f"{name} image is missing")
+    image = np.asarray(image)
+    if image.dtype != np.uint8:
+        raise ValueError(f"{name} image has type {image.dtype}, expected uint8")
+    if image.ndim == 3 and image.shape[2] in (3, 4):
+        image = cv2.cvtColor(image[..., :3], cv2.COLOR_RGB2GRAY)
+    if image.ndim != 2:
+        raise ValueError(f"{name} image has shape {image.shape}, expected H x W or H x W x 3")
+    if image.shape != (rig.height, rig.width):
+        raise ValueError(f"{name} image is {image.shape[1]}x{image.shape[0]}, expected {rig.width}x{rig.height}")
+    return image
+
+
+class StereoSlam:
+    def __init__(self, rig: StereoRig, config: SlamConfig | None = None, seed: int = 0):
+        self.rig = rig
+        self.config = config or SlamConfig()
+        self.seed = seed
+        self.frontend = FrontEnd(rig, self.config.frontend)
+        self.reset()
+
+    def reset(self):
+        self.map = SlamMap()
+        self.T_last = None  # last estimated pose
+        self.T_good = None  # last pose tracked for sure
+        self.velocity = None  # se(3) twist per second of the camera, in its own frame
+        self.last_time = None
+        self.last_keyframe_frame = -1
+        self.last_keyframe_tracked = 0
+        self.lost = False
+        self.losses = 0  # transitions to lost
+
+    # -- per frame ------------------------------------------------------------------------
+    def process(self, frame, time_s, left, right=None, depth=None):
+        timings = {}
+        t0 = time.perf_counter()
+        left = _gray(left, "left", self.rig)
+        if right is not None:
+            right = _gray(right, "right", self.rig)
+        elif depth is None:
+            raise ValueError("either a right image (stereo) or a depth image (RGB-D) is needed")
+        elif np.asarray(depth).shape != left.shape:
+            raise ValueError(f"depth image has shape {np.asarray(depth).shape}, expected {left.shape}")
+        features = self.frontend.process(left, right, depth)
+        timings["frontend"] = time.perf_counter() - t0
+
+        t1 = time.perf_counter()
+        if self.T_last is None:
+            result = self._initialise(frame, time_s, features, timings)
+        else:
+            result = self._track(frame, time_s, features, timings)
+        timings["tracking"] = time.perf_counter() - t1 - timings.get("backend", 0.0)
+        timings["total"] = time.perf_counter() - t0
+        return result
+
+    def _result(self, frame, time_s, status, T, ids, uv, timings):
+        p_M = self.map.points.position[ids].copy()
+        p_C = transform(invert(T), p_M) if len(ids) else np.zeros((0, 3))
+        return SlamResult(frame, time_s, status, T.copy(), ids.copy(), uv.copy(), p_C[:, 2].copy(), p_C, p_M,
+                          timings)  # filled in by process()
+
+    def _initialise(self, frame, time_s, features, timings):
+        with_depth = np.nonzero(np.isfinite(features.depth))[0]
+        empty = np.zeros(0, int)
+        if len(with_depth) < self.config.min_initial_points:
+            self._mark_lost()
+            return self._result(frame, time_s, "lost", np.eye(4), empty, np.zeros((0, 2)), timings)
+        T = np.eye(4)
+        ids = self._new_keyframe(frame, T, features, empty, empty)
+        self.T_last = self.T_good = T
+        self.last_time = time_s
+        self.velocity = np.zeros(6)
+        return self._result(frame, time_s, "initialised", T, ids, features.uv[with_depth], timings)
+
+    def _predict(self, time_s):
+        dt = time_s - self.last_time
+        return self.T_last @ gtsam.Pose3.Expmap(self.velocity * dt).matrix()
+
+    def _track(self, frame, time_s, features, timings):
+        cfg = self.config
+        points = self.map.points
+        T_guess = self._predict(time_s)
+        tree = feature_tree(features)
+        relocalised = False
+        T, fi, pids = self._track_from(T_guess, features, tree, cfg.search_radius_px)
+        if T is None:
+            T, fi, pids = self._track_from(T_guess, features, tree, 3 * cfg.search_radius_px)
+        if T is None:
+            T, fi, pids = self._relocalise(features, tree)
+            relocalised = T is not None
+        if T is None:
+            self._mark_lost()
+            self.T_last = T_guess  # keep predicting; reported as lost, never as tracked
+            self.last_time = time_s
+            return self._result(frame, time_s, "lost", T_guess, np.zeros(0, int), np.zeros((0, 2)), timings)
+
+        # Bookkeeping of what was predicted in view and what was found.
+        u, v, z, visible = project_into(self.rig, T, points.position[points.alive_ids])
+        points.visible[points.alive_ids[visible]] += 1
+        points.found[pids] += 1
+        points.tracked_frames[pids] += 1
+        points.last_seen[pids] = frame
+
+        if self._needs_keyframe(frame, len(pids)):
+            tb = time.perf_counter()
+            self._new_keyframe(frame, T, features, fi, pids)
+            timings["backend"] = time.perf_counter() - tb
+            T = self.map.keyframes[-1].T_MC  # refined by bundle adjustment
+        status = "relocalised" if (relocalised or self.lost) else "ok"
+        self.lost = False
+        dt = time_s - self.last_time
+        if dt > 0:
+            self.velocity = gtsam.Pose3.Logmap(gtsam.Pose3(invert(self.T_last) @ T)) / dt
+        self.T_last = self.T_good = T
+        self.last_time = time_s
+        keep = points.alive[pids]
+        return self._result(frame, time_s, status, T, pids[keep], features.uv[fi[keep]], timings)
+
+    def _mark_lost(self):
+        if not self.lost:
+            self.losses += 1
+        self.lost = True
+
+    def _track_from(self, T_guess, features, tree, radius):
+        """Projection search around T_guess, pose, then the local map with the refined pose."""
+        cfg, points = self.config, self.map.points
+        if tree is None:
+            return None, None, None
+        ids = points.alive_ids
+        u, v, _, visible = project_into(self.rig, T_guess, points.position[ids])
+        ids, uv = ids[visible], np.column_stack([u[visible], v[visible]])
+        fi, pi = match_by_projection(tree, features, uv, points.descriptor[ids], radius, cfg.max_hamming)
+        if len(fi) < cfg.min_tracked:
+            return None, None, None
+        T, inliers = estimate_pose(self.rig, points.position[ids[pi]], features.uv[fi], T_guess,
+                                   cfg.inlier_threshold_px, seed=self.seed)
+        if T is None or inliers.sum() < cfg.min_tracked:
+            return None, None, None
+        return self._track_local_map(T, features, tree)
+
+    def _track_local_map(self, T, features, tree):
+        cfg, points = self.config, self.map.points
+        ids = points.alive_ids
+        u, v, _, visible = project_into(self.rig, T, points.position[ids])
+        ids, uv = ids[visible], np.column_stack([u[visible], v[visible]])
+        fi, pi = match_by_projection(tree, features, uv, points.descriptor[ids], cfg.refine_radius_px,
+                                     cfg.max_hamming)
+        if len(fi) < cfg.min_tracked:
+            return None, None, None
+        T2, inliers = estimate_pose(self.rig, points.position[ids[pi]], features.uv[fi], T,
+                                    cfg.inlier_threshold_px, ransac=False)
+        if T2 is None or inliers.sum() < cfg.min_tracked:
+            return None, None, None
+        return T2, fi[inliers], ids[pi[inliers]]
+
+    def _relocalise(self, features, tree):
+        """Descriptor matching against the map points near the last good pose, PnP RANSAC without a guess."""
+        cfg, points = self.config, self.map.points
+        ids = points.alive_ids
+        near = np.linalg.norm(points.position[ids] - self.T_good[:3, 3], axis=1) < cfg.relocalise_radius_m
+        ids = ids[near]
+        if len(ids) < cfg.min_tracked or len(features) < cfg.min_tracked:
+            return None, None, None
+        matcher = cv2.BFMatcher(cv2.NORM_HAMMING, crossCheck=True)
+        matches = [m for m in matcher.match(features.descriptors, points.descriptor[ids])
+                   if m.distance <= cfg.max_hamming]
+        if len(matches) < cfg.min_tracked:
+            return None, None, None
+        fi = np.array([m.queryIdx for m in matches])
+        pi = np.array([m.trainIdx for m in matches])
+        cv2.setRNGSeed(self.seed)
+        ok, rvec, tvec, inliers = cv2.solvePnPRansac(points.position[ids[pi]], features.uv[fi].astype(np.float64),
+                                                     self.rig.K, None, iterationsCount=300,
+                                                     reprojectionError=cfg.inlier_threshold_px + 1.0,
+                                                     confidence=0.999)
+        if not ok or inliers is None or len(inliers) < cfg.min_tracked:
+            return None, None, None
+        T_CM = np.eye(4)
+        T_CM[:3, :3] = cv2.Rodrigues(rvec)[0]
+        T_CM[:3, 3] = tvec.ravel()
+        return self._track_local_map(invert(T_CM), features, tree)
+
+    # -- mapping --------------------------------------------------------------------------
+    def _needs_keyframe(self, frame, tracked):
+        cfg = self.config
+        return (frame - self.last_keyframe_frame >= cfg.keyframe_max_interval
+                or tracked < cfg.keyframe_min_tracked
+                or tracked < cfg.keyframe_ratio * self.last_keyframe_tracked)
+
+    def _new_keyframe(self, frame, T, features, tracked_fi, tracked_ids):
+        """Keyframe with the tracked points and new points from unmatched features with depth."""
+        slam_map, points = self.map, self.map.points
+        index = len(slam_map.keyframes)
+        new_fi = np.setdiff1d(np.nonzero(np.isfinite(features.depth))[0], tracked_fi)
+        p_C = self.rig.backproject(features.uv[new_fi, 0], features.uv[new_fi, 1], features.depth[new_fi])
+        new_ids = points.add(transform(T, p_C), features.descriptors[new_fi], frame, index)
+        fi = np.concatenate([tracked_fi, new_fi]).astype(int)
+        ids = np.concatenate([tracked_ids, new_ids]).astype(int)
+        slam_map.add_keyframe(Keyframe(index, frame, T.copy(), ids, features.uv[fi, 0].copy(),
+                                       features.uv[fi, 1].copy(), features.u_right[fi].copy(),
+                                       features.octave[fi].copy()))
+        if self.config.backend.enabled:
+            local_bundle_adjustment(slam_map, self.rig, self.config.backend, self.config.frontend.scale_factor)
+        slam_map.cull(index)
+        self.last_keyframe_frame = frame
+        self.last_keyframe_tracked = len(tracked_ids) if len(tracked_ids) else len(ids)
+        return ids

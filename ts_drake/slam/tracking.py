@@ -1,0 +1,117 @@
+"""Tracking: map points found in a frame by projection, and the camera pose from them."""
+
+import cv2
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ts_drake.slam.frontend import hamming
+
+
+def invert(T):
+    R, t = T[:3, :3], T[:3, 3]
+    out = np.eye(4)
+    out[:3, :3] = R.T
+    out[:3, 3] = -R.T @ t
+    return out
+
+
+def transform(T, points):
+    return points @ T[:3, :3].T + T[:3, 3]
+
+
+def project_into(rig, T_MC, positions, margin=4.0, near=0.1, far=30.0):
+    """Pixels (u, v), depths and the in-view mask of map points seen from camera pose T_MC."""
+    p_C = transform(invert(T_MC), positions)
+    z = p_C[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = rig.fx * p_C[:, 0] / z + rig.cx
+        v = rig.fy * p_C[:, 1] / z + rig.cy
+    visible = (z > near) & (z < far) & rig.in_image(u, v, margin)
+    return u, v, z, visible
+
+
+def match_by_projection(feature_tree, features, point_uv, point_descriptors, radius, max_hamming):
+    """Associates projected map points with nearby features by descriptor distance.
+
+    Returns (feature indices, point indices into point_uv), one-to-one, each
+    feature going to the point it matches best.
+    """
+    if len(point_uv) == 0 or len(features) == 0:
+        return np.zeros(0, int), np.zeros(0, int)
+    neighbours = feature_tree.query_ball_point(point_uv, radius)
+    counts = np.fromiter((len(n) for n in neighbours), int, len(neighbours))
+    if counts.sum() == 0:
+        return np.zeros(0, int), np.zeros(0, int)
+    pi = np.repeat(np.arange(len(point_uv)), counts)
+    fi = np.fromiter((f for n in neighbours for f in n), int, counts.sum())
+    dist = hamming(point_descriptors[pi], features.descriptors[fi])
+    good = dist <= max_hamming
+    pi, fi, dist = pi[good], fi[good], dist[good]
+    # Best feature per point, then best point per feature.
+    pi, fi, dist = _best_per(pi, fi, dist)
+    fi, pi, dist = _best_per(fi, pi, dist)
+    return fi, pi
+
+
+def _best_per(a, b, dist):
+    """Keeps, for each value in `a`, the pair (a, b) with the smallest distance."""
+    order = np.lexsort((dist, a))
+    a, b, dist = a[order], b[order], dist[order]
+    first = np.concatenate([[True], a[1:] != a[:-1]]) if len(a) else np.zeros(0, bool)
+    return a[first], b[first], dist[first]
+
+
+def feature_tree(features):
+    return cKDTree(features.uv) if len(features) else None
+
+
+def _to_rvec_tvec(T_MC):
+    T_CM = invert(T_MC)
+    rvec, _ = cv2.Rodrigues(T_CM[:3, :3])
+    return rvec, T_CM[:3, 3].reshape(3, 1).copy()
+
+
+def _from_rvec_tvec(rvec, tvec):
+    T_CM = np.eye(4)
+    T_CM[:3, :3] = cv2.Rodrigues(rvec)[0]
+    T_CM[:3, 3] = tvec.ravel()
+    return invert(T_CM)
+
+
+def reprojection_errors(rig, T_MC, points_M, uv):
+    u, v, z, _ = project_into(rig, T_MC, points_M, margin=-1e9)
+    err = np.hypot(u - uv[:, 0], v - uv[:, 1])
+    err[z <= 0] = np.inf
+    return err
+
+
+def estimate_pose(rig, points_M, uv, T_guess, threshold_px=2.5, ransac=True, seed=0):
+    """Camera pose from 2D-3D matches: PnP RANSAC around the guess, then LM on the inliers.
+
+    Returns (T_MC, inlier mask) or (None, None) when there are too few inliers.
+    """
+    n = len(points_M)
+    if n < 6:
+        return None, None
+    rvec, tvec = _to_rvec_tvec(T_guess)
+    obj = np.ascontiguousarray(points_M, np.float64)
+    img = np.ascontiguousarray(uv, np.float64)
+    if ransac:
+        cv2.setRNGSeed(seed)  # OpenCV's RANSAC sampling, for reproducible runs
+        ok, rvec, tvec, inliers = cv2.solvePnPRansac(obj, img, rig.K, None, rvec, tvec, useExtrinsicGuess=True,
+                                                     iterationsCount=100, reprojectionError=threshold_px,
+                                                     confidence=0.999, flags=cv2.SOLVEPNP_ITERATIVE)
+        if not ok or inliers is None or len(inliers) < 6:
+            return None, None
+        mask = np.zeros(n, bool)
+        mask[inliers.ravel()] = True
+    else:
+        mask = np.ones(n, bool)
+    rvec, tvec = cv2.solvePnPRefineLM(obj[mask], img[mask], rig.K, None, rvec, tvec)
+    T = _from_rvec_tvec(rvec, tvec)
+    mask = reprojection_errors(rig, T, obj, img) < threshold_px
+    if mask.sum() < 6:
+        return None, None
+    rvec, tvec = cv2.solvePnPRefineLM(obj[mask], img[mask], rig.K, None, rvec, tvec)
+    T = _from_rvec_tvec(rvec, tvec)
+    return T, reprojection_errors(rig, T, obj, img) < threshold_px
