@@ -16,12 +16,12 @@ import cv2
 import gtsam
 import numpy as np
 
-from ts_drake.slam.backend import BackEndConfig, local_bundle_adjustment
+from ts_drake.slam.backend import CHI2_STEREO_95, BackEndConfig, local_bundle_adjustment
 from ts_drake.slam.camera_model import StereoRig
 from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
 from ts_drake.slam.map import Keyframe, SlamMap
 from ts_drake.slam.tracking import (estimate_pose, feature_tree, invert, match_by_projection, project_into,
-                                    transform)
+                                    refine_pose_stereo, transform)
 
 
 @dataclass
@@ -39,11 +39,20 @@ class SlamConfig:
     min_tracked: int = 25
     # Features with depth needed to initialise the map.
     min_initial_points: int = 60
-    # Keyframe when tracking falls below this fraction of the last keyframe's points,
-    # below `keyframe_min_tracked` points, or `keyframe_max_interval` frames have passed.
+    # Keyframe when tracking falls below this fraction of the points tracked at the last
+    # keyframe (at most every `keyframe_min_interval` frames), below `keyframe_min_tracked`
+    # points, or when `keyframe_max_interval` frames have passed.
     keyframe_ratio: float = 0.7
-    keyframe_min_tracked: int = 150
+    keyframe_min_tracked: int = 60
+    keyframe_min_interval: int = 3
     keyframe_max_interval: int = 15
+    # New map points: every unmatched feature closer than `close_depth_m` [m] (stereo depth
+    # farther away is biased by its small disparity: 3.7 px at 7 m with the paper's rig), plus
+    # the closest farther ones until the keyframe sees `keyframe_target_points`.
+    close_depth_m: float = 7.0
+    keyframe_target_points: int = 250
+    # While lost, the pose is extrapolated with the last velocity for at most this long [s], then held.
+    lost_extrapolation_s: float = 0.5
     # Relocalisation: map points within this distance of the last good camera position [m].
     relocalise_radius_m: float = 6.0
 
@@ -99,7 +108,7 @@ class StereoSlam:
         self.T_last = None  # last estimated pose
         self.T_good = None  # last pose tracked for sure
         self.velocity = None  # se(3) twist per second of the camera, in its own frame
-        self.last_time = None
+        self.last_time = self.last_good_time = None
         self.last_keyframe_frame = -1
         self.last_keyframe_tracked = 0
         self.lost = False
@@ -143,7 +152,7 @@ class StereoSlam:
         T = np.eye(4)
         ids = self._new_keyframe(frame, T, features, empty, empty)
         self.T_last = self.T_good = T
-        self.last_time = time_s
+        self.last_time = self.last_good_time = time_s
         self.velocity = np.zeros(6)
         return self._result(frame, time_s, "initialised", T, ids, features.uv[with_depth], timings)
 
@@ -165,6 +174,8 @@ class StereoSlam:
             relocalised = T is not None
         if T is None:
             self._mark_lost()
+            if time_s - self.last_good_time > cfg.lost_extrapolation_s:
+                self.velocity = np.zeros(6)
             self.T_last = T_guess  # keep predicting; reported as lost, never as tracked
             self.last_time = time_s
             return self._result(frame, time_s, "lost", T_guess, np.zeros(0, int), np.zeros((0, 2)), timings)
@@ -187,7 +198,7 @@ class StereoSlam:
         if dt > 0:
             self.velocity = gtsam.Pose3.Logmap(gtsam.Pose3(invert(self.T_last) @ T)) / dt
         self.T_last = self.T_good = T
-        self.last_time = time_s
+        self.last_time = self.last_good_time = time_s
         keep = points.alive[pids]
         return self._result(frame, time_s, status, T, pids[keep], features.uv[fi[keep]], timings)
 
@@ -222,11 +233,18 @@ class StereoSlam:
                                      cfg.max_hamming)
         if len(fi) < cfg.min_tracked:
             return None, None, None
-        T2, inliers = estimate_pose(self.rig, points.position[ids[pi]], features.uv[fi], T,
-                                    cfg.inlier_threshold_px, ransac=False)
-        if T2 is None or inliers.sum() < cfg.min_tracked:
+        # Motion-only bundle adjustment with the stereo observations, twice to drop outliers.
+        sigma = self.config.frontend.scale_factor ** features.octave[fi]
+        inliers = np.ones(len(fi), bool)
+        for _ in range(2):
+            T2, error = refine_pose_stereo(self.rig, T, points.position[ids[pi[inliers]]], features.uv[fi[inliers]],
+                                           features.u_right[fi[inliers]], sigma[inliers])
+            keep = error < np.sqrt(CHI2_STEREO_95)
+            inliers[np.nonzero(inliers)[0][~keep]] = False
+            T = T2
+        if inliers.sum() < cfg.min_tracked:
             return None, None, None
-        return T2, fi[inliers], ids[pi[inliers]]
+        return T, fi[inliers], ids[pi[inliers]]
 
     def _relocalise(self, features, tree):
         """Descriptor matching against the map points near the last good pose, PnP RANSAC without a guess."""
@@ -258,15 +276,19 @@ class StereoSlam:
     # -- mapping --------------------------------------------------------------------------
     def _needs_keyframe(self, frame, tracked):
         cfg = self.config
-        return (frame - self.last_keyframe_frame >= cfg.keyframe_max_interval
-                or tracked < cfg.keyframe_min_tracked
-                or tracked < cfg.keyframe_ratio * self.last_keyframe_tracked)
+        since = frame - self.last_keyframe_frame
+        return (since >= cfg.keyframe_max_interval or tracked < cfg.keyframe_min_tracked
+                or (since >= cfg.keyframe_min_interval and tracked < cfg.keyframe_ratio * self.last_keyframe_tracked))
 
     def _new_keyframe(self, frame, T, features, tracked_fi, tracked_ids):
         """Keyframe with the tracked points and new points from unmatched features with depth."""
         slam_map, points = self.map, self.map.points
         index = len(slam_map.keyframes)
-        new_fi = np.setdiff1d(np.nonzero(np.isfinite(features.depth))[0], tracked_fi)
+        candidates = np.setdiff1d(np.nonzero(np.isfinite(features.depth))[0], tracked_fi)
+        candidates = candidates[np.argsort(features.depth[candidates], kind="stable")]
+        n_close = int(np.sum(features.depth[candidates] < self.config.close_depth_m))
+        n_new = max(n_close, self.config.keyframe_target_points - len(tracked_fi))
+        new_fi = np.sort(candidates[:n_new])
         p_C = self.rig.backproject(features.uv[new_fi, 0], features.uv[new_fi, 1], features.depth[new_fi])
         new_ids = points.add(transform(T, p_C), features.descriptors[new_fi], frame, index)
         fi = np.concatenate([tracked_fi, new_fi]).astype(int)

@@ -33,12 +33,14 @@ class FrontEndConfig:
     stereo_row_tolerance: float = 2.0
     stereo_max_hamming: int = 75
     min_depth: float = 0.25
-    max_depth: float = 15.0
+    max_depth: float = 20.0
     # Sub-pixel refinement (Lucas-Kanade from the descriptor match): half window [px],
     # largest accepted drift off the row [px] and largest shift from the match [px].
     refine_half_window: int = 7
     refine_max_row_drift: float = 0.5
     refine_max_shift: float = 3.0
+    # Largest left -> right -> left round-trip error of an accepted match [px].
+    refine_max_round_trip: float = 0.2
 
 
 @dataclass
@@ -123,9 +125,15 @@ def _refine_right(left, right, uL, v, uR, config):
         left, right, p_left, p_right.copy(), winSize=(size, size), maxLevel=0,
         flags=cv2.OPTFLOW_USE_INITIAL_FLOW,
         criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 20, 0.01))
+    # Left-right consistency: tracking the refined point back must land where it started,
+    # which rejects matches straddling a depth edge.
+    p_back, status_back, _ = cv2.calcOpticalFlowPyrLK(
+        right, left, p_new, p_left.copy(), winSize=(size, size), maxLevel=0, flags=cv2.OPTFLOW_USE_INITIAL_FLOW,
+        criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 20, 0.01))
     refined = p_new[:, 0].astype(float)
-    bad = ((status[:, 0] == 0) | (np.abs(p_new[:, 1] - v) > config.refine_max_row_drift)
-           | (np.abs(refined - uR) > config.refine_max_shift))
+    bad = ((status[:, 0] == 0) | (status_back[:, 0] == 0) | (np.abs(p_new[:, 1] - v) > config.refine_max_row_drift)
+           | (np.abs(refined - uR) > config.refine_max_shift)
+           | (np.linalg.norm(p_back - p_left, axis=1) > config.refine_max_round_trip))
     refined[bad] = np.nan
     return refined
 

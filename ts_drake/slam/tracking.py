@@ -115,3 +115,49 @@ def estimate_pose(rig, points_M, uv, T_guess, threshold_px=2.5, ransac=True, see
     rvec, tvec = cv2.solvePnPRefineLM(obj[mask], img[mask], rig.K, None, rvec, tvec)
     T = _from_rvec_tvec(rvec, tvec)
     return T, reprojection_errors(rig, T, obj, img) < threshold_px
+
+
+def _skew(p):
+    """Stacked skew-symmetric matrices of the rows of p (N x 3 -> N x 3 x 3)."""
+    z = np.zeros(len(p))
+    return np.stack([np.stack([z, -p[:, 2], p[:, 1]], 1), np.stack([p[:, 2], z, -p[:, 0]], 1),
+                     np.stack([-p[:, 1], p[:, 0], z], 1)], 1)
+
+
+def refine_pose_stereo(rig, T_MC, points_M, uv, u_right, sigma, iterations=8, huber_k=2.447):
+    """Motion-only bundle adjustment: Gauss-Newton on (uL, v[, uR]) reprojection errors with a Huber loss.
+
+    Observations with a stereo match constrain depth through uR; the others
+    contribute (uL, v) only. `sigma` is the per-observation pixel noise.
+    Returns the refined T_MC and the whitened error norm of each observation.
+    """
+    T_CM = invert(T_MC)
+    stereo = np.isfinite(u_right)
+    fx, fy, b = rig.fx, rig.fy, rig.baseline
+    for _ in range(iterations):
+        p = transform(T_CM, points_M)
+        x, y, z = p[:, 0], p[:, 1], np.maximum(p[:, 2], 1e-6)
+        r = np.stack([fx * x / z + rig.cx - uv[:, 0], fy * y / z + rig.cy - uv[:, 1],
+                      np.where(stereo, fx * (x - b) / z + rig.cx - u_right, 0.0)], 1) / sigma[:, None]
+        d = np.zeros((len(p), 3, 3))
+        d[:, 0, 0], d[:, 0, 2] = fx / z, -fx * x / z**2
+        d[:, 1, 1], d[:, 1, 2] = fy / z, -fy * y / z**2
+        d[:, 2, 0], d[:, 2, 2] = fx / z, -fx * (x - b) / z**2
+        d[~stereo, 2] = 0.0
+        J = np.concatenate([d, -d @ _skew(p)], axis=2) / sigma[:, None, None]  # d r / d (rho, omega)
+        norm = np.linalg.norm(r, axis=1)
+        w = np.where(norm <= huber_k, 1.0, huber_k / np.maximum(norm, 1e-12))
+        H = np.einsum("n,nij,nik->jk", w, J, J)
+        g = np.einsum("n,nij,ni->j", w, J, r)
+        step = -np.linalg.solve(H + 1e-9 * np.eye(6), g)
+        update = np.eye(4)
+        update[:3, :3] = cv2.Rodrigues(step[3:])[0]
+        update[:3, 3] = step[:3]
+        T_CM = update @ T_CM
+        if np.linalg.norm(step) < 1e-8:
+            break
+    p = transform(T_CM, points_M)
+    z = np.maximum(p[:, 2], 1e-6)
+    r = np.stack([fx * p[:, 0] / z + rig.cx - uv[:, 0], fy * p[:, 1] / z + rig.cy - uv[:, 1],
+                  np.where(stereo, fx * (p[:, 0] - b) / z + rig.cx - u_right, 0.0)], 1) / sigma[:, None]
+    return invert(T_CM), np.linalg.norm(r, axis=1)
