@@ -34,7 +34,7 @@ BAD = {
     "negative rate": ("{camera: {rate_hz: -30}}", "camera.rate_hz must be a positive number"),
     "zero resolution": ("{camera: {width: 0}}", "camera.width must be a positive integer"),
     "bad mode": ("{camera: {mode: mono}}", "camera.mode must be one of stereo, rgbd"),
-    "not built": ("{method: ts}", "method 'ts' is not built yet (available: po, ro)"),
+    "not built": ("{method: ts}", "method 'ts' is not built yet (available: po, ro, slam)"),
     "unknown method": ("{method: gps}", "unknown method 'gps'"),
     "malformed yaml": ("{method: [po", "malformed YAML"),
     "not a mapping": ("[1, 2]", "expected a mapping"),

@@ -18,12 +18,13 @@ from ts_drake.control.pose_controller import PoseControllerConfig
 from ts_drake.plant.unicycle import PlantConfig
 from ts_drake.sensors.camera import CameraConfig
 from ts_drake.sensors.pose_sources import GroundTruthPoseConfig, OdometryConfig
+from ts_drake.slam.system import SlamSystemConfig
 from ts_drake.trajectory.near_identity import NearIdentityConfig
 from ts_drake.trajectory.templates import TEMPLATES
 
-METHODS = ("po", "ro")  # built
-PLANNED_METHODS = ("slam", "ts", "ts_po", "vs_plus")  # the paper's other methods, not built yet
-IMAGE_METHODS = ()  # methods whose controller consumes camera images
+METHODS = ("po", "ro", "slam")  # built
+PLANNED_METHODS = ("ts", "ts_po", "vs_plus")  # the paper's other methods, not built yet
+IMAGE_METHODS = ("slam",)  # methods whose controller consumes camera images
 
 
 class ScenarioError(ValueError):
@@ -69,8 +70,8 @@ class OutputConfig:
 
 @dataclass
 class Scenario:
-    # Tracking method: "po" (pose-based on ground truth) or "ro" (pose-based on wheel
-    # odometry); "slam", "ts", "ts_po" and "vs_plus" are planned.
+    # Tracking method: "po" (pose-based on ground truth), "ro" (on wheel odometry) or
+    # "slam" (on the stereo SLAM estimate); "ts", "ts_po" and "vs_plus" are planned.
     method: str = "po"
     # Seed of every random source in the diagram (plant slip, sensor noise, pixel noise).
     random_seed: int = 0
@@ -86,6 +87,8 @@ class Scenario:
     ground_truth: GroundTruthPoseConfig = field(default_factory=GroundTruthPoseConfig)
     # Wheel-odometry pose source of "ro".
     odometry: OdometryConfig = field(default_factory=OdometryConfig)
+    # The SLAM estimator of "slam" (and, later, of trajectory servoing).
+    slam: SlamSystemConfig = field(default_factory=SlamSystemConfig)
     # Pose-based tracking law (eq. 14).
     pose_controller: PoseControllerConfig = field(default_factory=PoseControllerConfig)
     # When a run is declared failed.
@@ -225,6 +228,8 @@ def validate(s: Scenario):
     c = s.camera
     _require(c.mode in ("stereo", "rgbd"), f"camera.mode must be one of stereo, rgbd, got '{c.mode}'")
     _require(c.enabled in ("auto", "on", "off"), f"camera.enabled must be one of auto, on, off, got '{c.enabled}'")
+    _require(not (c.enabled == "off" and s.method in IMAGE_METHODS),
+             f"camera.enabled is 'off' but method '{s.method}' needs the camera images")
     _positive(c.rate_hz, "camera.rate_hz", " [Hz]")
     for name in ("width", "height"):
         value = getattr(c, name)
@@ -244,6 +249,8 @@ def validate(s: Scenario):
     _positive(s.odometry.rate_hz, "odometry.rate_hz", " [Hz]")
     for name in ("encoder_noise", "wheel_radius_error", "wheel_separation_error"):
         _non_negative(getattr(s.odometry, name), f"odometry.{name}")
+    _require(0 <= s.slam.latency < 1.0 / c.rate_hz,
+             f"slam.latency must be in [0, {1.0 / c.rate_hz:.4f}) s (below the frame period), got {s.slam.latency!r}")
     _positive(s.failure.max_position_error_m, "failure.max_position_error_m", " [m]")
     _non_negative(s.failure.min_wall_distance_m, "failure.min_wall_distance_m")
     _positive(s.outputs.replay_rate_hz, "outputs.replay_rate_hz", " [Hz]")

@@ -1,9 +1,10 @@
 """Builds and runs the closed-loop diagram of a Scenario.
 
-    TrajectorySource --g*, u*--> PoseTrackingController --u--> UnicyclePlant --pose--> geometry, cameras
-                                        ^                          |
-                                        +---- pose source <--------+   (po: GroundTruthPoseSensor,
-                                                                           ro: WheelOdometry)
+    TrajectorySource --g*, u*--> PoseTrackingController --u--> UnicyclePlant --pose--> geometry --> cameras
+                                        ^                          |                                 |
+                                        +---- pose source <--------+                                 |
+                                              po: GroundTruthPoseSensor, ro: WheelOdometry,          |
+                                              slam: SlamEstimatorSystem <----- images ---------------+
 """
 
 import time
@@ -19,10 +20,11 @@ from ts_drake import metrics
 from ts_drake.control.pose_controller import PoseTrackingController
 from ts_drake.plant.geometry import add_scene_geometry
 from ts_drake.plant.unicycle import UnicyclePlant
-from ts_drake.scenario import Scenario, uses_camera, world_sdf
+from ts_drake.scenario import IMAGE_METHODS, Scenario, uses_camera, world_sdf
 from ts_drake.sensors.camera import add_cameras
 from ts_drake.sensors.frame_grabber import CameraFrameGrabber
 from ts_drake.sensors.pose_sources import GroundTruthPoseSensor, WheelOdometry
+from ts_drake.slam.system import SlamEstimatorSystem, slam_metrics
 from ts_drake.trajectory.desired import make_desired_trajectory
 from ts_drake.trajectory.source import TrajectorySource
 from ts_drake.trajectory.templates import TEMPLATES
@@ -52,10 +54,13 @@ class Loop:
     estimate_log: object
     frame_grabber: CameraFrameGrabber | None = None
     meshcat_visualizer: MeshcatVisualizer | None = None
+    slam: SlamEstimatorSystem | None = None
 
 
-def add_pose_source(builder, scenario, plant):
-    """The pose the pose-based controller feeds back on."""
+def add_pose_source(builder, scenario, plant, slam):
+    """The pose the pose-based controller feeds back on; returns (system, rate, offset)."""
+    if scenario.method == "slam":
+        return slam, scenario.camera.rate_hz, scenario.slam.latency
     if scenario.method == "po":
         source = builder.AddSystem(GroundTruthPoseSensor(scenario.ground_truth, scenario.random_seed))
         source.set_name("ground_truth_pose")
@@ -67,22 +72,27 @@ def add_pose_source(builder, scenario, plant):
         builder.Connect(plant.wheel_rates_output, source.wheel_rates_input)
         rate = scenario.odometry.rate_hz
     builder.Connect(plant.pose_output, source.true_pose_input)
-    return source, rate
+    return source, rate, 0.0
 
 
-def add_camera_pipeline(builder, scenario, geometry):
-    """The cameras on the robot and the grabber that renders each frame once."""
+def add_camera_consumer(builder, scenario, geometry, start_pose):
+    """The cameras on the robot and the one system that samples them (rendering each frame once):
+    the SLAM estimator for methods that use images, else a frame grabber (for timing)."""
     config = scenario.camera
     sensors = add_cameras(builder, geometry.scene_graph, geometry.base_frame_id, config)
-    grabber = builder.AddSystem(CameraFrameGrabber(config.rate_hz, config.mode, config.pixel_noise_std,
-                                                   scenario.random_seed))
-    grabber.set_name("camera_frame_grabber")
-    builder.Connect(sensors["left"].color_image_output_port(), grabber.left_input)
-    if config.mode == "stereo":
-        builder.Connect(sensors["right"].color_image_output_port(), grabber.right_input)
+    if scenario.method in IMAGE_METHODS:
+        consumer = builder.AddSystem(SlamEstimatorSystem(config, scenario.slam, start_pose, scenario.random_seed))
+        consumer.set_name("slam_estimator")
     else:
-        builder.Connect(sensors["left"].depth_image_32F_output_port(), grabber.depth_input)
-    return grabber
+        consumer = builder.AddSystem(CameraFrameGrabber(config.rate_hz, config.mode, config.pixel_noise_std,
+                                                        scenario.random_seed))
+        consumer.set_name("camera_frame_grabber")
+    builder.Connect(sensors["left"].color_image_output_port(), consumer.left_input)
+    if config.mode == "stereo":
+        builder.Connect(sensors["right"].color_image_output_port(), consumer.right_input)
+    else:
+        builder.Connect(sensors["left"].depth_image_32F_output_port(), consumer.depth_input)
+    return consumer
 
 
 def build_loop(scenario: Scenario, meshcat=None):
@@ -96,25 +106,26 @@ def build_loop(scenario: Scenario, meshcat=None):
                                             trajectory.twist(0.0)))
     plant.set_name("unicycle_plant")
 
-    pose_source, pose_rate = add_pose_source(builder, scenario, plant)
+    camera_consumer = visualizer = None
+    if uses_camera(scenario) or meshcat is not None:
+        geometry = add_scene_geometry(builder, world_sdf(scenario))
+        builder.Connect(plant.pose_output, geometry.to_pose.get_input_port())
+        if uses_camera(scenario):
+            camera_consumer = add_camera_consumer(builder, scenario, geometry, trajectory.pose(0.0))
+        if meshcat is not None:
+            params = MeshcatVisualizerParams(publish_period=1.0 / scenario.outputs.replay_rate_hz,
+                                             role=Role.kIllustration)
+            visualizer = MeshcatVisualizer.AddToBuilder(builder, geometry.scene_graph, meshcat, params)
+
+    slam = camera_consumer if isinstance(camera_consumer, SlamEstimatorSystem) else None
+    pose_source, pose_rate, offset = add_pose_source(builder, scenario, plant, slam)
     controller = builder.AddSystem(PoseTrackingController(scenario.pose_controller, pose_rate,
-                                                          trajectory.twist(0.0)))
+                                                          trajectory.twist(0.0), offset))
     controller.set_name("pose_controller")
     builder.Connect(pose_source.pose_output, controller.pose_input)
     builder.Connect(source.pose_output, controller.desired_pose_input)
     builder.Connect(source.twist_output, controller.desired_twist_input)
     builder.Connect(controller.command_output, plant.command_input)
-
-    grabber = visualizer = None
-    if uses_camera(scenario) or meshcat is not None:
-        geometry = add_scene_geometry(builder, world_sdf(scenario))
-        builder.Connect(plant.pose_output, geometry.to_pose.get_input_port())
-        if uses_camera(scenario):
-            grabber = add_camera_pipeline(builder, scenario, geometry)
-        if meshcat is not None:
-            params = MeshcatVisualizerParams(publish_period=1.0 / scenario.outputs.replay_rate_hz,
-                                             role=Role.kIllustration)
-            visualizer = MeshcatVisualizer.AddToBuilder(builder, geometry.scene_graph, meshcat, params)
 
     log_period = scenario.outputs.log_period
     pose_log = LogVectorOutput(plant.pose_output, builder, log_period)
@@ -122,8 +133,9 @@ def build_loop(scenario: Scenario, meshcat=None):
     command_log = LogVectorOutput(controller.command_output, builder, scenario.plant.time_step)
     diagram = builder.Build()
     diagram.set_name("ts_drake")
+    grabber = camera_consumer if isinstance(camera_consumer, CameraFrameGrabber) else None
     return Loop(diagram, trajectory, plant, pose_source, controller, pose_log, command_log, estimate_log,
-                grabber, visualizer)
+                grabber, visualizer, slam)
 
 
 @dataclass
@@ -210,6 +222,8 @@ def run(scenario: Scenario, replay=None, progress=True):
         "failed": bool(reasons),
         "failure_reason": reasons[0] if reasons else "",
     }
+    if loop.slam is not None and loop.slam.estimates:
+        result_metrics.update(slam_metrics(loop.slam, times, actual, loop.trajectory.length))
     if loop.frame_grabber is not None and loop.frame_grabber.render_seconds:
         result_metrics["render_ms_median"] = 1e3 * float(np.median(loop.frame_grabber.render_seconds))
         result_metrics["frames"] = len(loop.frame_grabber.render_seconds)

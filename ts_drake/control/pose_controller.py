@@ -32,14 +32,15 @@ class PoseTrackingController(LeafSystem):
     `desired_pose`, `desired_twist`. Output: `command` (v, w).
     """
 
-    def __init__(self, config: PoseControllerConfig, rate_hz: float, initial_command=(0.0, 0.0)):
+    def __init__(self, config: PoseControllerConfig, rate_hz: float, initial_command=(0.0, 0.0), offset=0.0):
         super().__init__()
         self._config = config
         self.pose_input = self.DeclareVectorInputPort("pose", 3)
         self.desired_pose_input = self.DeclareVectorInputPort("desired_pose", 3)
         self.desired_twist_input = self.DeclareVectorInputPort("desired_twist", 2)
         state = self.DeclareDiscreteState(BasicVector(np.asarray(initial_command, float)))
-        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate_hz, 0.0, self._update)
+        # `offset` lets it act when its pose source publishes (SLAM: one latency after each image).
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate_hz, offset, self._update)
         self.command_output = self.DeclareStateOutputPort("command", state)
 
     def _update(self, context, discrete_state):

@@ -8,9 +8,6 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageDepth32F, ImageRgba8U
 
-from ts_drake.noise import SeededNoise
-
-
 @dataclass(frozen=True)
 class CameraFrame:
     """One synchronised capture. Arrays are read-only; `index` -1 means no frame yet."""
@@ -25,9 +22,7 @@ class CameraFrame:
         # Immutable: Drake copies abstract state on every update, and images are large.
         return self
 
-
 EMPTY_FRAME = CameraFrame(-1, -np.inf, np.zeros((0, 0, 3), np.uint8))
-
 
 def add_pixel_noise(image, sigma, rng):
     """Adds Gaussian noise of `sigma` grey levels, clipped to uint8."""
@@ -36,11 +31,34 @@ def add_pixel_noise(image, sigma, rng):
     noisy = image.astype(np.float32) + rng.normal(0.0, sigma, image.shape).astype(np.float32)
     return np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
 
-
 def _readonly(array):
     array.setflags(write=False)
     return array
 
+def declare_image_inputs(system, mode):
+    """Declares `left_image` and `right_image` (stereo) or `depth_image` (rgbd) on `system`."""
+    left = system.DeclareAbstractInputPort("left_image", AbstractValue.Make(ImageRgba8U()))
+    if mode == "stereo":
+        return left, system.DeclareAbstractInputPort("right_image", AbstractValue.Make(ImageRgba8U())), None
+    return left, None, system.DeclareAbstractInputPort("depth_image", AbstractValue.Make(ImageDepth32F()))
+
+def capture_frame(context, left_input, right_input, depth_input, rate_hz, pixel_noise_std, seed):
+    """Evaluates the image inputs once (this renders them) into a CameraFrame; returns (frame, seconds)."""
+    k = int(round(context.get_time() * rate_hz))
+    rng = np.random.default_rng([seed, 0xCA3E, k])
+    start = time.perf_counter()
+    left = np.array(left_input.Eval(context).data[:, :, :3])
+    right = depth = None
+    if right_input is not None:
+        right = np.array(right_input.Eval(context).data[:, :, :3])
+    else:
+        depth = np.array(depth_input.Eval(context).data[:, :, 0])
+    seconds = time.perf_counter() - start
+    left = _readonly(add_pixel_noise(left, pixel_noise_std, rng))
+    if right is not None:
+        right = _readonly(add_pixel_noise(right, pixel_noise_std, rng))
+    frame = CameraFrame(k, context.get_time(), left, right, None if depth is None else _readonly(depth))
+    return frame, seconds
 
 class CameraFrameGrabber(LeafSystem):
     """At `rate_hz`, evaluates the image inputs (which renders them) and stores a CameraFrame.
@@ -57,29 +75,13 @@ class CameraFrameGrabber(LeafSystem):
         self._pixel_noise_std = pixel_noise_std
         self._seed = seed
         self.render_seconds = []
-        self.left_input = self.DeclareAbstractInputPort("left_image", AbstractValue.Make(ImageRgba8U()))
-        self.right_input = self.depth_input = None
-        if mode == "stereo":
-            self.right_input = self.DeclareAbstractInputPort("right_image", AbstractValue.Make(ImageRgba8U()))
-        else:
-            self.depth_input = self.DeclareAbstractInputPort("depth_image", AbstractValue.Make(ImageDepth32F()))
+        self.left_input, self.right_input, self.depth_input = declare_image_inputs(self, mode)
         index = self.DeclareAbstractState(AbstractValue.Make(EMPTY_FRAME))
         self.DeclarePeriodicUnrestrictedUpdateEvent(1.0 / rate_hz, 0.0, self._capture)
         self.frame_output = self.DeclareStateOutputPort("frame", index)
 
     def _capture(self, context, state):
-        k = int(round(context.get_time() * self._rate_hz))
-        rng = np.random.default_rng([self._seed, 0xCA3E, k])
-        start = time.perf_counter()
-        left = np.array(self.left_input.Eval(context).data[:, :, :3])
-        right = depth = None
-        if self.right_input is not None:
-            right = np.array(self.right_input.Eval(context).data[:, :, :3])
-        else:
-            depth = np.array(self.depth_input.Eval(context).data[:, :, 0])
-        self.render_seconds.append(time.perf_counter() - start)
-        left = _readonly(add_pixel_noise(left, self._pixel_noise_std, rng))
-        if right is not None:
-            right = _readonly(add_pixel_noise(right, self._pixel_noise_std, rng))
-        frame = CameraFrame(k, context.get_time(), left, right, None if depth is None else _readonly(depth))
+        frame, seconds = capture_frame(context, self.left_input, self.right_input, self.depth_input, self._rate_hz,
+                                       self._pixel_noise_std, self._seed)
+        self.render_seconds.append(seconds)
         state.get_mutable_abstract_state(0).set_value(frame)
