@@ -110,3 +110,14 @@ def test_diagram_svg(tmp_path):
     svg = out.read_text()
     for system in ("trajectory_source", "unicycle_plant", "ground_truth_pose", "pose_controller"):
         assert system in svg
+
+
+def test_slam_closes_the_loop_on_the_short_straight():
+    m, result = metrics_of("method: slam, trajectory: {name: SS}")
+    assert not m["failed"] and m["tracking_lost"] == 0
+    assert m["slam_ate_cm"] < 2.0 and m["slam_drift_pct"] < 1.0
+    assert m["ale_cm"] < 3.0 and m["te_cm"] < 5.0
+    assert m["feature_lifetime_frames"] > 5 and m["keyframes"] > 3
+    # The controller saw the published estimate, which differs from the truth but not by much.
+    error = np.linalg.norm(result.estimate[:, :2] - result.actual[:, :2], axis=1)
+    assert 0 < np.median(error) < 0.03

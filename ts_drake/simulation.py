@@ -231,5 +231,7 @@ def run(scenario: Scenario, replay=None, progress=True):
     html = None
     if meshcat is not None:
         from ts_drake.report.replay import finish_replay
-        html = finish_replay(meshcat, loop.meshcat_visualizer, loop.trajectory, actual)
+        estimated = estimate if scenario.method != "po" else None
+        cloud = loop.slam.map_points_in_world() if loop.slam is not None else None
+        html = finish_replay(meshcat, loop.meshcat_visualizer, loop.trajectory, actual, estimated, cloud)
     return RunResult(result_metrics, times, actual, desired, estimate, command_times, command, loop.trajectory, html)

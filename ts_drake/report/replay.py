@@ -2,9 +2,12 @@
 
 import numpy as np
 from pydrake.geometry import Rgba
+from pydrake.perception import PointCloud
 
 DESIRED_COLOUR = Rgba(0.1, 0.8, 0.1, 1.0)
 ACTUAL_COLOUR = Rgba(0.9, 0.1, 0.1, 1.0)
+ESTIMATE_COLOUR = Rgba(0.1, 0.3, 1.0, 1.0)
+MAP_POINT_COLOUR = Rgba(1.0, 0.85, 0.1, 1.0)
 LINE_HEIGHT = 0.03  # lines float just above the floor
 
 
@@ -15,12 +18,18 @@ def _polyline(poses_xy):
     return xyz
 
 
-def finish_replay(meshcat, visualizer, trajectory, actual_poses):
-    """Publishes the recording, adds the paths and returns the self-contained HTML."""
+def finish_replay(meshcat, visualizer, trajectory, actual_poses, estimate_poses=None, map_points_W=None):
+    """Publishes the recording, adds the paths (and the SLAM estimate and map) and returns the HTML."""
     visualizer.StopRecording()
     visualizer.PublishRecording()
     meshcat.SetLine("paths/desired", _polyline(trajectory.poses), 4.0, DESIRED_COLOUR)
     meshcat.SetLine("paths/driven", _polyline(actual_poses[::5]), 4.0, ACTUAL_COLOUR)
+    if estimate_poses is not None:
+        meshcat.SetLine("paths/estimate", _polyline(estimate_poses[::5]), 4.0, ESTIMATE_COLOUR)
+    if map_points_W is not None and len(map_points_W):
+        cloud = PointCloud(len(map_points_W))
+        cloud.mutable_xyzs()[:] = np.asarray(map_points_W, np.float32).T
+        meshcat.SetObject("slam/map_points", cloud, 0.04, MAP_POINT_COLOUR)
     # Look down at the path from above and behind its start.
     centre = trajectory.poses[:, :2].mean(axis=0)
     span = max(np.ptp(trajectory.poses[:, 0]), np.ptp(trajectory.poses[:, 1]), 4.0)

@@ -2,8 +2,9 @@
 
 The graph holds the window's keyframe poses X(k) and the map points L(j) they
 observe, joined by stereo reprojection factors with a Huber loss; the oldest
-keyframe of the window is held by a tight prior (stereo fixes the scale, so one
-pose fixes the gauge). Levenberg-Marquardt solves it; afterwards, observations
+keyframe of the window, and the older keyframes that also observe its points,
+are held by tight priors (stereo fixes the scale, so one pose fixes the gauge;
+the older ones keep the window consistent with the rest of the map). Levenberg-Marquardt solves it; afterwards, observations
 whose stereo reprojection error exceeds the 95 % chi-square bound are dropped.
 """
 
@@ -30,6 +31,8 @@ class BackEndConfig:
     iterations: int = 8
     # Measurement noise of a level-0 keypoint [px]; scaled by the pyramid scale per octave.
     pixel_sigma: float = 1.0
+    # Noise of the disparity of a level-0 stereo match [px] (Lucas-Kanade refined).
+    disparity_sigma: float = 0.15
     # Huber threshold on the whitened error.
     huber_k: float = 2.447
 
@@ -48,28 +51,50 @@ def local_bundle_adjustment(slam_map: SlamMap, rig: StereoRig, config: BackEndCo
     huber = gtsam.noiseModel.mEstimator.Huber.Create(config.huber_k)
     noise_by_octave = {}
     graph, values = gtsam.NonlinearFactorGraph(), gtsam.Values()
-    landmarks = set()
-    for kf in keyframes:
-        values.insert(X(kf.index), _pose3(kf.T_MC))
+
+    def noise(octave):
+        # uR comes from refining the match of the left patch, so its error is the keypoint's
+        # error plus a much smaller disparity error: (uL, uR, v) are correlated.
+        model = noise_by_octave.get(octave)
+        if model is None:
+            scale = scale_factor ** octave
+            s2, d2 = (config.pixel_sigma * scale) ** 2, (config.disparity_sigma * scale) ** 2
+            covariance = np.array([[s2, s2, 0.0], [s2, s2 + d2, 0.0], [0.0, 0.0, s2]])
+            model = noise_by_octave[octave] = gtsam.noiseModel.Robust.Create(
+                huber, gtsam.noiseModel.Gaussian.Covariance(covariance))
+        return model
+
+    def add_observations(kf, only=None):
         stereo = np.isfinite(kf.u_right) & points.alive[kf.point_ids]
+        if only is not None:
+            stereo &= np.isin(kf.point_ids, only)
         for pid, u, ur, v, octave in zip(kf.point_ids[stereo], kf.u_left[stereo], kf.u_right[stereo], kf.v[stereo],
                                          kf.octave[stereo]):
-            noise = noise_by_octave.get(octave)
-            if noise is None:
-                sigma = config.pixel_sigma * scale_factor ** octave
-                noise = noise_by_octave[octave] = gtsam.noiseModel.Robust.Create(
-                    huber, gtsam.noiseModel.Isotropic.Sigma(3, sigma))
-            graph.add(gtsam.GenericStereoFactor3D(gtsam.StereoPoint2(u, ur, v), noise, X(kf.index), L(pid), K))
-            if pid not in landmarks:
-                landmarks.add(pid)
-                values.insert(L(pid), points.position[pid])
-    oldest = keyframes[0]
-    graph.add(gtsam.PriorFactorPose3(X(oldest.index), _pose3(oldest.T_MC), gtsam.noiseModel.Isotropic.Sigma(6, 1e-6)))
+            graph.add(gtsam.GenericStereoFactor3D(gtsam.StereoPoint2(u, ur, v), noise(octave), X(kf.index), L(pid), K))
+
+    window = {kf.index for kf in keyframes}
+    local_points = np.unique(np.concatenate([kf.point_ids[np.isfinite(kf.u_right)] for kf in keyframes]))
+    local_points = local_points[points.alive[local_points]]
+    for kf in keyframes:
+        values.insert(X(kf.index), _pose3(kf.T_MC))
+        add_observations(kf)
+    # As in ORB-SLAM2, older keyframes that see the local points hold them in place (fixed poses).
+    fixed = [keyframes[0]]
+    for index in sorted({o for pid in local_points for o in slam_map.observers(pid)} - window)[-config.window:]:
+        kf = slam_map.keyframes[index]
+        values.insert(X(kf.index), _pose3(kf.T_MC))
+        add_observations(kf, only=local_points)
+        fixed.append(kf)
+    for kf in fixed:
+        graph.add(gtsam.PriorFactorPose3(X(kf.index), _pose3(kf.T_MC), gtsam.noiseModel.Isotropic.Sigma(6, 1e-6)))
+    landmarks = set(int(p) for p in local_points)
+    for pid in landmarks:
+        values.insert(L(pid), points.position[pid])
     params = gtsam.LevenbergMarquardtParams()
     params.setMaxIterations(config.iterations)
     result = gtsam.LevenbergMarquardtOptimizer(graph, values, params).optimize()
 
-    for kf in keyframes:
+    for kf in keyframes[1:]:
         kf.T_MC = result.atPose3(X(kf.index)).matrix()
     for pid in landmarks:
         points.position[pid] = result.atPoint3(L(pid))

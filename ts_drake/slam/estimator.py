@@ -234,11 +234,12 @@ class StereoSlam:
         if len(fi) < cfg.min_tracked:
             return None, None, None
         # Motion-only bundle adjustment with the stereo observations, twice to drop outliers.
-        sigma = self.config.frontend.scale_factor ** features.octave[fi]
+        scale = self.config.frontend.scale_factor ** features.octave[fi]
+        sigma, sigma_d = cfg.backend.pixel_sigma * scale, cfg.backend.disparity_sigma * scale
         inliers = np.ones(len(fi), bool)
         for _ in range(2):
             T2, error = refine_pose_stereo(self.rig, T, points.position[ids[pi[inliers]]], features.uv[fi[inliers]],
-                                           features.u_right[fi[inliers]], sigma[inliers])
+                                           features.u_right[fi[inliers]], sigma[inliers], sigma_d[inliers])
             keep = error < np.sqrt(CHI2_STEREO_95)
             inliers[np.nonzero(inliers)[0][~keep]] = False
             T = T2

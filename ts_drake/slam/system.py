@@ -87,6 +87,7 @@ class SlamEstimatorSystem(LeafSystem):
                                    camera.baseline, camera.width, camera.height)
         self.estimator = StereoSlam(rig, config.estimator, seed)
         self._X_RC = left_camera_pose(camera)
+        self._X_WM = None  # the map frame in the world, fixed when the map starts
         self._start = np.asarray(start_pose, float)
         self.results = []  # every SlamResult, for metrics and benchmarks (diagnostics, not state)
         self.estimates = []  # (image time, planar pose estimate) of every image
@@ -102,6 +103,13 @@ class SlamEstimatorSystem(LeafSystem):
         self.features_output = self.DeclareAbstractOutputPort(
             "features", lambda: AbstractValue.Make(_empty_features()),
             lambda c, out: out.set_value(self._published(c).features), prerequisites_of_calc=tickets)
+
+    def map_points_in_world(self):
+        """Positions of the live map points in the world frame (N x 3)."""
+        if self._X_WM is None:
+            return np.zeros((0, 3))
+        points = self.estimator.map.points
+        return self._X_WM.multiply(points.position[points.alive_ids].T).T
 
     def _published(self, context):
         previous, latest = context.get_abstract_state(self._state).get_value()

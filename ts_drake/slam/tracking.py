@@ -124,12 +124,14 @@ def _skew(p):
                      np.stack([-p[:, 1], p[:, 0], z], 1)], 1)
 
 
-def refine_pose_stereo(rig, T_MC, points_M, uv, u_right, sigma, iterations=8, huber_k=2.447):
-    """Motion-only bundle adjustment: Gauss-Newton on (uL, v[, uR]) reprojection errors with a Huber loss.
+def refine_pose_stereo(rig, T_MC, points_M, uv, u_right, sigma, sigma_disparity, iterations=8, huber_k=2.447):
+    """Motion-only bundle adjustment: Gauss-Newton on (uL, v[, disparity]) reprojection errors, Huber loss.
 
-    Observations with a stereo match constrain depth through uR; the others
-    contribute (uL, v) only. `sigma` is the per-observation pixel noise.
-    Returns the refined T_MC and the whitened error norm of each observation.
+    uR is measured by refining the match of the left patch, so its error is
+    uL's plus a small disparity error: the residuals (uL, v, uR - uL) are
+    independent with sigmas (sigma, sigma, sigma_disparity). Observations
+    without stereo contribute (uL, v) only. Returns the refined T_MC and the
+    whitened error norm of each observation.
     """
     T_CM = invert(T_MC)
     stereo = np.isfinite(u_right)
@@ -137,14 +139,15 @@ def refine_pose_stereo(rig, T_MC, points_M, uv, u_right, sigma, iterations=8, hu
     for _ in range(iterations):
         p = transform(T_CM, points_M)
         x, y, z = p[:, 0], p[:, 1], np.maximum(p[:, 2], 1e-6)
-        r = np.stack([fx * x / z + rig.cx - uv[:, 0], fy * y / z + rig.cy - uv[:, 1],
-                      np.where(stereo, fx * (x - b) / z + rig.cx - u_right, 0.0)], 1) / sigma[:, None]
+        r = _whitened(rig, p, uv, u_right, stereo, sigma, sigma_disparity)
         d = np.zeros((len(p), 3, 3))
         d[:, 0, 0], d[:, 0, 2] = fx / z, -fx * x / z**2
         d[:, 1, 1], d[:, 1, 2] = fy / z, -fy * y / z**2
-        d[:, 2, 0], d[:, 2, 2] = fx / z, -fx * (x - b) / z**2
+        d[:, 2, 2] = fx * b / z**2  # d(uR - uL) = d(-fx b / z)
+        d[:, :2] /= sigma[:, None, None]
+        d[:, 2] /= sigma_disparity[:, None]
         d[~stereo, 2] = 0.0
-        J = np.concatenate([d, -d @ _skew(p)], axis=2) / sigma[:, None, None]  # d r / d (rho, omega)
+        J = np.concatenate([d, -d @ _skew(p)], axis=2)  # d r / d (rho, omega)
         norm = np.linalg.norm(r, axis=1)
         w = np.where(norm <= huber_k, 1.0, huber_k / np.maximum(norm, 1e-12))
         H = np.einsum("n,nij,nik->jk", w, J, J)
@@ -156,8 +159,14 @@ def refine_pose_stereo(rig, T_MC, points_M, uv, u_right, sigma, iterations=8, hu
         T_CM = update @ T_CM
         if np.linalg.norm(step) < 1e-8:
             break
-    p = transform(T_CM, points_M)
-    z = np.maximum(p[:, 2], 1e-6)
-    r = np.stack([fx * p[:, 0] / z + rig.cx - uv[:, 0], fy * p[:, 1] / z + rig.cy - uv[:, 1],
-                  np.where(stereo, fx * (p[:, 0] - b) / z + rig.cx - u_right, 0.0)], 1) / sigma[:, None]
+    r = _whitened(rig, transform(T_CM, points_M), uv, u_right, stereo, sigma, sigma_disparity)
     return invert(T_CM), np.linalg.norm(r, axis=1)
+
+
+def _whitened(rig, p_C, uv, u_right, stereo, sigma, sigma_disparity):
+    z = np.maximum(p_C[:, 2], 1e-6)
+    ru = (rig.fx * p_C[:, 0] / z + rig.cx - uv[:, 0]) / sigma
+    rv = (rig.fy * p_C[:, 1] / z + rig.cy - uv[:, 1]) / sigma
+    measured = np.where(stereo, u_right - uv[:, 0], 0.0)
+    rd = np.where(stereo, (-rig.fx_baseline / z - measured) / sigma_disparity, 0.0)
+    return np.stack([ru, rv, rd], 1)

@@ -1,0 +1,160 @@
+"""The stereo SLAM estimator on rendered images: depth, persistent ids, faults, determinism, latency."""
+
+import cv2
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from ts_drake.scenario import Scenario, load_scenario
+from ts_drake.sensors.camera import camera_info, left_camera_pose, robot_pose_transform
+from ts_drake.simulation import build_loop, make_trajectory
+from ts_drake.slam.camera_model import StereoRig
+from ts_drake.slam.estimator import StereoSlam
+from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
+
+
+def rig_of(config):
+    info = camera_info(config)
+    return StereoRig.from_drake(info.focal_x(), info.focal_y(), info.center_x(), info.center_y(), config.baseline,
+                                config.width, config.height)
+
+
+@pytest.fixture(scope="module")
+def rig():
+    return rig_of(Scenario().camera)
+
+
+@pytest.fixture(scope="module")
+def lru():
+    return make_trajectory(load_scenario(None, "{trajectory: {name: LRU}}"))
+
+
+def bilinear(image, u, v):
+    """Bilinear interpolation at OpenCV pixel coordinates."""
+    u0, v0 = np.floor(u).astype(int), np.floor(v).astype(int)
+    a, b = u - u0, v - v0
+    return ((1 - a) * (1 - b) * image[v0, u0] + a * (1 - b) * image[v0, u0 + 1] + (1 - a) * b * image[v0 + 1, u0]
+            + a * b * image[v0 + 1, u0 + 1])
+
+
+def test_stereo_depth_matches_rendered_depth(camera_views, rig, lru):
+    frontend = FrontEnd(rig, FrontEndConfig())
+    errors = []
+    for t in np.arange(6.0, 70.0, 8.0):
+        camera_views.set_pose(lru.pose(t))
+        gray = [cv2.cvtColor(camera_views.color(side), cv2.COLOR_RGB2GRAY) for side in ("left", "right")]
+        f = frontend.process(*gray)
+        ok = np.isfinite(f.depth) & (f.uv[:, 0] < rig.width - 1) & (f.uv[:, 1] < rig.height - 1)
+        # Inverse depth is linear across a plane, so interpolate it at the sub-pixel keypoint.
+        truth = 1.0 / bilinear(1.0 / camera_views.depth(), f.uv[ok, 0], f.uv[ok, 1])
+        band = (truth > 1.0) & (truth < 5.0)
+        errors.append(np.abs(f.depth[ok][band] - truth[band]) / truth[band])
+    errors = np.concatenate(errors)
+    assert len(errors) > 300
+    assert np.median(errors) < 0.02
+
+
+def _run(slam, views, poses, start=0, times=None):
+    results = []
+    for k, pose in enumerate(poses):
+        views.set_pose(pose)
+        t = times[k] if times is not None else (start + k) / 30.0
+        results.append(slam.process(start + k, t, views.color(), views.color("right")))
+    return results
+
+
+def test_ids_persist_and_are_recovered_after_leaving_the_view(camera_views, rig):
+    # In a room: turn 80 deg left at 0.5 rad/s (the first view leaves the image), then back.
+    x, y = -7.5, 9.0
+    yaws = np.concatenate([np.linspace(0.0, 1.4, 84), np.linspace(1.4, 0.0, 84)])
+    slam = StereoSlam(rig)
+    results = _run(slam, camera_views, [(x, y, yaw) for yaw in yaws])
+    assert all(r.tracking for r in results)
+    first, turned, last = set(results[0].ids), set(results[83].ids), set(results[-1].ids)
+    assert len(first) > 100
+    # Consecutive frames keep their ids.
+    overlaps = [len(set(a.ids) & set(b.ids)) / max(len(a.ids), 1) for a, b in zip(results, results[1:])]
+    assert np.median(overlaps) > 0.6
+    # At the far end of the turn the first view is gone ...
+    assert len(first & turned) < 0.1 * len(first)
+    # ... and back where it started, most of its points are found again under their old ids.
+    assert len(first & last) > 0.6 * len(first)
+    recovered = np.isin(results[-1].ids, list(first))
+    u, v, _ = rig.project(results[-1].p_C[recovered])
+    assert np.median(np.hypot(u - results[-1].uv[recovered, 0], v - results[-1].uv[recovered, 1])) < 1.0
+
+
+def test_pose_and_points_agree_with_ground_truth_on_a_short_path(camera_views, rig):
+    g = make_trajectory(load_scenario(None, "{trajectory: {name: SS}}"))
+    times = np.arange(0.0, 4.0, 1 / 30)
+    slam = StereoSlam(rig)
+    results = _run(slam, camera_views, [g.pose(t) for t in times], times=times)
+    X_RC = left_camera_pose(Scenario().camera).GetAsMatrix4()
+    X_WM = robot_pose_transform(g.pose(0.0)).GetAsMatrix4() @ X_RC
+    truth = [np.linalg.inv(X_WM) @ robot_pose_transform(g.pose(t)).GetAsMatrix4() @ X_RC for t in times]
+    errors = np.array([np.linalg.norm(r.T_MC[:3, 3] - T[:3, 3]) for r, T in zip(results, truth)])
+    assert np.sqrt(np.mean(errors**2)) < 0.02
+    # Tracked points: their depth is their z in the camera, and they project to where they were tracked.
+    r = results[-1]
+    np.testing.assert_allclose(r.depth, r.p_C[:, 2])
+    u, v, _ = rig.project(r.p_C)
+    assert np.median(np.hypot(u - r.uv[:, 0], v - r.uv[:, 1])) < 1.0
+
+
+def test_bad_images_are_reported(rig):
+    slam = StereoSlam(rig)
+    grey = np.full((rig.height, rig.width, 3), 128, np.uint8)
+    with pytest.raises(ValueError, match="left image is 320x240, expected 640x480"):
+        slam.process(0, 0.0, np.zeros((240, 320, 3), np.uint8), grey)
+    with pytest.raises(ValueError, match="type float64, expected uint8"):
+        slam.process(0, 0.0, grey.astype(float), grey)
+    with pytest.raises(ValueError, match="right image .* or a depth image"):
+        slam.process(0, 0.0, grey)
+    # A textureless view: reported lost, no crash.
+    result = slam.process(0, 0.0, grey, grey)
+    assert result.status == "lost" and not result.tracking and len(result.ids) == 0
+    assert slam.losses == 1
+
+
+def test_dropped_frames_and_a_blank_view_mid_run(camera_views, rig):
+    g = make_trajectory(load_scenario(None, "{trajectory: {name: SWT}}"))
+    slam = StereoSlam(rig)
+    frames = [0, 1, 2, 3, 6, 7, 8]  # frames 4 and 5 were dropped
+    results = _run(slam, camera_views, [g.pose(k / 30) for k in frames], times=[k / 30 for k in frames])
+    assert all(r.tracking for r in results)
+    grey = np.full((rig.height, rig.width, 3), 128, np.uint8)
+    blank = slam.process(9, 9 / 30, grey, grey)
+    assert blank.status == "lost"
+    camera_views.set_pose(g.pose(10 / 30))
+    back = slam.process(10, 10 / 30, camera_views.color(), camera_views.color("right"))
+    assert back.status == "relocalised" and slam.losses == 1
+
+
+def test_same_images_same_estimates(camera_views, rig, lru):
+    poses = [lru.pose(20.0 + k / 30) for k in range(12)]
+    a = _run(StereoSlam(rig), camera_views, poses)
+    b = _run(StereoSlam(rig), camera_views, poses)
+    for ra, rb in zip(a, b):
+        np.testing.assert_array_equal(ra.T_MC, rb.T_MC)
+        np.testing.assert_array_equal(ra.ids, rb.ids)
+
+
+def test_estimates_are_published_exactly_one_latency_after_their_image():
+    scenario = load_scenario(None, "{method: slam, trajectory: {name: SS}, slam: {latency: 0.02}, "
+                                   "outputs: {replay: false}}")
+    loop = build_loop(scenario)
+    simulator = Simulator(loop.diagram)
+    simulator.Initialize()
+    slam = loop.slam
+    period = 1 / scenario.camera.rate_hz
+    for k in (2, 3):
+        image_time = k * period
+        simulator.AdvanceTo(image_time + 0.02 - 1e-6)
+        context = slam.GetMyContextFromRoot(simulator.get_context())
+        assert slam.features_output.Eval(context).frame == k - 1
+        simulator.AdvanceTo(image_time + 0.02)
+        context = slam.GetMyContextFromRoot(simulator.get_context())
+        features = slam.features_output.Eval(context)
+        assert features.frame == k and features.time == pytest.approx(image_time)
+        assert features.tracking and len(features.ids) > 100
+        np.testing.assert_allclose(slam.pose_output.Eval(context), slam.estimates[k][1])
