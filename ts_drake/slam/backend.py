@@ -110,8 +110,11 @@ def _drop_outliers(slam_map, keyframes, rig, config, scale_factor):
             continue
         p_C = transform(invert(kf.T_MC), points.position[ids])
         u, v, ur = rig.project(p_C)
-        sigma = config.pixel_sigma * scale_factor ** kf.octave[stereo]
-        chi2 = ((u - kf.u_left[stereo]) ** 2 + (v - kf.v[stereo]) ** 2 + (ur - kf.u_right[stereo]) ** 2) / sigma**2
+        scale = scale_factor ** kf.octave[stereo]
+        sigma, sigma_d = config.pixel_sigma * scale, config.disparity_sigma * scale
+        # Whitened as the factors' noise model: (uL, v) and the disparity are independent.
+        chi2 = (((u - kf.u_left[stereo]) ** 2 + (v - kf.v[stereo]) ** 2) / sigma**2
+                + ((ur - u) - (kf.u_right[stereo] - kf.u_left[stereo])) ** 2 / sigma_d**2)
         bad = ids[(chi2 > CHI2_STEREO_95) | (p_C[:, 2] <= 0)]
         for pid in bad:
             slam_map.remove_observation(kf.index, pid)
