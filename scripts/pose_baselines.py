@@ -11,7 +11,6 @@ table. `ts-drake bench` (issue 6) will be the general harness.
 
 import argparse
 import csv
-import multiprocessing
 import sys
 from pathlib import Path
 
@@ -19,25 +18,12 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
-from tqdm import tqdm  # noqa: E402
 
 from ts_drake.trajectory.templates import TEMPLATES  # noqa: E402
+from ts_drake.trials import Trial, run_trials  # noqa: E402
 
 FIELDS = ("method", "trajectory", "seed", "ale_cm", "te_cm", "acs", "ance", "length_m", "sim_time_s",
           "wall_time_s", "failed", "failure_reason")
-
-
-def trial(args):
-    method, name, seed, extra = args
-    from ts_drake.scenario import load_scenario
-    from ts_drake.simulation import run
-
-    scenario = load_scenario(None, f"{{method: {method}, trajectory: {{name: {name}}}, "
-                                   "outputs: {replay: false, plots: false}}", seed)
-    if extra:
-        from ts_drake.scenario import layer_text
-        scenario = layer_text(scenario, extra)
-    return run(scenario, progress=False).metrics
 
 
 def main():
@@ -51,9 +37,9 @@ def main():
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     names = [n for n, t in TEMPLATES.items() if args.suite in ("all", t.suite)]
-    trials = [(m, name, seed, args.scenario_text) for name in names for m in args.methods for seed in range(args.seeds)]
-    with multiprocessing.get_context("spawn").Pool(args.jobs, maxtasksperchild=1) as pool:
-        rows = list(tqdm(pool.imap(trial, trials), total=len(trials), unit="trial"))
+    trials = [Trial(m, name, seed, args.scenario_text) for name in names for m in args.methods
+              for seed in range(args.seeds)]
+    rows = run_trials(trials, args.jobs)
     with open(args.out / "results.csv", "w", newline="") as f:
         writer = csv.DictWriter(f, FIELDS, extrasaction="ignore")
         writer.writeheader()

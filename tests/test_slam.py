@@ -158,3 +158,24 @@ def test_estimates_are_published_exactly_one_latency_after_their_image():
         assert features.frame == k and features.time == pytest.approx(image_time)
         assert features.tracking and len(features.ids) > 100
         np.testing.assert_allclose(slam.pose_output.Eval(context), slam.estimates[k][1])
+
+
+def test_rgbd_mode_tracks_with_the_depth_image(rig):
+    from ts_drake.scenario import world_sdf
+    from ts_drake.sensors.camera import CameraConfig
+    from ts_drake.world.views import CameraViews
+
+    views = CameraViews(world_sdf(Scenario()), CameraConfig(mode="rgbd"))
+    g = make_trajectory(load_scenario(None, "{trajectory: {name: SWT}}"))
+    times = np.arange(0.0, 3.0, 1 / 30)
+    slam = StereoSlam(rig)
+    X_RC = left_camera_pose(Scenario().camera).GetAsMatrix4()
+    X_WM = robot_pose_transform(g.pose(0.0)).GetAsMatrix4() @ X_RC
+    errors = []
+    for k, t in enumerate(times):
+        views.set_pose(g.pose(t))
+        result = slam.process(k, t, views.color(), depth=views.depth())
+        assert result.tracking
+        truth = np.linalg.inv(X_WM) @ robot_pose_transform(g.pose(t)).GetAsMatrix4() @ X_RC
+        errors.append(np.linalg.norm(result.T_MC[:3, 3] - truth[:3, 3]))
+    assert np.sqrt(np.mean(np.square(errors))) < 0.02

@@ -70,7 +70,7 @@ class SlamResult:
     depth: np.ndarray  # their depth in this camera (N,)
     p_C: np.ndarray  # their positions in this camera (N x 3)
     p_M: np.ndarray  # their positions in the map frame (N x 3)
-    timings: dict  # seconds per stage
+    timings: dict  # seconds per stage: detection, stereo (or depth lookup), tracking, backend, total
 
     @property
     def tracking(self):
@@ -126,7 +126,7 @@ class StereoSlam:
         elif np.asarray(depth).shape != left.shape:
             raise ValueError(f"depth image has shape {np.asarray(depth).shape}, expected {left.shape}")
         features = self.frontend.process(left, right, depth)
-        timings["frontend"] = time.perf_counter() - t0
+        timings.update(self.frontend.timings)
 
         t1 = time.perf_counter()
         if self.T_last is None:

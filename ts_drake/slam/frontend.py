@@ -8,6 +8,7 @@ error), so the refinement here is one-dimensional-in-effect Lucas-Kanade, which
 is unbiased to about 0.05 px.
 """
 
+import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
@@ -196,12 +197,16 @@ class FrontEnd:
         self.extractor = OrbExtractor(config, rig.width, rig.height)
 
     def process(self, left_gray, right_gray=None, depth_image=None):
-        """Features of the left image with stereo (or RGB-D) depth."""
+        """Features of the left image with stereo (or RGB-D) depth; `timings` has the stage seconds."""
+        start = time.perf_counter()
         if right_gray is not None:
             left, right = self.extractor.extract(left_gray, right_gray)
+            detected = time.perf_counter()
             u_right, depth = stereo_match(left_gray, right_gray, left, right, self.rig, self.config)
         else:
             (left,) = self.extractor.extract(left_gray)
+            detected = time.perf_counter()
             u_right, depth = depth_from_image(left[0], depth_image, self.rig, self.config)
+        self.timings = {"detection": detected - start, "stereo": time.perf_counter() - detected}
         uv, octave, descriptors = left
         return Features(uv.astype(float), octave, descriptors, u_right, depth)

@@ -159,6 +159,13 @@ def slam_metrics(system: SlamEstimatorSystem, log_times, true_poses, path_length
         "feature_lifetime_frames": float(lifetimes.mean()) if len(lifetimes) else 0.0,
         "tracking_lost": int(system.estimator.losses),
         "slam_ms_median": 1e3 * float(np.median([r.timings["total"] for r in system.results])),
+        # Medians per stage; the back end runs on keyframes only, so also its mean per frame.
+        **{f"slam_{stage}_ms_median": 1e3 * float(np.median([r.timings.get(stage, 0.0) for r in system.results]))
+           for stage in ("detection", "stereo", "tracking")},
+        "slam_backend_ms_per_keyframe": 1e3 * float(np.median(
+            [r.timings["backend"] for r in system.results if "backend" in r.timings] or [0.0])),
+        "slam_backend_ms_mean_per_frame": 1e3 * float(np.mean([r.timings.get("backend", 0.0)
+                                                               for r in system.results])),
         "map_points": int(points.count),
         "keyframes": len(system.estimator.map.keyframes),
     }

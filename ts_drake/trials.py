@@ -1,0 +1,37 @@
+"""Many closed-loop runs, each in its own worker process.
+
+Drake's Python systems are never freed in-process, so every trial gets a fresh
+process (`maxtasksperchild=1`); results come back in the order asked.
+"""
+
+import multiprocessing
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Trial:
+    method: str
+    trajectory: str
+    seed: int
+    scenario_text: str = ""  # YAML layered over the trial's scenario
+
+
+def run_trial(trial: Trial):
+    """Metrics of one trial (no replay, no plots)."""
+    from ts_drake.scenario import layer_text, load_scenario
+    from ts_drake.simulation import run
+
+    scenario = load_scenario(None, f"{{method: {trial.method}, trajectory: {{name: {trial.trajectory}}}, "
+                                   "outputs: {replay: false, plots: false}}", trial.seed)
+    if trial.scenario_text:
+        scenario = layer_text(scenario, trial.scenario_text)
+    return run(scenario, progress=False).metrics
+
+
+def run_trials(trials, jobs=2, progress=True):
+    """Runs the trials `jobs` at a time with a progress bar; returns their metrics in order."""
+    from tqdm import tqdm
+
+    with multiprocessing.get_context("spawn").Pool(jobs, maxtasksperchild=1) as pool:
+        results = pool.imap(run_trial, trials)
+        return list(tqdm(results, total=len(trials), unit="trial", disable=not progress))
