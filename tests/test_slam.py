@@ -179,3 +179,27 @@ def test_rgbd_mode_tracks_with_the_depth_image(rig):
         truth = np.linalg.inv(X_WM) @ robot_pose_transform(g.pose(t)).GetAsMatrix4() @ X_RC
         errors.append(np.linalg.norm(result.T_MC[:3, 3] - truth[:3, 3]))
     assert np.sqrt(np.mean(np.square(errors))) < 0.02
+
+
+def test_back_end_lowers_the_error_of_front_end_only_tracking(camera_views, rig, lru):
+    # The first 25 s of LRU (7.5 m straight into the turn) with pixel noise: without bundle
+    # adjustment the map degrades as the room's far wall comes closer.
+    from ts_drake.sensors.frame_grabber import add_pixel_noise
+    from ts_drake.slam.estimator import SlamConfig
+
+    with_ba, without_ba = StereoSlam(rig), StereoSlam(rig, SlamConfig())
+    without_ba.config.backend.enabled = False
+    X_RC = left_camera_pose(Scenario().camera).GetAsMatrix4()
+    X_WM = robot_pose_transform(lru.pose(0.0)).GetAsMatrix4() @ X_RC
+    errors = {True: [], False: []}
+    for k, t in enumerate(np.arange(0.0, 25.0, 1 / 30)):
+        camera_views.set_pose(lru.pose(t))
+        rng = np.random.default_rng([1, k])
+        left = add_pixel_noise(camera_views.color(), 4.0, rng)
+        right = add_pixel_noise(camera_views.color("right"), 4.0, rng)
+        truth = np.linalg.inv(X_WM) @ robot_pose_transform(lru.pose(t)).GetAsMatrix4() @ X_RC
+        for enabled, slam in ((True, with_ba), (False, without_ba)):
+            errors[enabled].append(np.linalg.norm(slam.process(k, t, left, right).T_MC[:3, 3] - truth[:3, 3]))
+    ate = {enabled: np.sqrt(np.mean(np.square(e))) for enabled, e in errors.items()}
+    assert ate[True] < 0.05
+    assert ate[True] < 0.5 * ate[False]
