@@ -1,0 +1,1 @@
+"""Trajectory servoing: image Jacobians of point features and (later) the TS law."""
