@@ -42,8 +42,10 @@ class TrajectoryConfig:
     start_pose: list[float] = field(default_factory=list)
     # Speed of the carrot along the path [m/s] (paper: 0.3).
     speed: float = 0.3
-    # Sample period of the generated g*(t), v*(t), w*(t) [s] (paper: 0.1).
-    sample_period: float = 0.1
+    # Sample period of the generated g*(t), v*(t), w*(t) [s]. The paper samples at 0.1 s;
+    # 0.01 s keeps the interpolated pose and twist consistent (S*(t) from g*(t) and eq. 12
+    # integrated with (v*, w*) then agree to well under 0.1 px).
+    sample_period: float = 0.01
     # The near-identity tracker that makes the path a feasible trajectory.
     near_identity: NearIdentityConfig = field(default_factory=NearIdentityConfig)
 

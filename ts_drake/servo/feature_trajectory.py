@@ -1,0 +1,40 @@
+"""Desired feature trajectories S*(t) by direct projection (the paper's eq. 6).
+
+A feature pool is a set of points measured in the left camera frame at one
+robot pose g_hat (the pose believed when the pool was taken). Along the desired
+trajectory, the points seen from the desired camera pose g*(t) X_RC are
+
+    p_C*(t) = X_RC^-1 (g_hat^-1 g*(t))^-1 X_RC p_C,
+
+and S*(t) is their projection. Integrating eq. (12) from the pool gives the
+same thing (a test checks it); the direct form is exact and costs one
+transform per step.
+"""
+
+import numpy as np
+from pydrake.math import RigidTransform
+
+from ts_drake import se2
+from ts_drake.sensors.camera import intrinsic_matrix, robot_pose_transform
+
+
+def desired_points(p_C, pool_pose, desired_pose, X_RC: RigidTransform):
+    """Pool points (N x 3, camera frame at `pool_pose`) seen from the camera at `desired_pose` (N x 3)."""
+    relative = robot_pose_transform(se2.relative(pool_pose, desired_pose))  # desired robot frame in the pool's
+    X = X_RC.inverse() @ relative.inverse() @ X_RC
+    return X.multiply(np.asarray(p_C, float).T).T
+
+
+def desired_features(p_C, pool_pose, desired_pose, X_RC, camera_config, near=0.1):
+    """(u, v, depth, visible) of the pool at the desired pose; visible: in front of the camera and in the image.
+
+    Pixels follow Drake's convention (pixel centres at i + 0.5).
+    """
+    q = desired_points(p_C, pool_pose, desired_pose, X_RC)
+    K = intrinsic_matrix(camera_config)
+    z = q[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = K[0, 0] * q[:, 0] / z + K[0, 2]
+        v = K[1, 1] * q[:, 1] / z + K[1, 2]
+    visible = (z > near) & (u >= 0) & (u < camera_config.width) & (v >= 0) & (v < camera_config.height)
+    return u, v, z, visible
