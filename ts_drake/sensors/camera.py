@@ -111,11 +111,16 @@ def project_points(config: CameraConfig, X_WC: RigidTransform, points_W):
     Pixel coordinates follow Drake's renderer: the centre of the pixel in
     column i, row j is at (i + 0.5, j + 0.5). (OpenCV puts it at (i, j).)
     """
-    p_C = X_WC.inverse().multiply(np.asarray(points_W, float).T)
+    return project_camera_points(config, X_WC.inverse().multiply(np.asarray(points_W, float).T).T)
+
+
+def project_camera_points(config: CameraConfig, p_C):
+    """Pinhole projection of points in the camera frame (N x 3): (u, v, depth), Drake's pixel convention."""
+    p_C = np.asarray(p_C, float)
     K = intrinsic_matrix(config)
-    z = p_C[2]
+    z = p_C[:, 2]
     with np.errstate(divide="ignore", invalid="ignore"):
-        return K[0, 0] * p_C[0] / z + K[0, 2], K[1, 1] * p_C[1] / z + K[1, 2], z
+        return K[0, 0] * p_C[:, 0] / z + K[0, 2], K[1, 1] * p_C[:, 1] / z + K[1, 2], z
 
 
 def robot_pose_transform(pose):

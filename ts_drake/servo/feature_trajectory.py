@@ -15,7 +15,7 @@ import numpy as np
 from pydrake.math import RigidTransform
 
 from ts_drake import se2
-from ts_drake.sensors.camera import intrinsic_matrix, robot_pose_transform
+from ts_drake.sensors.camera import project_camera_points, robot_pose_transform
 
 
 def desired_points(p_C, pool_pose, desired_pose, X_RC: RigidTransform):
@@ -30,11 +30,6 @@ def desired_features(p_C, pool_pose, desired_pose, X_RC, camera_config, near=0.1
 
     Pixels follow Drake's convention (pixel centres at i + 0.5).
     """
-    q = desired_points(p_C, pool_pose, desired_pose, X_RC)
-    K = intrinsic_matrix(camera_config)
-    z = q[:, 2]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = K[0, 0] * q[:, 0] / z + K[0, 2]
-        v = K[1, 1] * q[:, 1] / z + K[1, 2]
+    u, v, z = project_camera_points(camera_config, desired_points(p_C, pool_pose, desired_pose, X_RC))
     visible = (z > near) & (u >= 0) & (u < camera_config.width) & (v >= 0) & (v < camera_config.height)
     return u, v, z, visible

@@ -20,8 +20,8 @@ from ts_drake.slam.backend import CHI2_STEREO_95, BackEndConfig, local_bundle_ad
 from ts_drake.slam.camera_model import StereoRig
 from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
 from ts_drake.slam.map import Keyframe, SlamMap
-from ts_drake.slam.tracking import (estimate_pose, feature_tree, invert, match_by_projection, project_into,
-                                    refine_pose_stereo, transform)
+from ts_drake.slam.tracking import (estimate_pose, feature_tree, from_rvec_tvec, invert, match_by_projection,
+                                    project_into, refine_pose_stereo, transform)
 
 
 @dataclass
@@ -269,10 +269,7 @@ class StereoSlam:
                                                      confidence=0.999)
         if not ok or inliers is None or len(inliers) < cfg.min_tracked:
             return None, None, None
-        T_CM = np.eye(4)
-        T_CM[:3, :3] = cv2.Rodrigues(rvec)[0]
-        T_CM[:3, 3] = tvec.ravel()
-        return self._track_local_map(invert(T_CM), features, tree)
+        return self._track_local_map(from_rvec_tvec(rvec, tvec), features, tree)
 
     # -- mapping --------------------------------------------------------------------------
     def _needs_keyframe(self, frame, tracked):

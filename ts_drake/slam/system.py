@@ -15,7 +15,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import LeafSystem
 
-from ts_drake.sensors.camera import CameraConfig, camera_info, left_camera_pose
+from ts_drake.sensors.camera import CameraConfig, camera_info, left_camera_pose, robot_pose_transform
 from ts_drake.sensors.frame_grabber import capture_frame, declare_image_inputs
 from ts_drake.slam.camera_model import StereoRig
 from ts_drake.slam.estimator import SlamConfig, StereoSlam
@@ -131,8 +131,7 @@ class SlamEstimatorSystem(LeafSystem):
         previous, latest = context.get_abstract_state(self._state).get_value()
         if self._X_WM is None and result.tracking:
             # Anchor the map where the robot believes it is when the map starts.
-            X_WR = RigidTransform(RotationMatrix.MakeZRotation(latest.pose[2]), [*latest.pose[:2], 0.0])
-            self._X_WM = X_WR @ self._X_RC
+            self._X_WM = robot_pose_transform(latest.pose) @ self._X_RC
         if self._X_WM is None:
             pose = latest.pose
         else:

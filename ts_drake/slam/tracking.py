@@ -71,7 +71,7 @@ def _to_rvec_tvec(T_MC):
     return rvec, T_CM[:3, 3].reshape(3, 1).copy()
 
 
-def _from_rvec_tvec(rvec, tvec):
+def from_rvec_tvec(rvec, tvec):
     T_CM = np.eye(4)
     T_CM[:3, :3] = cv2.Rodrigues(rvec)[0]
     T_CM[:3, 3] = tvec.ravel()
@@ -85,7 +85,7 @@ def reprojection_errors(rig, T_MC, points_M, uv):
     return err
 
 
-def estimate_pose(rig, points_M, uv, T_guess, threshold_px=2.5, ransac=True, seed=0):
+def estimate_pose(rig, points_M, uv, T_guess, threshold_px=2.5, seed=0):
     """Camera pose from 2D-3D matches: PnP RANSAC around the guess, then LM on the inliers.
 
     Returns (T_MC, inlier mask) or (None, None) when there are too few inliers.
@@ -96,24 +96,21 @@ def estimate_pose(rig, points_M, uv, T_guess, threshold_px=2.5, ransac=True, see
     rvec, tvec = _to_rvec_tvec(T_guess)
     obj = np.ascontiguousarray(points_M, np.float64)
     img = np.ascontiguousarray(uv, np.float64)
-    if ransac:
-        cv2.setRNGSeed(seed)  # OpenCV's RANSAC sampling, for reproducible runs
-        ok, rvec, tvec, inliers = cv2.solvePnPRansac(obj, img, rig.K, None, rvec, tvec, useExtrinsicGuess=True,
-                                                     iterationsCount=100, reprojectionError=threshold_px,
-                                                     confidence=0.999, flags=cv2.SOLVEPNP_ITERATIVE)
-        if not ok or inliers is None or len(inliers) < 6:
-            return None, None
-        mask = np.zeros(n, bool)
-        mask[inliers.ravel()] = True
-    else:
-        mask = np.ones(n, bool)
+    cv2.setRNGSeed(seed)  # OpenCV's RANSAC sampling, for reproducible runs
+    ok, rvec, tvec, inliers = cv2.solvePnPRansac(obj, img, rig.K, None, rvec, tvec, useExtrinsicGuess=True,
+                                                 iterationsCount=100, reprojectionError=threshold_px,
+                                                 confidence=0.999, flags=cv2.SOLVEPNP_ITERATIVE)
+    if not ok or inliers is None or len(inliers) < 6:
+        return None, None
+    mask = np.zeros(n, bool)
+    mask[inliers.ravel()] = True
     rvec, tvec = cv2.solvePnPRefineLM(obj[mask], img[mask], rig.K, None, rvec, tvec)
-    T = _from_rvec_tvec(rvec, tvec)
+    T = from_rvec_tvec(rvec, tvec)
     mask = reprojection_errors(rig, T, obj, img) < threshold_px
     if mask.sum() < 6:
         return None, None
     rvec, tvec = cv2.solvePnPRefineLM(obj[mask], img[mask], rig.K, None, rvec, tvec)
-    T = _from_rvec_tvec(rvec, tvec)
+    T = from_rvec_tvec(rvec, tvec)
     return T, reprojection_errors(rig, T, obj, img) < threshold_px
 
 
