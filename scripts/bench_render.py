@@ -20,7 +20,8 @@ import numpy as np  # noqa: E402
 
 from ts_drake.scenario import load_scenario, world_sdf  # noqa: E402
 from ts_drake.sensors.camera import CameraConfig  # noqa: E402
-from ts_drake.simulation import make_trajectory, run  # noqa: E402
+from ts_drake.diagram import make_trajectory  # noqa: E402
+from ts_drake.simulation import run  # noqa: E402
 from ts_drake.world.views import CameraViews  # noqa: E402
 
 

@@ -46,7 +46,7 @@ def main():
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     trials = [Trial("slam", name, seed, args.scenario_text) for name in args.templates for seed in range(args.seeds)]
-    rows = run_trials(trials, args.jobs)
+    rows = list(run_trials(trials, args.jobs))
     keys = sorted({k for r in rows for k in r})
     with open(args.out / "results.csv", "w", newline="") as f:
         writer = csv.DictWriter(f, keys)

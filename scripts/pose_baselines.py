@@ -39,7 +39,7 @@ def main():
     names = [n for n, t in TEMPLATES.items() if args.suite in ("all", t.suite)]
     trials = [Trial(m, name, seed, args.scenario_text) for name in names for m in args.methods
               for seed in range(args.seeds)]
-    rows = run_trials(trials, args.jobs)
+    rows = list(run_trials(trials, args.jobs))
     with open(args.out / "results.csv", "w", newline="") as f:
         writer = csv.DictWriter(f, FIELDS, extrasaction="ignore")
         writer.writeheader()

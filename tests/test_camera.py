@@ -10,7 +10,7 @@ from pydrake.systems.sensors import RgbdSensor
 
 from ts_drake.scenario import load_scenario
 from ts_drake.sensors import camera
-from ts_drake.simulation import build_loop
+from ts_drake.diagram import build_loop
 from pydrake.systems.analysis import Simulator
 
 

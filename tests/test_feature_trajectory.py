@@ -6,7 +6,7 @@ from ts_drake.scenario import load_scenario
 from ts_drake.sensors.camera import CameraConfig, intrinsic_matrix, left_camera_pose
 from ts_drake.servo.feature_trajectory import desired_features
 from ts_drake.servo.jacobian import robot_to_camera_twist
-from ts_drake.simulation import make_trajectory
+from ts_drake.diagram import make_trajectory
 
 
 def test_direct_projection_equals_the_integrated_feature_dynamics():

@@ -9,7 +9,7 @@ from ts_drake.control.pose_controller import PoseControllerConfig, PoseTrackingC
 from ts_drake.plant.unicycle import PlantConfig, UnicyclePlant
 from ts_drake.scenario import load_scenario
 from ts_drake.se2 import lateral_offsets
-from ts_drake.simulation import make_trajectory
+from ts_drake.diagram import make_trajectory
 from ts_drake.trajectory.source import TrajectorySource
 
 

@@ -7,7 +7,8 @@ import sys
 
 import pytest
 
-from ts_drake.scenario import Scenario, ScenarioError, load_scenario
+from ts_drake import DIAGRAMS_DIR
+from ts_drake.scenario import METHODS, Scenario, ScenarioError, load_scenario
 
 
 def cli(*args, cwd=None):
@@ -34,7 +35,12 @@ BAD = {
     "negative rate": ("{camera: {rate_hz: -30}}", "camera.rate_hz must be a positive number"),
     "zero resolution": ("{camera: {width: 0}}", "camera.width must be a positive integer"),
     "bad mode": ("{camera: {mode: mono}}", "camera.mode must be one of stereo, rgbd"),
-    "not built": ("{method: ts}", "method 'ts' is not built yet (available: po, ro, slam)"),
+    "not built": ("{method: ts_po}", "method 'ts_po' is not built yet (available: po, ro, slam, ts, vs_plus)"),
+    "servo features": ("{method: ts, servo: {features: oracle}}", "servo.features must be one of tracker, ground_truth"),
+    "servo gain": ("{method: ts, servo: {gain: -7}}", "servo.gain must be a positive number"),
+    "servo min features": ("{servo: {min_features: 0}}", "servo.min_features must be a positive integer"),
+    "tracker latency": ("{frame_tracker: {latency: 0.05}}", "frame_tracker.latency must be in [0, 0.0333)"),
+    "camera off for images": ("{method: vs_plus, camera: {enabled: 'off'}}", "needs the camera images"),
     "unknown method": ("{method: gps}", "unknown method 'gps'"),
     "malformed yaml": ("{method: [po", "malformed YAML"),
     "not a mapping": ("[1, 2]", "expected a mapping"),
@@ -77,3 +83,9 @@ def test_cli_unwritable_output_folder(tmp_path):
     assert done.returncode == 2 and "is not writable" in done.stderr
     assert done.stderr.strip().count("\n") == 0 and "Traceback" not in done.stderr
     assert blocker.read_text() == "a file where a folder should be"
+
+
+@pytest.mark.parametrize("path", sorted(DIAGRAMS_DIR.glob("*.yaml")), ids=lambda p: p.name)
+def test_every_shipped_scenario_loads(path):
+    scenario = load_scenario(path)
+    assert scenario.method in METHODS

@@ -6,22 +6,16 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from ts_drake.scenario import Scenario, load_scenario
-from ts_drake.sensors.camera import camera_info, left_camera_pose, robot_pose_transform
-from ts_drake.simulation import build_loop, make_trajectory
-from ts_drake.slam.camera_model import StereoRig
+from ts_drake.sensors.camera import left_camera_pose, robot_pose_transform
+from ts_drake.diagram import build_loop, make_trajectory
 from ts_drake.slam.estimator import StereoSlam
+from ts_drake.slam.system import stereo_rig
 from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
-
-
-def rig_of(config):
-    info = camera_info(config)
-    return StereoRig.from_drake(info.focal_x(), info.focal_y(), info.center_x(), info.center_y(), config.baseline,
-                                config.width, config.height)
 
 
 @pytest.fixture(scope="module")
 def rig():
-    return rig_of(Scenario().camera)
+    return stereo_rig(Scenario().camera)
 
 
 @pytest.fixture(scope="module")
@@ -94,11 +88,12 @@ def test_pose_and_points_agree_with_ground_truth_on_a_short_path(camera_views, r
     truth = [np.linalg.inv(X_WM) @ robot_pose_transform(g.pose(t)).GetAsMatrix4() @ X_RC for t in times]
     errors = np.array([np.linalg.norm(r.T_MC[:3, 3] - T[:3, 3]) for r, T in zip(results, truth)])
     assert np.sqrt(np.mean(errors**2)) < 0.02
-    # Tracked points: their depth is their z in the camera, and they project to where they were tracked.
-    r = results[-1]
-    np.testing.assert_allclose(r.depth, r.p_C[:, 2])
-    u, v, _ = rig.project(r.p_C)
-    assert np.median(np.hypot(u - r.uv[:, 0], v - r.uv[:, 1])) < 1.0
+    # Tracked points, on the first frame and the last: their depth is their z in the camera, and
+    # they project to where they were tracked (ids, pixels and points stay aligned).
+    for r in (results[0], results[-1]):
+        np.testing.assert_allclose(r.depth, r.p_C[:, 2])
+        u, v, _ = rig.project(r.p_C)
+        assert np.median(np.hypot(u - r.uv[:, 0], v - r.uv[:, 1])) < 1.0
 
 
 def test_bad_images_are_reported(rig):

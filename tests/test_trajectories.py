@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from ts_drake.scenario import load_scenario
-from ts_drake.simulation import make_trajectory
+from ts_drake.diagram import make_trajectory
 from ts_drake.trajectory.templates import LONG, SHORT, TEMPLATES
 from ts_drake.world.layout import distance_to_walls
 

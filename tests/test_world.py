@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from ts_drake.scenario import load_scenario
-from ts_drake.simulation import make_trajectory
+from ts_drake.diagram import make_trajectory
 from ts_drake.trajectory.templates import TEMPLATES
 from ts_drake.world import layout
 

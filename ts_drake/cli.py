@@ -54,7 +54,7 @@ def cmd_run(args):
 
 
 def cmd_diagram(args):
-    from ts_drake.simulation import build_loop
+    from ts_drake.diagram import build_loop
 
     scenario = _load(args)
     dot = shutil.which("dot")

@@ -15,16 +15,19 @@ from pydrake.common.yaml import yaml_load_typed
 
 from ts_drake import MODELS_DIR
 from ts_drake.control.pose_controller import PoseControllerConfig
+from ts_drake.features.frame_to_frame import FrameTrackerConfig
 from ts_drake.plant.unicycle import PlantConfig
 from ts_drake.sensors.camera import CameraConfig
 from ts_drake.sensors.pose_sources import GroundTruthPoseConfig, OdometryConfig
+from ts_drake.servo.controller import ServoConfig
 from ts_drake.slam.system import SlamSystemConfig
 from ts_drake.trajectory.near_identity import NearIdentityConfig
 from ts_drake.trajectory.templates import TEMPLATES
 
-METHODS = ("po", "ro", "slam")  # built
-PLANNED_METHODS = ("ts", "ts_po", "vs_plus")  # the paper's other methods, not built yet
-IMAGE_METHODS = ("slam",)  # methods whose controller consumes camera images
+METHODS = ("po", "ro", "slam", "ts", "vs_plus")  # built
+PLANNED_METHODS = ("ts_po",)  # the paper's other methods, not built yet
+SERVO_METHODS = ("ts", "vs_plus")  # trajectory servoing: the TS law on tracked features
+IMAGE_METHODS = ("slam", "ts", "vs_plus")  # methods whose controller consumes camera images
 
 
 class ScenarioError(ValueError):
@@ -54,8 +57,10 @@ class TrajectoryConfig:
 class FailureConfig:
     # A run stops as failed when the robot is farther than this from g*(t) [m] ...
     max_position_error_m: float = 2.0
-    # ... or when its centre comes closer than this to a wall [m] (Kobuki radius: 0.175).
+    # ... or when its centre comes closer than this to a wall [m] (Kobuki radius: 0.175) ...
     min_wall_distance_m: float = 0.2
+    # ... or, trajectory servoing, when too few features have been matched for this long [s].
+    max_servo_loss_s: float = 1.0
 
 
 @dataclass
@@ -72,8 +77,9 @@ class OutputConfig:
 
 @dataclass
 class Scenario:
-    # Tracking method: "po" (pose-based on ground truth), "ro" (on wheel odometry) or
-    # "slam" (on the stereo SLAM estimate); "ts", "ts_po" and "vs_plus" are planned.
+    # Tracking method: "po" (pose-based on ground truth), "ro" (on wheel odometry), "slam"
+    # (on the stereo SLAM estimate), "ts" (trajectory servoing on the SLAM's tracked map points)
+    # or "vs_plus" (the TS law on a map-less frame-to-frame tracker); "ts_po" is planned.
     method: str = "po"
     # Seed of every random source in the diagram (plant slip, sensor noise, pixel noise).
     random_seed: int = 0
@@ -89,10 +95,14 @@ class Scenario:
     ground_truth: GroundTruthPoseConfig = field(default_factory=GroundTruthPoseConfig)
     # Wheel-odometry pose source of "ro".
     odometry: OdometryConfig = field(default_factory=OdometryConfig)
-    # The SLAM estimator of "slam" (and, later, of trajectory servoing).
+    # The SLAM estimator of "slam" and "ts".
     slam: SlamSystemConfig = field(default_factory=SlamSystemConfig)
-    # Pose-based tracking law (eq. 14).
+    # The frame-to-frame feature tracker of "vs_plus".
+    frame_tracker: FrameTrackerConfig = field(default_factory=FrameTrackerConfig)
+    # Pose-based tracking law (eq. 14) of "po", "ro" and "slam".
     pose_controller: PoseControllerConfig = field(default_factory=PoseControllerConfig)
+    # Trajectory-servoing law (eq. 13) of "ts" and "vs_plus".
+    servo: ServoConfig = field(default_factory=ServoConfig)
     # When a run is declared failed.
     failure: FailureConfig = field(default_factory=FailureConfig)
     # What the run writes.
@@ -167,8 +177,15 @@ def world_sdf(scenario):
     return MODELS_DIR / "world" / scenario.world / "world.sdf"
 
 
+def needs_images(scenario):
+    """Whether the method's controller consumes camera images (exact servo features need none)."""
+    if scenario.method in SERVO_METHODS and scenario.servo.features == "ground_truth":
+        return False
+    return scenario.method in IMAGE_METHODS
+
+
 def uses_camera(scenario):
-    return scenario.camera.enabled == "on" or (scenario.camera.enabled == "auto" and scenario.method in IMAGE_METHODS)
+    return scenario.camera.enabled == "on" or (scenario.camera.enabled == "auto" and needs_images(scenario))
 
 
 def _require(ok, message):
@@ -230,7 +247,7 @@ def validate(s: Scenario):
     c = s.camera
     _require(c.mode in ("stereo", "rgbd"), f"camera.mode must be one of stereo, rgbd, got '{c.mode}'")
     _require(c.enabled in ("auto", "on", "off"), f"camera.enabled must be one of auto, on, off, got '{c.enabled}'")
-    _require(not (c.enabled == "off" and s.method in IMAGE_METHODS),
+    _require(not (c.enabled == "off" and needs_images(s)),
              f"camera.enabled is 'off' but method '{s.method}' needs the camera images")
     _positive(c.rate_hz, "camera.rate_hz", " [Hz]")
     for name in ("width", "height"):
@@ -253,6 +270,22 @@ def validate(s: Scenario):
         _non_negative(getattr(s.odometry, name), f"odometry.{name}")
     _require(0 <= s.slam.latency < 1.0 / c.rate_hz,
              f"slam.latency must be in [0, {1.0 / c.rate_hz:.4f}) s (below the frame period), got {s.slam.latency!r}")
+    v = s.servo
+    if v.gain is not None:
+        _positive(v.gain, "servo.gain", " [1/s]")
+    _require(isinstance(v.min_features, int) and v.min_features >= 1,
+             f"servo.min_features must be a positive integer, got {v.min_features!r}")
+    _require(v.features in ("tracker", "ground_truth"),
+             f"servo.features must be one of tracker, ground_truth, got '{v.features}'")
+    _require(isinstance(v.ground_truth_points, int) and v.ground_truth_points > 0,
+             f"servo.ground_truth_points must be a positive integer, got {v.ground_truth_points!r}")
+    f = s.frame_tracker
+    _positive(f.search_radius_px, "frame_tracker.search_radius_px", " [px]")
+    _positive(f.inlier_threshold_px, "frame_tracker.inlier_threshold_px", " [px]")
+    _require(0 <= f.latency < 1.0 / c.rate_hz,
+             f"frame_tracker.latency must be in [0, {1.0 / c.rate_hz:.4f}) s (below the frame period), "
+             f"got {f.latency!r}")
+    _positive(s.failure.max_servo_loss_s, "failure.max_servo_loss_s", " [s]")
     _positive(s.failure.max_position_error_m, "failure.max_position_error_m", " [m]")
     _non_negative(s.failure.min_wall_distance_m, "failure.min_wall_distance_m")
     _positive(s.outputs.replay_rate_hz, "outputs.replay_rate_hz", " [Hz]")

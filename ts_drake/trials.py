@@ -28,10 +28,11 @@ def run_trial(trial: Trial):
     return run(scenario, progress=False).metrics
 
 
-def run_trials(trials, jobs=2, progress=True):
-    """Runs the trials `jobs` at a time with a progress bar; returns their metrics in order."""
+def run_trials(trials, jobs=2, progress=True, ordered=True):
+    """Runs the trials `jobs` at a time with a progress bar; yields their metrics, in the order asked
+    or (`ordered` False) as they finish."""
     from tqdm import tqdm
 
     with multiprocessing.get_context("spawn").Pool(jobs, maxtasksperchild=1) as pool:
-        results = pool.imap(run_trial, trials)
-        return list(tqdm(results, total=len(trials), unit="trial", disable=not progress))
+        results = (pool.imap if ordered else pool.imap_unordered)(run_trial, trials)
+        yield from tqdm(results, total=len(trials), unit="trial", disable=not progress)

@@ -1,4 +1,4 @@
-"""Run outputs: metrics.json, TUM trajectories, tracking.png, replay.html; written atomically.
+"""Run outputs: metrics.json, TUM trajectories, tracking.png (and features.png), replay.html; written atomically.
 
 Everything is first written into a staging folder beside the output folder and
 moved in only when the whole set is ready, so a failed or interrupted run never
@@ -54,10 +54,14 @@ def write_run_outputs(out_dir, result, scenario_yaml, plots=True):
         trajectory = result.trajectory
         (staging / "desired.tum").write_text(tum_lines(trajectory.times, trajectory.poses))
         (staging / "actual.tum").write_text(tum_lines(result.times, result.actual))
-        (staging / "estimate.tum").write_text(tum_lines(result.times, result.estimate))
+        if result.estimate is not None:
+            (staging / "estimate.tum").write_text(tum_lines(result.times, result.estimate))
         if plots:
             from ts_drake.report.plots import plot_tracking
             plot_tracking(result, staging / "tracking.png")
+            if "servo_steps" in result.extras:
+                from ts_drake.report.servo_plots import plot_features
+                plot_features(result, staging / "features.png")
         if result.replay_html is not None:
             (staging / "replay.html").write_text(result.replay_html)
         for item in staging.iterdir():

@@ -21,7 +21,7 @@ def plot_tracking(result, path):
         top.plot([w.x0, w.x1], [w.y0, w.y1], color="0.3", lw=4, solid_capstyle="butt")
     top.plot(desired[:, 0], desired[:, 1], "g-", lw=2, label="desired g*(t)")
     top.plot(actual[:, 0], actual[:, 1], "r--", lw=1.5, label="driven")
-    if m["method"] != "po":
+    if m["method"] != "po" and result.estimate is not None:
         top.plot(result.estimate[:, 0], result.estimate[:, 1], "b:", lw=1.2, label=f"{m['method']} estimate")
     top.plot(*desired[0, :2], "ko", ms=6)
     top.set_xlim(lo[0], hi[0])

@@ -1,1 +1,1 @@
-"""Trajectory servoing: image Jacobians of point features and (later) the TS law."""
+"""Trajectory servoing: image Jacobians, desired feature trajectories, the TS law and its systems."""

@@ -80,7 +80,7 @@ class SlamResult:
         return self  # immutable; Drake copies abstract state on every update
 
 
-def _gray(image, name, rig):
+def gray_image(image, name, rig):
     if image is None:
         raise ValueError(f"{name} image is missing")
     image = np.asarray(image)
@@ -118,9 +118,9 @@ class StereoSlam:
     def process(self, frame, time_s, left, right=None, depth=None):
         timings = {}
         t0 = time.perf_counter()
-        left = _gray(left, "left", self.rig)
+        left = gray_image(left, "left", self.rig)
         if right is not None:
-            right = _gray(right, "right", self.rig)
+            right = gray_image(right, "right", self.rig)
         elif depth is None:
             raise ValueError("either a right image (stereo) or a depth image (RGB-D) is needed")
         elif np.asarray(depth).shape != left.shape:
@@ -150,11 +150,11 @@ class StereoSlam:
             self._mark_lost()
             return self._result(frame, time_s, "lost", np.eye(4), empty, np.zeros((0, 2)), timings)
         T = np.eye(4)
-        ids = self._new_keyframe(frame, T, features, empty, empty)
+        fi, ids = self._new_keyframe(frame, T, features, empty, empty)
         self.T_last = self.T_good = T
         self.last_time = self.last_good_time = time_s
         self.velocity = np.zeros(6)
-        return self._result(frame, time_s, "initialised", T, ids, features.uv[with_depth], timings)
+        return self._result(frame, time_s, "initialised", T, ids, features.uv[fi], timings)
 
     def _predict(self, time_s):
         dt = time_s - self.last_time
@@ -279,7 +279,9 @@ class StereoSlam:
                 or (since >= cfg.keyframe_min_interval and tracked < cfg.keyframe_ratio * self.last_keyframe_tracked))
 
     def _new_keyframe(self, frame, T, features, tracked_fi, tracked_ids):
-        """Keyframe with the tracked points and new points from unmatched features with depth."""
+        """Keyframe with the tracked points and new points from unmatched features with depth.
+
+        Returns the keyframe's feature indices and their map point ids, aligned."""
         slam_map, points = self.map, self.map.points
         index = len(slam_map.keyframes)
         candidates = np.setdiff1d(np.nonzero(np.isfinite(features.depth))[0], tracked_fi)
@@ -299,4 +301,4 @@ class StereoSlam:
         slam_map.cull(index)
         self.last_keyframe_frame = frame
         self.last_keyframe_tracked = len(tracked_ids) if len(tracked_ids) else len(ids)
-        return ids
+        return fi, ids

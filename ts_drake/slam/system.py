@@ -1,22 +1,18 @@
-"""SlamEstimatorSystem: the SLAM estimator as a Drake LeafSystem with modelled latency.
+"""SlamEstimatorSystem: the SLAM estimator as an image feature source with modelled latency.
 
-At the camera rate an unrestricted update evaluates the images (which renders
-them), runs the estimator and stores its result. The outputs are functions of
-that state and the time: the result of the image taken at t_k appears at
-exactly t_k + latency, and until then the previous one is shown. The map lives
-in the estimator object, outside the context, so Drake never copies it; an
-initialization event resets it, so each simulation starts with an empty map.
+Each image is processed when it is taken and its estimate published one latency
+later (see ImageFeatureSource). The map lives in the estimator object, outside
+the context; it is reset when a simulation starts.
 """
 
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.systems.framework import LeafSystem
 
+from ts_drake.features.feature_set import FeatureSet, Published
+from ts_drake.features.image_source import ImageFeatureSource
 from ts_drake.sensors.camera import CameraConfig, camera_info, left_camera_pose, robot_pose_transform
-from ts_drake.sensors.frame_grabber import capture_frame, declare_image_inputs
 from ts_drake.slam.camera_model import StereoRig
 from ts_drake.slam.estimator import SlamConfig, StereoSlam
 
@@ -30,47 +26,20 @@ class SlamSystemConfig:
     estimator: SlamConfig = field(default_factory=SlamConfig)
 
 
-@dataclass(frozen=True)
-class FeatureSet:
-    """Tracked map points of one image, as published. Pixels in Drake's convention."""
-
-    frame: int  # image number; -1 before the first publication
-    time: float  # when the image was taken [s]
-    tracking: bool  # False while the estimator is lost
-    ids: np.ndarray  # persistent map point ids
-    uv: np.ndarray  # left-image pixels (N x 2)
-    depth: np.ndarray  # depth in the left camera [m]
-    p_C: np.ndarray  # points in the left camera frame (N x 3)
-    p_M: np.ndarray  # points in the SLAM map frame (N x 3)
-
-    def __deepcopy__(self, memo):
-        return self
-
-
-@dataclass(frozen=True)
-class Published:
-    """One estimate: the robot pose in the world and the feature set."""
-
-    time: float
-    pose: np.ndarray  # planar robot pose (x, y, theta)
-    features: FeatureSet
-
-    def __deepcopy__(self, memo):
-        return self
-
-
-def _empty_features():
-    return FeatureSet(-1, -np.inf, False, np.zeros(0, int), np.zeros((0, 2)), np.zeros(0), np.zeros((0, 3)),
-                      np.zeros((0, 3)))
-
-
 def planar(X):
     """(x, y, yaw) of a RigidTransform."""
     R = X.rotation().matrix()
     return np.array([X.translation()[0], X.translation()[1], np.arctan2(R[1, 0], R[0, 0])])
 
 
-class SlamEstimatorSystem(LeafSystem):
+def stereo_rig(camera: CameraConfig):
+    """The estimator's camera model of the scenario's camera."""
+    info = camera_info(camera)
+    return StereoRig.from_drake(info.focal_x(), info.focal_y(), info.center_x(), info.center_y(), camera.baseline,
+                                camera.width, camera.height)
+
+
+class SlamEstimatorSystem(ImageFeatureSource):
     """Inputs: `left_image` and `right_image` (stereo) or `depth_image` (rgbd).
     Outputs: `pose_estimate` (x, y, theta) of the robot in the world and `features` (FeatureSet).
 
@@ -80,29 +49,12 @@ class SlamEstimatorSystem(LeafSystem):
     """
 
     def __init__(self, camera: CameraConfig, config: SlamSystemConfig, start_pose, seed):
-        super().__init__()
-        self._camera, self._config, self._seed = camera, config, seed
-        info = camera_info(camera)
-        rig = StereoRig.from_drake(info.focal_x(), info.focal_y(), info.center_x(), info.center_y(),
-                                   camera.baseline, camera.width, camera.height)
-        self.estimator = StereoSlam(rig, config.estimator, seed)
+        super().__init__(camera, config.latency, start_pose, seed)
+        self.estimator = StereoSlam(stereo_rig(camera), config.estimator, seed)
         self._X_RC = left_camera_pose(camera)
         self._X_WM = None  # the map frame in the world, fixed when the map starts
-        self._start = np.asarray(start_pose, float)
         self.results = []  # every SlamResult, for metrics and benchmarks (diagnostics, not state)
         self.estimates = []  # (image time, planar pose estimate) of every image
-        self.left_input, self.right_input, self.depth_input = declare_image_inputs(self, camera.mode)
-        initial = Published(-np.inf, self._start.copy(), _empty_features())
-        self._state = self.DeclareAbstractState(AbstractValue.Make((initial, initial)))
-        self.DeclareInitializationUnrestrictedUpdateEvent(self._reset)
-        self.DeclarePeriodicUnrestrictedUpdateEvent(1.0 / camera.rate_hz, 0.0, self._sample)
-        tickets = {self.time_ticket(), self.abstract_state_ticket(self._state)}
-        self.pose_output = self.DeclareVectorOutputPort(
-            "pose_estimate", 3, lambda c, out: out.SetFromVector(self._published(c).pose),
-            prerequisites_of_calc=tickets)
-        self.features_output = self.DeclareAbstractOutputPort(
-            "features", lambda: AbstractValue.Make(_empty_features()),
-            lambda c, out: out.set_value(self._published(c).features), prerequisites_of_calc=tickets)
 
     def map_points_in_world(self):
         """Positions of the live map points in the world frame (N x 3)."""
@@ -111,24 +63,15 @@ class SlamEstimatorSystem(LeafSystem):
         points = self.estimator.map.points
         return self._X_WM.multiply(points.position[points.alive_ids].T).T
 
-    def _published(self, context):
-        previous, latest = context.get_abstract_state(self._state).get_value()
-        return latest if context.get_time() >= latest.time + self._config.latency - 1e-9 else previous
-
-    def _reset(self, context, state):
+    def reset_source(self):
         self.estimator.reset()
         self.results.clear()
         self.estimates.clear()
         self._X_WM = None
-        initial = Published(-np.inf, self._start.copy(), _empty_features())
-        state.get_mutable_abstract_state(0).set_value((initial, initial))
 
-    def _sample(self, context, state):
-        frame, _ = capture_frame(context, self.left_input, self.right_input, self.depth_input,
-                                 self._camera.rate_hz, self._camera.pixel_noise_std, self._seed)
+    def process(self, frame, latest):
         result = self.estimator.process(frame.index, frame.time, frame.left, frame.right, frame.depth)
         self.results.append(result)
-        previous, latest = context.get_abstract_state(self._state).get_value()
         if self._X_WM is None and result.tracking:
             # Anchor the map where the robot believes it is when the map starts.
             self._X_WM = robot_pose_transform(latest.pose) @ self._X_RC
@@ -140,8 +83,7 @@ class SlamEstimatorSystem(LeafSystem):
         self.estimates.append((frame.time, pose))
         features = FeatureSet(frame.index, frame.time, result.tracking, result.ids, result.uv + 0.5, result.depth,
                               result.p_C, result.p_M)
-        state.get_mutable_abstract_state(0).set_value((self._published(context), Published(frame.time, pose,
-                                                                                           features)))
+        return Published(frame.time, pose, features)
 
 
 def slam_metrics(system: SlamEstimatorSystem, log_times, true_poses, path_length):

@@ -1,0 +1,39 @@
+"""FrameTrackerSystem: the VS+ frame-to-frame tracker as an image feature source with latency."""
+
+import numpy as np
+
+from ts_drake.features.feature_set import FeatureSet, Published
+from ts_drake.features.frame_to_frame import FrameToFrameTracker, FrameTrackerConfig
+from ts_drake.features.image_source import ImageFeatureSource
+from ts_drake.sensors.camera import CameraConfig
+from ts_drake.slam.system import stereo_rig
+
+
+class FrameTrackerSystem(ImageFeatureSource):
+    """Inputs: `left_image` and `right_image` (stereo) or `depth_image` (rgbd).
+    Outputs: `features` (FeatureSet; p_M is the camera frame, there is no map) and
+    `pose_estimate`, which is the start pose throughout: the tracker estimates no pose.
+    """
+
+    def __init__(self, camera: CameraConfig, config: FrameTrackerConfig, start_pose, seed):
+        super().__init__(camera, config.latency, start_pose, seed)
+        self.tracker = FrameToFrameTracker(stereo_rig(camera), config, seed)
+        self.frames = []  # every TrackedFrame (diagnostics, not state)
+
+    def reset_source(self):
+        self.tracker.reset()
+        self.frames.clear()
+
+    def process(self, frame, latest):
+        tracked = self.tracker.process(frame.left, frame.right, frame.depth)
+        self.frames.append(tracked)
+        features = FeatureSet(frame.index, frame.time, len(tracked.ids) > 0, tracked.ids, tracked.uv + 0.5,
+                              tracked.depth, tracked.p_C, tracked.p_C)
+        return Published(frame.time, latest.pose, features)
+
+    def metrics(self):
+        lifetimes = np.asarray(self.tracker.track_frames, float)
+        return {
+            "feature_lifetime_frames": float(lifetimes.mean()) if len(lifetimes) else 0.0,
+            "tracker_ms_median": 1e3 * float(np.median([f.seconds for f in self.frames])) if self.frames else 0.0,
+        }

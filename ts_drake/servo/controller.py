@@ -1,0 +1,109 @@
+"""TrajectoryServoController: the TS law (eq. 13) as a discrete LeafSystem."""
+
+import time
+import typing
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from ts_drake.features.feature_set import empty_features
+from ts_drake.sensors.camera import CameraConfig, intrinsic_matrix, left_camera_pose
+from ts_drake.servo.generator import NO_POOL, desired_feature_set
+from ts_drake.servo.law import trajectory_servoing_law
+from ts_drake.trajectory.templates import TEMPLATES
+
+
+@dataclass
+class ServoConfig:
+    # Gain lambda of eq. (13) [1/s]; null: the authors' 7 on short templates and 5 on long ones
+    # (custom paths count as long from 10 m).
+    gain: typing.Optional[float] = None
+    # true: eq. (13) with its feedforward terms; false: the authors' variant w = -pinv(L2)(lambda e + v L1).
+    feedforward: bool = True
+    # With fewer features in both S and S* the controller applies the feedforward (v*, w*).
+    min_features: int = 2
+    # Where S(t) comes from: "tracker" (the method's own: the SLAM map for ts, the frame-to-frame
+    # tracker for vs_plus) or "ground_truth" (exact projections of random points on the walls, no rendering).
+    features: str = "tracker"
+    # Number of random wall points of "ground_truth" features.
+    ground_truth_points: int = 3000
+
+
+def servo_gain(config: ServoConfig, trajectory_name, length_m):
+    """The gain to use: the configured one, or the authors' default for the path."""
+    if config.gain is not None:
+        return config.gain
+    template = TEMPLATES.get(trajectory_name)
+    short = template.suite == "short" if template is not None else length_m < 10.0
+    return 7.0 if short else 5.0
+
+
+@dataclass(frozen=True)
+class ServoStep:
+    """One control step, for metrics and pictures."""
+
+    time: float
+    pool: int  # index of the pool S* came from (-1: none yet)
+    matched: int
+    fallback: bool
+    seconds: float  # wall time of the law
+    ids: np.ndarray  # matched feature ids
+    uv: np.ndarray  # their tracked pixels (N x 2)
+    uv_desired: np.ndarray  # their desired pixels (N x 2)
+    w: float
+
+
+class TrajectoryServoController(LeafSystem):
+    """Inputs: `features` S (FeatureSet), `desired_features` S* (DesiredFeatures), `desired_twist` (v*, w*).
+    Outputs: `command` (v, w) and `servo_status` (matched features, time of the last step that servoed).
+
+    Acts at `rate_hz`, offset to when the feature source publishes. `steps`
+    records every step (diagnostics, not state).
+    """
+
+    def __init__(self, config: ServoConfig, gain, camera: CameraConfig, rate_hz, offset=0.0,
+                 initial_command=(0.0, 0.0)):
+        super().__init__()
+        self._config, self._gain = config, gain
+        self._K, self._X_RC = intrinsic_matrix(camera), left_camera_pose(camera)
+        self.steps = []
+        self.features_input = self.DeclareAbstractInputPort("features", AbstractValue.Make(empty_features()))
+        self.desired_features_input = self.DeclareAbstractInputPort(
+            "desired_features", AbstractValue.Make(desired_feature_set(NO_POOL, None, 0.0, None, camera)))
+        self.desired_twist_input = self.DeclareVectorInputPort("desired_twist", 2)
+        command = self.DeclareDiscreteState(BasicVector(np.asarray(initial_command, float)))
+        self._status = self.DeclareDiscreteState(BasicVector([0.0, 0.0]))
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._reset)
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate_hz, offset, self._update)
+        self.command_output = self.DeclareStateOutputPort("command", command)
+        self.status_output = self.DeclareStateOutputPort("servo_status", self._status)
+
+    @property
+    def gain(self):
+        return self._gain
+
+    def last_servo_time(self, context):
+        return context.get_discrete_state(self._status).get_value()[1]
+
+    def _reset(self, context, state):
+        self.steps.clear()
+
+    def _update(self, context, discrete_state):
+        tracked = self.features_input.Eval(context)
+        desired = self.desired_features_input.Eval(context)
+        v_d, w_d = self.desired_twist_input.Eval(context)
+        start = time.perf_counter()
+        command = trajectory_servoing_law(tracked.ids, tracked.uv, tracked.depth, desired.ids, desired.uv,
+                                          desired.depth, v_d, w_d, self._K, self._X_RC, self._gain,
+                                          self._config.feedforward, self._config.min_features)
+        seconds = time.perf_counter() - start
+        t = context.get_time()
+        self.steps.append(ServoStep(t, desired.pool, command.matched, command.fallback, seconds,
+                                    tracked.ids[command.tracked_index], tracked.uv[command.tracked_index],
+                                    desired.uv[command.desired_index], command.w))
+        discrete_state.set_value(0, [command.v, command.w])
+        last = self.last_servo_time(context)
+        discrete_state.set_value(1, [command.matched, last if command.fallback else t])
+
