@@ -1,6 +1,7 @@
-# The main job (./scripts/run): pose-based tracking on ground truth (PO) on the
-# long right U-turn. Later issues make this a trajectory-servoing run.
-method: po
+# The main job (./scripts/run): trajectory servoing on the SLAM's tracked map points along the
+# long right U-turn (LRU, ~25 m), replenishing its feature pool from the SLAM pose. Renders the
+# stereo pair at 640x480, 30 Hz; writes metrics, plots and the Meshcat replay.
+method: ts
 random_seed: 0
 world: corridors
 trajectory:

@@ -63,10 +63,11 @@ def test_vs_plus_loses_its_features_within_a_metre():
     assert m["sim_time_s"] < 5.0
 
 
-def test_ts_on_the_slam_map_servos_most_of_the_short_straight():
+def test_ts_on_the_slam_map_servos_the_short_straight():
     m = _servo_run("ts")
-    # Without replenishment the first pool runs out near the end of the 4 m; until then TS tracks.
-    assert m["servo_distance_m"] > 2.5
+    # The first pool runs out after about 3 m (seed 0); one replenishment from the SLAM pose carries on.
+    assert not m["failed"] and m["replenishments"] >= 1
+    assert m["servo_distance_m"] == pytest.approx(m["length_m"], rel=0.02)
     assert m["ale_cm"] < 1.5
-    assert m["nf_mean"] > 20 and m["feature_lifetime_frames"] > 10.0
+    assert m["nf_min"] >= 2 and m["nf_mean"] > 20 and m["feature_lifetime_frames"] > 10.0
     assert 0.0 < m["control_ms_median"] < 5.0

@@ -35,13 +35,14 @@ BAD = {
     "negative rate": ("{camera: {rate_hz: -30}}", "camera.rate_hz must be a positive number"),
     "zero resolution": ("{camera: {width: 0}}", "camera.width must be a positive integer"),
     "bad mode": ("{camera: {mode: mono}}", "camera.mode must be one of stereo, rgbd"),
-    "not built": ("{method: ts_po}", "method 'ts_po' is not built yet (available: po, ro, slam, ts, vs_plus)"),
+    "replenishment threshold": ("{replenishment: {threshold: -1}}", "replenishment.threshold must be a non-negative"),
+    "replenishment horizon": ("{replenishment: {horizon_s: 0}}", "replenishment.horizon_s must be a positive number"),
     "servo features": ("{method: ts, servo: {features: oracle}}", "servo.features must be one of tracker, ground_truth"),
     "servo gain": ("{method: ts, servo: {gain: -7}}", "servo.gain must be a positive number"),
     "servo min features": ("{servo: {min_features: 0}}", "servo.min_features must be a positive integer"),
     "tracker latency": ("{frame_tracker: {latency: 0.05}}", "frame_tracker.latency must be in [0, 0.0333)"),
     "camera off for images": ("{method: vs_plus, camera: {enabled: 'off'}}", "needs the camera images"),
-    "unknown method": ("{method: gps}", "unknown method 'gps'"),
+    "unknown method": ("{method: gps}", "unknown method 'gps' (accepted: po, ro, slam, ts, ts_po, vs_plus)"),
     "malformed yaml": ("{method: [po", "malformed YAML"),
     "not a mapping": ("[1, 2]", "expected a mapping"),
 }
@@ -56,7 +57,7 @@ def test_bad_scenario_text_is_rejected(case):
     assert "\n" not in str(error.value)
 
 
-@pytest.mark.parametrize("case", ["unknown key", "negative rate", "not built", "waypoint row"])
+@pytest.mark.parametrize("case", ["unknown key", "negative rate", "unknown method", "waypoint row"])
 def test_cli_errors_are_one_line_exit_2_and_keep_earlier_results(tmp_path, case):
     out = tmp_path / "out"
     out.mkdir()

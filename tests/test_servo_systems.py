@@ -12,6 +12,7 @@ from ts_drake.scenario import Scenario, load_scenario
 from ts_drake.sensors.camera import left_camera_pose, project_points, robot_pose_transform
 from ts_drake.servo.controller import ServoConfig, TrajectoryServoController, servo_gain
 from ts_drake.servo.generator import FeatureTrajectoryGenerator, desired_feature_set, pool_from
+from ts_drake.servo.supervisor import ReplenishmentConfig, ReplenishmentSupervisor
 from ts_drake.simulation import run
 
 CAMERA = Scenario().camera
@@ -55,23 +56,30 @@ def test_exact_features_agree_with_the_rendered_depth(camera_views, points):
         assert near.sum() > 20 and np.mean(error[near] < 0.05) > 0.97
 
 
-def _generator_context(trajectory, features, pose, offset=0.0):
+def _generator_context(trajectory, features, pose, offset=0.0, config=ReplenishmentConfig()):
+    """Supervisor and generator wired as in the diagram, fed a fixed feature set and pose."""
     builder = DiagramBuilder()
-    generator = builder.AddSystem(FeatureTrajectoryGenerator(trajectory, CAMERA, 30.0, offset))
+    supervisor = builder.AddSystem(ReplenishmentSupervisor(config, 30.0, offset))
+    generator = builder.AddSystem(FeatureTrajectoryGenerator(trajectory, CAMERA))
+    builder.Connect(supervisor.pool_output, generator.pool_input)
+    builder.Connect(generator.desired_features_output, supervisor.desired_features_input)
     diagram = builder.Build()
     simulator = Simulator(diagram)
-    context = generator.GetMyMutableContextFromRoot(simulator.get_mutable_context())
-    generator.features_input.FixValue(context, features)
-    generator.pose_input.FixValue(context, pose)
+    root = simulator.get_mutable_context()
+    context = supervisor.GetMyMutableContextFromRoot(root)
+    supervisor.features_input.FixValue(context, features)
+    supervisor.pose_input.FixValue(context, pose)
     simulator.AdvanceTo(offset + 1e-6)
-    return generator, simulator, context
+    return supervisor, generator, simulator
 
 
 def test_generator_projects_its_pool_through_the_desired_camera(stt, points):
     start = stt.pose(0.0)
     features = visible_features(points, start, CAMERA, frame=0, time=0.0)
-    generator, simulator, context = _generator_context(stt, features, start)
-    assert generator.pool(context).index == 0 and len(generator.pools) == 1
+    supervisor, generator, simulator = _generator_context(stt, features, start)
+    root = simulator.get_mutable_context()
+    assert supervisor.pool(supervisor.GetMyContextFromRoot(root)).index == 0 and len(supervisor.pools) == 1
+    context = generator.GetMyContextFromRoot(root)
     X_RC = left_camera_pose(CAMERA)
     for t in (0.0, 3.0, 7.0, 12.0, 20.0):
         simulator.get_mutable_context().SetTime(t)
@@ -91,10 +99,11 @@ def test_generator_projects_its_pool_through_the_desired_camera(stt, points):
 def test_generator_waits_for_a_tracked_feature_set(stt):
     empty = FeatureSet(-1, -np.inf, False, np.zeros(0, int), np.zeros((0, 2)), np.zeros(0), np.zeros((0, 3)),
                        np.zeros((0, 3)))
-    generator, simulator, context = _generator_context(stt, empty, stt.pose(0.0))
+    supervisor, generator, simulator = _generator_context(stt, empty, stt.pose(0.0))
     simulator.AdvanceTo(1.0)
-    assert generator.pool(context).index == -1
-    assert len(generator.desired_features_output.Eval(context).ids) == 0
+    root = simulator.get_context()
+    assert supervisor.pool(supervisor.GetMyContextFromRoot(root)).index == -1
+    assert len(generator.desired_features_output.Eval(generator.GetMyContextFromRoot(root)).ids) == 0
 
 
 def _controller_step(tracked, desired, twist, config=ServoConfig()):

@@ -44,8 +44,10 @@ def cmd_run(args):
     write_run_outputs(out_dir, result, yaml_dump_typed(scenario), plots=scenario.outputs.plots)
     m = result.metrics
     status = f"FAILED ({m['failure_reason']})" if m["failed"] else "ok"
+    servo = (f"servoed {m['servo_distance_m']:.1f} m, nF min {m['nf_min']}, {m['replenishments']} "
+             f"replenishments, " if "servo_distance_m" in m else "")
     print(f"{m['method']} on {m['trajectory']} (seed {m['seed']}): ALE {m['ale_cm']:.2f} cm, "
-          f"TE {m['te_cm']:.2f} cm, ACS {m['acs']:.3f}, ANCE {m['ance']:.4f}, "
+          f"TE {m['te_cm']:.2f} cm, ACS {m['acs']:.3f}, ANCE {m['ance']:.4f}, {servo}"
           f"{m['length_m']:.1f} m in {m['sim_time_s']:.1f} sim s / {m['wall_time_s']:.1f} wall s: {status}")
     print(f"wrote {out_dir}/: " + ", ".join(sorted(p.name for p in out_dir.iterdir() if not p.name.startswith("."))))
     if args.json:

@@ -8,14 +8,20 @@ Pose-based methods (po, ro, slam):
                                               po: GroundTruthPoseSensor, ro: WheelOdometry,          |
                                               slam: SlamEstimatorSystem <----- images ---------------+
 
-Trajectory servoing (ts, vs_plus):
+Trajectory servoing (ts, ts_po, vs_plus):
 
-    cameras --images--> feature source --S, pose--> FeatureTrajectoryGenerator --S*--> TrajectoryServoController --u--> plant
-                        ts: SlamEstimatorSystem           ^ g*(t)                         ^ S, u*
-                        vs_plus: FrameTrackerSystem       TrajectorySource ---------------+
-                        (either: GroundTruthFeatureSensor with servo.features "ground_truth")
+    cameras --images--> feature source --S, pose--> ReplenishmentSupervisor --pool--> FeatureTrajectoryGenerator
+                        ts, ts_po: SlamEstimatorSystem      ^ S* (nF)                       | S*(t)    ^ g*(t)
+                        vs_plus: FrameTrackerSystem         +-------------------------------+          |
+                        (any: GroundTruthFeatureSensor          TrajectoryServoController <--S*, S, u*--+
+                         with servo.features "ground_truth")            | u --> plant
+
+The pose the supervisor queries: ts: the SLAM estimate; ts_po: ground truth at
+each image (GroundTruthPoseSensor at the camera rate); exact features: the true
+pose; vs_plus: none (it never replenishes).
 """
 
+import dataclasses
 from dataclasses import dataclass
 
 from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
@@ -33,6 +39,7 @@ from ts_drake.sensors.frame_grabber import CameraFrameGrabber
 from ts_drake.sensors.pose_sources import GroundTruthPoseSensor, WheelOdometry
 from ts_drake.servo.controller import TrajectoryServoController, servo_gain
 from ts_drake.servo.generator import FeatureTrajectoryGenerator
+from ts_drake.servo.supervisor import ReplenishmentSupervisor
 from ts_drake.slam.system import SlamEstimatorSystem
 from ts_drake.trajectory.desired import make_desired_trajectory
 from ts_drake.trajectory.source import TrajectorySource
@@ -64,6 +71,7 @@ class Loop:
     slam: SlamEstimatorSystem | None = None
     frame_tracker: FrameTrackerSystem | None = None
     generator: FeatureTrajectoryGenerator | None = None
+    supervisor: ReplenishmentSupervisor | None = None
     status_log: object | None = None  # the servo controller's (matched, last servo time)
 
 
@@ -90,7 +98,7 @@ def add_camera_consumer(builder, scenario, geometry, start_pose):
     the method's image feature source (SLAM, or the VS+ tracker), else a frame grabber (for timing)."""
     config = scenario.camera
     sensors = add_cameras(builder, geometry.scene_graph, geometry.base_frame_id, config)
-    if scenario.method in ("slam", "ts"):
+    if scenario.method in ("slam", "ts", "ts_po"):
         consumer = builder.AddSystem(SlamEstimatorSystem(config, scenario.slam, start_pose, scenario.random_seed))
         consumer.set_name("slam_estimator")
     elif scenario.method == "vs_plus" and scenario.servo.features == "tracker":
@@ -117,17 +125,33 @@ def add_feature_source(builder, scenario, plant, camera_consumer):
         sensor.set_name("ground_truth_features")
         builder.Connect(plant.pose_output, sensor.true_pose_input)
         return sensor.features_output, plant.pose_output, 0.0
-    return camera_consumer.features_output, camera_consumer.pose_output, camera_consumer.latency
+    pose = camera_consumer.pose_output
+    if scenario.method == "ts_po":
+        # Ground truth sampled with each image and held until its features are published.
+        config = dataclasses.replace(scenario.ground_truth, rate_hz=scenario.camera.rate_hz)
+        sensor = builder.AddSystem(GroundTruthPoseSensor(config, scenario.random_seed))
+        sensor.set_name("ground_truth_pose_at_images")
+        builder.Connect(plant.pose_output, sensor.true_pose_input)
+        pose = sensor.pose_output
+    return camera_consumer.features_output, pose, camera_consumer.latency
 
 
 def add_servo_loop(builder, scenario, trajectory, source, plant, camera_consumer):
-    """Feature source -> FeatureTrajectoryGenerator -> TrajectoryServoController; returns (generator, controller)."""
+    """Feature source -> supervisor -> generator -> TrajectoryServoController; returns (supervisor, generator,
+    controller)."""
     features, pose, offset = add_feature_source(builder, scenario, plant, camera_consumer)
     rate = scenario.camera.rate_hz
-    generator = builder.AddSystem(FeatureTrajectoryGenerator(trajectory, scenario.camera, rate, offset))
+    replenishment = scenario.replenishment
+    if scenario.method == "vs_plus":
+        replenishment = dataclasses.replace(replenishment, enabled=False)  # no map, no pose: nothing to replenish from
+    supervisor = builder.AddSystem(ReplenishmentSupervisor(replenishment, rate, offset))
+    supervisor.set_name("replenishment_supervisor")
+    generator = builder.AddSystem(FeatureTrajectoryGenerator(trajectory, scenario.camera))
     generator.set_name("feature_trajectory_generator")
-    builder.Connect(features, generator.features_input)
-    builder.Connect(pose, generator.pose_input)
+    builder.Connect(features, supervisor.features_input)
+    builder.Connect(pose, supervisor.pose_input)
+    builder.Connect(supervisor.pool_output, generator.pool_input)
+    builder.Connect(generator.desired_features_output, supervisor.desired_features_input)
     gain = servo_gain(scenario.servo, scenario.trajectory.name, trajectory.length)
     controller = builder.AddSystem(TrajectoryServoController(scenario.servo, gain, scenario.camera, rate, offset,
                                                              trajectory.twist(0.0)))
@@ -135,7 +159,7 @@ def add_servo_loop(builder, scenario, trajectory, source, plant, camera_consumer
     builder.Connect(features, controller.features_input)
     builder.Connect(generator.desired_features_output, controller.desired_features_input)
     builder.Connect(source.twist_output, controller.desired_twist_input)
-    return generator, controller
+    return supervisor, generator, controller
 
 
 def add_pose_loop(builder, scenario, trajectory, source, plant, slam):
@@ -174,10 +198,11 @@ def build_loop(scenario: Scenario, meshcat=None):
     slam = camera_consumer if isinstance(camera_consumer, SlamEstimatorSystem) else None
     frame_tracker = camera_consumer if isinstance(camera_consumer, FrameTrackerSystem) else None
 
-    generator = status_log = None
+    supervisor = generator = status_log = None
     estimate_port = None
     if scenario.method in SERVO_METHODS:
-        generator, controller = add_servo_loop(builder, scenario, trajectory, source, plant, camera_consumer)
+        supervisor, generator, controller = add_servo_loop(builder, scenario, trajectory, source, plant,
+                                                           camera_consumer)
         if slam is not None:
             estimate_port = slam.pose_output
         status_log = LogVectorOutput(controller.status_output, builder, 1.0 / scenario.camera.rate_hz)
@@ -194,4 +219,4 @@ def build_loop(scenario: Scenario, meshcat=None):
     diagram.set_name("ts_drake")
     grabber = camera_consumer if isinstance(camera_consumer, CameraFrameGrabber) else None
     return Loop(diagram, trajectory, plant, controller, pose_log, command_log, estimate_log, grabber, visualizer,
-                slam, frame_tracker, generator, status_log)
+                slam, frame_tracker, generator, supervisor, status_log)

@@ -20,14 +20,14 @@ from ts_drake.plant.unicycle import PlantConfig
 from ts_drake.sensors.camera import CameraConfig
 from ts_drake.sensors.pose_sources import GroundTruthPoseConfig, OdometryConfig
 from ts_drake.servo.controller import ServoConfig
+from ts_drake.servo.supervisor import ReplenishmentConfig
 from ts_drake.slam.system import SlamSystemConfig
 from ts_drake.trajectory.near_identity import NearIdentityConfig
 from ts_drake.trajectory.templates import TEMPLATES
 
-METHODS = ("po", "ro", "slam", "ts", "vs_plus")  # built
-PLANNED_METHODS = ("ts_po",)  # the paper's other methods, not built yet
-SERVO_METHODS = ("ts", "vs_plus")  # trajectory servoing: the TS law on tracked features
-IMAGE_METHODS = ("slam", "ts", "vs_plus")  # methods whose controller consumes camera images
+METHODS = ("po", "ro", "slam", "ts", "ts_po", "vs_plus")
+SERVO_METHODS = ("ts", "ts_po", "vs_plus")  # trajectory servoing: the TS law on tracked features
+IMAGE_METHODS = ("slam", "ts", "ts_po", "vs_plus")  # methods whose controller consumes camera images
 
 
 class ScenarioError(ValueError):
@@ -78,8 +78,9 @@ class OutputConfig:
 @dataclass
 class Scenario:
     # Tracking method: "po" (pose-based on ground truth), "ro" (on wheel odometry), "slam"
-    # (on the stereo SLAM estimate), "ts" (trajectory servoing on the SLAM's tracked map points)
-    # or "vs_plus" (the TS law on a map-less frame-to-frame tracker); "ts_po" is planned.
+    # (on the stereo SLAM estimate), "ts" (trajectory servoing on the SLAM's tracked map points,
+    # replenished from the SLAM pose), "ts_po" (the same, replenished from ground truth) or
+    # "vs_plus" (the TS law on a map-less frame-to-frame tracker, never replenished).
     method: str = "po"
     # Seed of every random source in the diagram (plant slip, sensor noise, pixel noise).
     random_seed: int = 0
@@ -101,8 +102,10 @@ class Scenario:
     frame_tracker: FrameTrackerConfig = field(default_factory=FrameTrackerConfig)
     # Pose-based tracking law (eq. 14) of "po", "ro" and "slam".
     pose_controller: PoseControllerConfig = field(default_factory=PoseControllerConfig)
-    # Trajectory-servoing law (eq. 13) of "ts" and "vs_plus".
+    # Trajectory-servoing law (eq. 13) of "ts", "ts_po" and "vs_plus".
     servo: ServoConfig = field(default_factory=ServoConfig)
+    # The feature-replenishment outer loop of "ts" and "ts_po" (eq. 16).
+    replenishment: ReplenishmentConfig = field(default_factory=ReplenishmentConfig)
     # When a run is declared failed.
     failure: FailureConfig = field(default_factory=FailureConfig)
     # What the run writes.
@@ -213,8 +216,6 @@ def _check_pose_list(values, name, allow_empty):
 def validate(s: Scenario):
     _require(isinstance(s.random_seed, int) and s.random_seed >= 0,
              f"random_seed must be a non-negative integer, got {s.random_seed!r}")
-    if s.method in PLANNED_METHODS:
-        raise ScenarioError(f"method '{s.method}' is not built yet (available: {', '.join(METHODS)})")
     _require(s.method in METHODS, f"unknown method '{s.method}' (accepted: {', '.join(METHODS)})")
     _require(world_sdf(s).is_file(), f"world '{s.world}' not found (expected {world_sdf(s)})")
 
@@ -279,6 +280,11 @@ def validate(s: Scenario):
              f"servo.features must be one of tracker, ground_truth, got '{v.features}'")
     _require(isinstance(v.ground_truth_points, int) and v.ground_truth_points > 0,
              f"servo.ground_truth_points must be a positive integer, got {v.ground_truth_points!r}")
+    r = s.replenishment
+    _require(isinstance(r.threshold, int) and r.threshold >= 0,
+             f"replenishment.threshold must be a non-negative integer, got {r.threshold!r}")
+    if r.horizon_s is not None:
+        _positive(r.horizon_s, "replenishment.horizon_s", " [s]")
     f = s.frame_tracker
     _positive(f.search_radius_px, "frame_tracker.search_radius_px", " [px]")
     _positive(f.inlier_threshold_px, "frame_tracker.inlier_threshold_px", " [px]")

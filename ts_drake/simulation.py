@@ -114,7 +114,16 @@ def run(scenario: Scenario, replay=None, progress=True):
     if isinstance(loop.controller, TrajectoryServoController):
         result_metrics["servo_gain"] = loop.controller.gain
         result_metrics.update(servo_metrics(loop.controller.steps, scenario.servo.min_features, times, actual))
-        result_metrics["pools"] = len(loop.generator.pools)
+        replenishments = len(loop.supervisor.replenishments)
+        result_metrics.update({"pools": len(loop.supervisor.pools), "replenishments": replenishments,
+                               "replenishments_per_m": replenishments / loop.trajectory.length,
+                               # TS queries the pose only to replenish.
+                               "pose_queries_per_m": replenishments / loop.trajectory.length})
+    else:
+        # Pose-based control queries its pose source at the source's rate.
+        rate = {"po": scenario.ground_truth.rate_hz, "ro": scenario.odometry.rate_hz,
+                "slam": scenario.camera.rate_hz}[scenario.method]
+        result_metrics["pose_queries_per_m"] = rate * float(context.get_time()) / loop.trajectory.length
     if loop.frame_tracker is not None:
         result_metrics.update(loop.frame_tracker.metrics())
     if loop.frame_grabber is not None and loop.frame_grabber.render_seconds:
@@ -127,22 +136,25 @@ def run(scenario: Scenario, replay=None, progress=True):
         estimated = estimate if scenario.method != "po" else None
         cloud = loop.slam.map_points_in_world() if loop.slam is not None else None
         pools = pools_in_world(loop, scenario, float(context.get_time()))
-        html = finish_replay(meshcat, loop.meshcat_visualizer, loop.trajectory, actual, estimated, cloud, pools)
+        marks = [] if loop.supervisor is None else [
+            [np.interp(r.time, times, actual[:, i]) for i in range(2)] for r in loop.supervisor.replenishments]
+        html = finish_replay(meshcat, loop.meshcat_visualizer, loop.trajectory, actual, estimated, cloud, pools, marks)
     extras = {}
     if isinstance(loop.controller, TrajectoryServoController):
         extras["servo_steps"] = list(loop.controller.steps)
+        extras["replenishments"] = list(loop.supervisor.replenishments)
     return RunResult(result_metrics, times, actual, desired, estimate, command_times, command, loop.trajectory, html,
                      extras)
 
 
 def pools_in_world(loop, scenario, end_time):
     """[(start s, end s, pool points in the world N x 3)] of the feature pools used, for the replay."""
-    if loop.generator is None:
+    if loop.supervisor is None:
         return []
     from ts_drake.sensors.camera import left_camera_pose, robot_pose_transform
 
     X_RC = left_camera_pose(scenario.camera)
-    pools = loop.generator.pools
+    pools = loop.supervisor.pools
     starts = [p.time for p in pools]
     ends = starts[1:] + [end_time]
     return [(t0, t1, (robot_pose_transform(p.pose) @ X_RC).multiply(p.p_C.T).T)

@@ -13,7 +13,7 @@ class Trial:
     method: str
     trajectory: str
     seed: int
-    scenario_text: str = ""  # YAML layered over the trial's scenario
+    scenario_text: str | tuple = ""  # YAML layered over the trial's scenario (a tuple: layered in turn)
 
 
 def run_trial(trial: Trial):
@@ -23,8 +23,10 @@ def run_trial(trial: Trial):
 
     scenario = load_scenario(None, f"{{method: {trial.method}, trajectory: {{name: {trial.trajectory}}}, "
                                    "outputs: {replay: false, plots: false}}", trial.seed)
-    if trial.scenario_text:
-        scenario = layer_text(scenario, trial.scenario_text)
+    texts = (trial.scenario_text,) if isinstance(trial.scenario_text, str) else trial.scenario_text
+    for text in texts:
+        if text:
+            scenario = layer_text(scenario, text)
     return run(scenario, progress=False).metrics
 
 

@@ -24,6 +24,10 @@ def plot_tracking(result, path):
     if m["method"] != "po" and result.estimate is not None:
         top.plot(result.estimate[:, 0], result.estimate[:, 1], "b:", lw=1.2, label=f"{m['method']} estimate")
     top.plot(*desired[0, :2], "ko", ms=6)
+    marks = [r.time for r in result.extras.get("replenishments", [])]
+    if marks:
+        xy = np.column_stack([np.interp(marks, result.times, actual[:, i]) for i in range(2)])
+        top.plot(xy[:, 0], xy[:, 1], "c^", ms=6, mec="k", mew=0.5, label=f"replenishment ({len(marks)})")
     top.set_xlim(lo[0], hi[0])
     top.set_ylim(lo[1], hi[1])
     top.set_aspect("equal")
@@ -35,6 +39,8 @@ def plot_tracking(result, path):
     lateral = 100.0 * lateral_offsets(result.actual, result.desired)
     err.plot(result.times, lateral, "r-", lw=1)
     err.axhline(0.0, color="0.5", lw=0.8)
+    for t in marks:
+        err.axvline(t, color="c", lw=0.7, alpha=0.7)
     err.set_xlabel("t [s]")
     err.set_ylabel("lateral error y~ [cm]")
     status = f"FAILED: {m['failure_reason']}" if m["failed"] else ""

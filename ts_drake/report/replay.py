@@ -2,7 +2,8 @@
 map and the feature pools used by trajectory servoing."""
 
 import numpy as np
-from pydrake.geometry import Rgba
+from pydrake.geometry import Rgba, Sphere
+from pydrake.math import RigidTransform
 from pydrake.perception import PointCloud
 
 DESIRED_COLOUR = Rgba(0.1, 0.8, 0.1, 1.0)
@@ -10,6 +11,7 @@ ACTUAL_COLOUR = Rgba(0.9, 0.1, 0.1, 1.0)
 ESTIMATE_COLOUR = Rgba(0.1, 0.3, 1.0, 1.0)
 MAP_POINT_COLOUR = Rgba(1.0, 0.85, 0.1, 1.0)
 POOL_POINT_COLOUR = Rgba(1.0, 0.2, 0.9, 1.0)
+REPLENISHMENT_COLOUR = Rgba(0.0, 0.9, 0.9, 1.0)
 LINE_HEIGHT = 0.03  # lines float just above the floor
 
 
@@ -27,11 +29,11 @@ def _point_cloud(points_W):
 
 
 def finish_replay(meshcat, visualizer, trajectory, actual_poses, estimate_poses=None, map_points_W=None,
-                  feature_pools=()):
+                  feature_pools=(), replenishment_xy=()):
     """Publishes the recording with the paths (and the SLAM estimate and map) and returns the HTML.
 
     `feature_pools` [(start s, end s, points N x 3)]: the trajectory-servoing feature pools, each
-    shown while it is in use.
+    shown while it is in use; `replenishment_xy`: where the robot was at each replenishment.
     """
     visualizer.StopRecording()
     recording = visualizer.get_mutable_recording()
@@ -46,6 +48,10 @@ def finish_replay(meshcat, visualizer, trajectory, actual_poses, estimate_poses=
     meshcat.SetLine("paths/driven", _polyline(actual_poses[::5]), 4.0, ACTUAL_COLOUR)
     if estimate_poses is not None:
         meshcat.SetLine("paths/estimate", _polyline(estimate_poses[::5]), 4.0, ESTIMATE_COLOUR)
+    for k, (x, y) in enumerate(replenishment_xy):
+        path = f"servo/replenishments/{k}"
+        meshcat.SetObject(path, Sphere(0.06), REPLENISHMENT_COLOUR)
+        meshcat.SetTransform(path, RigidTransform([x, y, LINE_HEIGHT + 0.06]))
     if map_points_W is not None and len(map_points_W):
         meshcat.SetObject("slam/map_points", _point_cloud(map_points_W), 0.04, MAP_POINT_COLOUR)
     # Look down at the path from above and behind its start.

@@ -4,7 +4,7 @@ A pool is the feature set of one image (ids and points in the left camera)
 with the robot pose believed when the image was taken. At time t the desired
 features are the pool seen from the desired camera pose g*(t) X_RC, by direct
 projection (eq. 6); a point drops out while it is behind the camera or outside
-the image. The first pool is the first feature set the source publishes.
+the image. The pools come from the ReplenishmentSupervisor.
 """
 
 from dataclasses import dataclass
@@ -13,7 +13,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from ts_drake.features.feature_set import FeatureSet, empty_features
+from ts_drake.features.feature_set import FeatureSet
 from ts_drake.sensors.camera import CameraConfig, left_camera_pose
 from ts_drake.servo.feature_trajectory import desired_features
 
@@ -60,46 +60,19 @@ def desired_feature_set(pool: FeaturePool, trajectory, t, X_RC, camera: CameraCo
 
 
 class FeatureTrajectoryGenerator(LeafSystem):
-    """Inputs: `features` (FeatureSet) and `pose`, the pose the source believed at those features' image.
-    Output: `desired_features` (DesiredFeatures) S*(t) of the current pool.
+    """Input: `pool` (FeaturePool). Output: `desired_features` (DesiredFeatures) S*(t) of the pool at the
+    simulation time, along the desired trajectory. Stateless: the pool comes from the supervisor."""
 
-    At `rate_hz` (offset to when the source publishes) it takes the first
-    tracked feature set as its pool. `pools` keeps every pool taken, for
-    pictures and metrics (diagnostics, not state).
-    """
-
-    def __init__(self, trajectory, camera: CameraConfig, rate_hz, offset=0.0):
+    def __init__(self, trajectory, camera: CameraConfig):
         super().__init__()
         self._trajectory, self._camera = trajectory, camera
         self._X_RC = left_camera_pose(camera)
-        self.pools = []
-        self.features_input = self.DeclareAbstractInputPort("features", AbstractValue.Make(empty_features()))
-        self.pose_input = self.DeclareVectorInputPort("pose", 3)
-        self._pool = self.DeclareAbstractState(AbstractValue.Make(NO_POOL))
-        self.DeclareInitializationUnrestrictedUpdateEvent(self._reset)
-        self.DeclarePeriodicUnrestrictedUpdateEvent(1.0 / rate_hz, offset, self._update)
+        self.pool_input = self.DeclareAbstractInputPort("pool", AbstractValue.Make(NO_POOL))
         self.desired_features_output = self.DeclareAbstractOutputPort(
             "desired_features", lambda: AbstractValue.Make(desired_feature_set(NO_POOL, trajectory, 0.0, self._X_RC,
                                                                                camera)),
-            self._calc, prerequisites_of_calc={self.time_ticket(), self.abstract_state_ticket(self._pool)})
-
-    def pool(self, context):
-        return context.get_abstract_state(self._pool).get_value()
-
-    def _reset(self, context, state):
-        self.pools.clear()
-        state.get_mutable_abstract_state(0).set_value(NO_POOL)
-
-    def _update(self, context, state):
-        if self.pool(context).index >= 0:
-            return
-        features = self.features_input.Eval(context)
-        if features.frame < 0 or not features.tracking or len(features) == 0:
-            return
-        pool = pool_from(features, self.pose_input.Eval(context))
-        self.pools.append(pool)
-        state.get_mutable_abstract_state(0).set_value(pool)
+            self._calc, prerequisites_of_calc={self.time_ticket(), self.pool_input.ticket()})
 
     def _calc(self, context, output):
-        output.set_value(desired_feature_set(self.pool(context), self._trajectory, context.get_time(), self._X_RC,
-                                             self._camera))
+        output.set_value(desired_feature_set(self.pool_input.Eval(context), self._trajectory, context.get_time(),
+                                             self._X_RC, self._camera))

@@ -1,0 +1,104 @@
+"""ReplenishmentSupervisor: the outer loop that keeps trajectory servoing supplied with features (eq. 16).
+
+On each published feature set it counts nF = |ids(S) ∩ ids(S*)|, the tracked
+features that the current pool still predicts. The first published set becomes
+the first pool. When nF <= tau, or when the segment has lasted its horizon, the
+segment ends: the supervisor queries the pose believed at the current image
+(SLAM for `ts`, ground truth for `ts_po`; the only pose queries TS makes) and
+the features observed now become the next pool, from which the generator
+synthesises the next segment of S*(t) for the future desired poses.
+
+Regeneration takes no simulated time, and the command never sees a stale
+segment: at each instant Drake applies the unrestricted updates (this
+supervisor's) before it computes the discrete ones (the controller's), so the
+control step at the replenishment instant already servos on the new pool. A
+replenishment is skipped, and tried again on the next image, while the source
+is lost or sees no more than tau features.
+"""
+
+import typing
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
+
+from ts_drake.features.feature_set import empty_features
+from ts_drake.servo.generator import NO_POOL, desired_feature_set, pool_from
+
+
+@dataclass
+class ReplenishmentConfig:
+    # Replenish at all; false: the first pool serves the whole run (the issue-4 TS, and VS+, which
+    # has no pose to replenish with).
+    enabled: bool = True
+    # tau: a segment ends when the tracked features its pool predicts fall to this count (paper: 10).
+    threshold: int = 10
+    # Longest segment [s]; null: a pool serves until it runs out (the authors' code: 2 s).
+    horizon_s: typing.Optional[float] = None
+
+
+@dataclass(frozen=True)
+class Replenishment:
+    time: float  # when the segment ended [s]
+    matched: int  # nF at that moment
+    reason: str  # "threshold" or "horizon"
+    pose: np.ndarray  # the pose queried for the new pool
+
+
+class ReplenishmentSupervisor(LeafSystem):
+    """Inputs: `features` (FeatureSet S), `pose` (the pose believed at those features' image) and
+    `desired_features` (S* of the current pool, from the generator). Output: `pool` (FeaturePool).
+
+    Acts at `rate_hz`, offset to when the feature source publishes. `pools`,
+    `replenishments` and `checks` (time, nF) record what it did (diagnostics,
+    not state).
+    """
+
+    def __init__(self, config: ReplenishmentConfig, rate_hz, offset=0.0):
+        super().__init__()
+        self._config = config
+        self.pools, self.replenishments, self.checks = [], [], []
+        self.features_input = self.DeclareAbstractInputPort("features", AbstractValue.Make(empty_features()))
+        self.pose_input = self.DeclareVectorInputPort("pose", 3)
+        self.desired_features_input = self.DeclareAbstractInputPort(
+            "desired_features", AbstractValue.Make(desired_feature_set(NO_POOL, None, 0.0, None, None)))
+        self._pool = self.DeclareAbstractState(AbstractValue.Make(NO_POOL))
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._reset)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(1.0 / rate_hz, offset, self._update)
+        self.pool_output = self.DeclareStateOutputPort("pool", self._pool)
+
+    def pool(self, context):
+        return context.get_abstract_state(self._pool).get_value()
+
+    def _reset(self, context, state):
+        self.pools.clear()
+        self.replenishments.clear()
+        self.checks.clear()
+        state.get_mutable_abstract_state(0).set_value(NO_POOL)
+
+    def _take(self, state, features, pose, index):
+        pool = pool_from(features, pose, index)
+        self.pools.append(pool)
+        state.get_mutable_abstract_state(0).set_value(pool)
+
+    def _update(self, context, state):
+        features = self.features_input.Eval(context)
+        if features.frame < 0 or not features.tracking or len(features) == 0:
+            return  # nothing published yet, or the source is lost: keep the pool
+        pool = self.pool(context)
+        if pool.index < 0:
+            self._take(state, features, self.pose_input.Eval(context), 0)
+            return
+        if not self._config.enabled:
+            return
+        t = context.get_time()
+        matched = len(np.intersect1d(features.ids, self.desired_features_input.Eval(context).ids))
+        self.checks.append((t, matched))
+        horizon = self._config.horizon_s
+        expired = horizon is not None and features.time - pool.time >= horizon - 1e-9
+        if (matched <= self._config.threshold or expired) and len(features) > self._config.threshold:
+            pose = self.pose_input.Eval(context).copy()
+            self.replenishments.append(Replenishment(t, matched, "threshold" if matched <= self._config.threshold
+                                                     else "horizon", pose))
+            self._take(state, features, pose, pool.index + 1)
