@@ -6,7 +6,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from ts_drake.diagram import make_trajectory
-from ts_drake.features.feature_set import FeatureSet
+from ts_drake.features.feature_set import FeatureSet, empty_features
 from ts_drake.features.ground_truth import occluded, visible_features, wall_points
 from ts_drake.scenario import Scenario, load_scenario
 from ts_drake.sensors.camera import left_camera_pose, project_points, robot_pose_transform
@@ -97,8 +97,7 @@ def test_generator_projects_its_pool_through_the_desired_camera(stt, points):
 
 
 def test_generator_waits_for_a_tracked_feature_set(stt):
-    empty = FeatureSet(-1, -np.inf, False, np.zeros(0, int), np.zeros((0, 2)), np.zeros(0), np.zeros((0, 3)),
-                       np.zeros((0, 3)))
+    empty = empty_features()
     supervisor, generator, simulator = _generator_context(stt, empty, stt.pose(0.0))
     simulator.AdvanceTo(1.0)
     root = simulator.get_context()
@@ -107,9 +106,7 @@ def test_generator_waits_for_a_tracked_feature_set(stt):
 
 
 def _controller_step(tracked, desired, twist, config=ServoConfig()):
-    builder = DiagramBuilder()
-    controller = builder.AddSystem(TrajectoryServoController(config, 7.0, CAMERA, 30.0))
-    diagram = builder.Build()
+    controller = TrajectoryServoController(config, 7.0, CAMERA, 30.0)
     context = controller.CreateDefaultContext()
     controller.features_input.FixValue(context, tracked)
     controller.desired_features_input.FixValue(context, desired)

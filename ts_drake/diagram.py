@@ -72,7 +72,6 @@ class Loop:
     frame_tracker: FrameTrackerSystem | None = None
     generator: FeatureTrajectoryGenerator | None = None
     supervisor: ReplenishmentSupervisor | None = None
-    status_log: object | None = None  # the servo controller's (matched, last servo time)
 
 
 def add_pose_source(builder, scenario, plant, slam):
@@ -198,14 +197,13 @@ def build_loop(scenario: Scenario, meshcat=None):
     slam = camera_consumer if isinstance(camera_consumer, SlamEstimatorSystem) else None
     frame_tracker = camera_consumer if isinstance(camera_consumer, FrameTrackerSystem) else None
 
-    supervisor = generator = status_log = None
+    supervisor = generator = None
     estimate_port = None
     if scenario.method in SERVO_METHODS:
         supervisor, generator, controller = add_servo_loop(builder, scenario, trajectory, source, plant,
                                                            camera_consumer)
         if slam is not None:
             estimate_port = slam.pose_output
-        status_log = LogVectorOutput(controller.status_output, builder, 1.0 / scenario.camera.rate_hz)
     else:
         pose_source, controller = add_pose_loop(builder, scenario, trajectory, source, plant, slam)
         estimate_port = pose_source.pose_output
@@ -219,4 +217,4 @@ def build_loop(scenario: Scenario, meshcat=None):
     diagram.set_name("ts_drake")
     grabber = camera_consumer if isinstance(camera_consumer, CameraFrameGrabber) else None
     return Loop(diagram, trajectory, plant, controller, pose_log, command_log, estimate_log, grabber, visualizer,
-                slam, frame_tracker, generator, supervisor, status_log)
+                slam, frame_tracker, generator, supervisor)

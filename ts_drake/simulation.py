@@ -130,19 +130,21 @@ def run(scenario: Scenario, replay=None, progress=True):
         result_metrics["render_ms_median"] = 1e3 * float(np.median(loop.frame_grabber.render_seconds))
         result_metrics["frames"] = len(loop.frame_grabber.render_seconds)
 
+    extras = {}
+    if isinstance(loop.controller, TrajectoryServoController):
+        extras["servo_steps"] = list(loop.controller.steps)
+        extras["replenishments"] = list(loop.supervisor.replenishments)
+        # Where the robot was at each replenishment (N x 2), for the plot and the replay.
+        marks = [r.time for r in loop.supervisor.replenishments]
+        extras["replenishment_xy"] = np.column_stack([np.interp(marks, times, actual[:, i]) for i in range(2)])
     html = None
     if meshcat is not None:
         from ts_drake.report.replay import finish_replay
         estimated = estimate if scenario.method != "po" else None
         cloud = loop.slam.map_points_in_world() if loop.slam is not None else None
         pools = pools_in_world(loop, scenario, float(context.get_time()))
-        marks = [] if loop.supervisor is None else [
-            [np.interp(r.time, times, actual[:, i]) for i in range(2)] for r in loop.supervisor.replenishments]
-        html = finish_replay(meshcat, loop.meshcat_visualizer, loop.trajectory, actual, estimated, cloud, pools, marks)
-    extras = {}
-    if isinstance(loop.controller, TrajectoryServoController):
-        extras["servo_steps"] = list(loop.controller.steps)
-        extras["replenishments"] = list(loop.supervisor.replenishments)
+        html = finish_replay(meshcat, loop.meshcat_visualizer, loop.trajectory, actual, estimated, cloud, pools,
+                             extras.get("replenishment_xy", ()))
     return RunResult(result_metrics, times, actual, desired, estimate, command_times, command, loop.trajectory, html,
                      extras)
 

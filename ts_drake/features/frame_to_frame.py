@@ -57,7 +57,7 @@ class FrameToFrameTracker:
     def reset(self):
         self._previous = None  # (ids, uv, descriptors, p_C) of the last frame
         self._next_id = 0
-        self.track_frames = []  # frames each id was tracked for, indexed by id
+        self.track_frames = np.zeros(0, np.int64)  # frames each id was tracked for, indexed by id
 
     def process(self, left, right=None, depth=None):
         start = time.perf_counter()
@@ -77,9 +77,8 @@ class FrameToFrameTracker:
         fresh = ids < 0
         ids[fresh] = np.arange(self._next_id, self._next_id + fresh.sum())
         self._next_id += int(fresh.sum())
-        self.track_frames.extend([0] * int(fresh.sum()))
-        for i in ids:
-            self.track_frames[i] += 1
+        self.track_frames = np.concatenate([self.track_frames, np.zeros(int(fresh.sum()), np.int64)])
+        self.track_frames[ids] += 1  # ids are unique within a frame
         self._previous = (ids, uv, descriptors, p_C)
         return TrackedFrame(ids, uv, z, p_C, matched, time.perf_counter() - start)
 

@@ -32,7 +32,7 @@ class FrameTrackerSystem(ImageFeatureSource):
         return Published(frame.time, latest.pose, features)
 
     def metrics(self):
-        lifetimes = np.asarray(self.tracker.track_frames, float)
+        lifetimes = self.tracker.track_frames
         return {
             "feature_lifetime_frames": float(lifetimes.mean()) if len(lifetimes) else 0.0,
             "tracker_ms_median": 1e3 * float(np.median([f.seconds for f in self.frames])) if self.frames else 0.0,

@@ -75,7 +75,8 @@ class GroundTruthFeatureSensor(LeafSystem):
         self.points_W = np.asarray(points_W, float)
         self.true_pose_input = self.DeclareVectorInputPort("true_pose", 3)
         self.features_output = self.DeclareAbstractOutputPort(
-            "features", lambda: AbstractValue.Make(empty_features()), self._calc)
+            "features", lambda: AbstractValue.Make(empty_features()), self._calc,
+            prerequisites_of_calc={self.time_ticket(), self.true_pose_input.ticket()})
 
     def _calc(self, context, output):
         t = context.get_time()

@@ -26,7 +26,7 @@ def plot_tracking(result, path):
     top.plot(*desired[0, :2], "ko", ms=6)
     marks = [r.time for r in result.extras.get("replenishments", [])]
     if marks:
-        xy = np.column_stack([np.interp(marks, result.times, actual[:, i]) for i in range(2)])
+        xy = result.extras["replenishment_xy"]
         top.plot(xy[:, 0], xy[:, 1], "c^", ms=6, mec="k", mew=0.5, label=f"replenishment ({len(marks)})")
     top.set_xlim(lo[0], hi[0])
     top.set_ylim(lo[1], hi[1])

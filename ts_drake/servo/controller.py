@@ -10,7 +10,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ts_drake.features.feature_set import empty_features
 from ts_drake.sensors.camera import CameraConfig, intrinsic_matrix, left_camera_pose
-from ts_drake.servo.generator import NO_POOL, desired_feature_set
+from ts_drake.servo.generator import NO_DESIRED_FEATURES
 from ts_drake.servo.law import trajectory_servoing_law
 from ts_drake.trajectory.templates import TEMPLATES
 
@@ -71,7 +71,7 @@ class TrajectoryServoController(LeafSystem):
         self.steps = []
         self.features_input = self.DeclareAbstractInputPort("features", AbstractValue.Make(empty_features()))
         self.desired_features_input = self.DeclareAbstractInputPort(
-            "desired_features", AbstractValue.Make(desired_feature_set(NO_POOL, None, 0.0, None, camera)))
+            "desired_features", AbstractValue.Make(NO_DESIRED_FEATURES))
         self.desired_twist_input = self.DeclareVectorInputPort("desired_twist", 2)
         command = self.DeclareDiscreteState(BasicVector(np.asarray(initial_command, float)))
         self._status = self.DeclareDiscreteState(BasicVector([0.0, 0.0]))

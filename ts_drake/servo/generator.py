@@ -45,6 +45,7 @@ class DesiredFeatures:
 
 
 NO_POOL = FeaturePool(-1, -np.inf, np.zeros(3), np.zeros(0, int), np.zeros((0, 3)))
+NO_DESIRED_FEATURES = DesiredFeatures(0.0, -1, np.zeros(0, int), np.zeros((0, 2)), np.zeros(0))
 
 
 def pool_from(features: FeatureSet, pose, index=0):
@@ -69,8 +70,7 @@ class FeatureTrajectoryGenerator(LeafSystem):
         self._X_RC = left_camera_pose(camera)
         self.pool_input = self.DeclareAbstractInputPort("pool", AbstractValue.Make(NO_POOL))
         self.desired_features_output = self.DeclareAbstractOutputPort(
-            "desired_features", lambda: AbstractValue.Make(desired_feature_set(NO_POOL, trajectory, 0.0, self._X_RC,
-                                                                               camera)),
+            "desired_features", lambda: AbstractValue.Make(NO_DESIRED_FEATURES),
             self._calc, prerequisites_of_calc={self.time_ticket(), self.pool_input.ticket()})
 
     def _calc(self, context, output):

@@ -24,7 +24,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
 from ts_drake.features.feature_set import empty_features
-from ts_drake.servo.generator import NO_POOL, desired_feature_set, pool_from
+from ts_drake.servo.generator import NO_DESIRED_FEATURES, NO_POOL, pool_from
 
 
 @dataclass
@@ -62,7 +62,7 @@ class ReplenishmentSupervisor(LeafSystem):
         self.features_input = self.DeclareAbstractInputPort("features", AbstractValue.Make(empty_features()))
         self.pose_input = self.DeclareVectorInputPort("pose", 3)
         self.desired_features_input = self.DeclareAbstractInputPort(
-            "desired_features", AbstractValue.Make(desired_feature_set(NO_POOL, None, 0.0, None, None)))
+            "desired_features", AbstractValue.Make(NO_DESIRED_FEATURES))
         self._pool = self.DeclareAbstractState(AbstractValue.Make(NO_POOL))
         self.DeclareInitializationUnrestrictedUpdateEvent(self._reset)
         self.DeclarePeriodicUnrestrictedUpdateEvent(1.0 / rate_hz, offset, self._update)
