@@ -2,6 +2,8 @@
 
     ts-drake run [SCENARIO_FILE] [--scenario-text YAML] [--seed N] [--out DIR]
     ts-drake diagram [SCENARIO_FILE] [--scenario-text YAML] --out FILE.svg
+    ts-drake bench [--suite short|long|all] [--methods ...] [--trials N] [--jobs N] [--executor local|ray]
+                   [--ray-address ADDR] [--scenario-text YAML] [--out DIR] [--resume]
 """
 
 import argparse
@@ -79,6 +81,13 @@ def cmd_diagram(args):
     return 0
 
 
+def cmd_bench(args):
+    from ts_drake.bench.run import bench
+
+    not_done = bench(args, "ts-drake " + " ".join(sys.argv[1:]) if args.command_line is None else args.command_line)
+    return 1 if not_done else 0
+
+
 def _parser():
     parser = argparse.ArgumentParser(prog="ts-drake", description="Trajectory servoing in a Drake diagram.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -100,17 +109,35 @@ def _parser():
     scenario_args(diagram)
     diagram.add_argument("--out", required=True, help="output file (.svg, .png or .pdf)")
     diagram.set_defaults(func=cmd_diagram)
+
+    from ts_drake.bench.protocol import SUITES
+
+    bench = sub.add_parser("bench", help="run the paper's protocol as independent trials and write its report")
+    bench.add_argument("--suite", choices=SUITES, default="short", help="templates to run (default: short)")
+    bench.add_argument("--methods", nargs="+", help="methods (default: the paper's for each suite: short po slam "
+                                                   "ts vs_plus, long po slam ts ts_po)")
+    bench.add_argument("--templates", nargs="+", help="only these templates of the suite")
+    bench.add_argument("--trials", type=int, default=5, help="trials per template and method; trial k uses seed k")
+    bench.add_argument("--first-trial", type=int, default=0, help="run trials first..N-1 only (to split a protocol)")
+    bench.add_argument("--jobs", type=int, help="trials at a time (default: 2 local, the cluster's CPUs on Ray)")
+    bench.add_argument("--executor", choices=("local", "ray"), default="local")
+    bench.add_argument("--ray-address", help="Ray cluster address (default: start a local Ray instance)")
+    bench.add_argument("--scenario-text", default="", help="YAML layered over every trial's scenario")
+    bench.add_argument("--out", type=Path, default=Path("out") / "bench", help="results folder (default: out/bench)")
+    bench.add_argument("--resume", action="store_true", help="keep the folder's finished trials and run the rest")
+    bench.set_defaults(func=cmd_bench, command_line=None)
     return parser
 
 
 def main(argv=None):
     args = _parser().parse_args(argv)
+    from ts_drake.bench.store import BenchError
     from ts_drake.report.files import OutputError
     from ts_drake.scenario import ScenarioError
 
     try:
         return args.func(args)
-    except (CliError, ScenarioError, OutputError) as e:
+    except (CliError, ScenarioError, OutputError, BenchError) as e:
         print(f"ts-drake: error: {e}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:

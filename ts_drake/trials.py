@@ -16,10 +16,9 @@ class Trial:
     scenario_text: str | tuple = ""  # YAML layered over the trial's scenario (a tuple: layered in turn)
 
 
-def run_trial(trial: Trial):
-    """Metrics of one trial (no replay, no plots)."""
+def trial_scenario(trial: Trial):
+    """The trial's Scenario: its method, template and seed, no replay or plots, then its scenario text."""
     from ts_drake.scenario import layer_text, load_scenario
-    from ts_drake.simulation import run
 
     scenario = load_scenario(None, f"{{method: {trial.method}, trajectory: {{name: {trial.trajectory}}}, "
                                    "outputs: {replay: false, plots: false}}", trial.seed)
@@ -27,7 +26,14 @@ def run_trial(trial: Trial):
     for text in texts:
         if text:
             scenario = layer_text(scenario, text)
-    return run(scenario, progress=False).metrics
+    return scenario
+
+
+def run_trial(trial: Trial):
+    """Metrics of one trial."""
+    from ts_drake.simulation import run
+
+    return run(trial_scenario(trial), progress=False).metrics
 
 
 def run_trials(trials, jobs=2, progress=True, ordered=True):

@@ -1,0 +1,178 @@
+"""ts-drake bench: a tiny suite end to end, resume after a kill, identical seeds, the statistics, Ray."""
+
+import json
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import stats as scipy_stats
+
+from ts_drake.bench import stats
+from ts_drake.bench.report import suite_average, template_mean
+from ts_drake.bench.store import read_csv
+
+ROOT = Path(__file__).resolve().parents[1]
+# Low resolution and rate keep the camera method cheap; the harness does not care.
+LOW_RES = "{camera: {width: 320, height: 240, rate_hz: 15}}"
+TINY = ["--suite", "short", "--templates", "SS", "SWT", "--methods", "po", "slam", "--trials", "2",
+        "--scenario-text", LOW_RES]
+
+
+def is_timing(key):
+    """Measured computer time, which differs between identical runs."""
+    return key == "wall_time_s" or "_ms_" in key or key.endswith("_ms")
+
+
+
+def bench(*args, check=True):
+    done = subprocess.run([sys.executable, "-m", "ts_drake.cli", "bench", *args], capture_output=True, text=True,
+                          cwd=ROOT, timeout=900)
+    if check:
+        assert done.returncode == 0, done.stderr[-2000:]
+    return done
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench") / "tiny"
+    bench(*TINY, "--out", str(out))
+    return out
+
+
+def _cell(markdown, row_name, column):
+    """The cell of a markdown table row (first table whose header has `column`)."""
+    lines = markdown.splitlines()
+    for i, line in enumerate(lines):
+        header = [c.strip() for c in line.strip("|").split("|")]
+        if column in header:
+            for row in lines[i + 2:]:
+                if not row.startswith("|"):
+                    break
+                cells = [c.strip() for c in row.strip("|").split("|")]
+                if cells[0] == row_name:
+                    return cells[header.index(column)]
+    raise KeyError((row_name, column))
+
+
+def test_tiny_suite_writes_every_report_file(tiny):
+    for name in ("results.csv", "summary.md", "stats.md", "ci_short.png", "paths_SS.png", "paths_SWT.png"):
+        assert (tiny / name).stat().st_size > 0, name
+    rows = read_csv(tiny / "results.csv")
+    assert len(rows) == 2 * 2 * 2 and all(r["status"] == "done" for r in rows)
+    # Trial k uses seed k for every method.
+    assert all(r["seed"] == r["trial"] for r in rows)
+    assert {(r["trajectory"], r["method"], r["trial"]) for r in rows} == {
+        (n, m, k) for n in ("SS", "SWT") for m in ("po", "slam") for k in (0.0, 1.0)}
+    for name in ("results.csv", "summary.md", "stats.md"):
+        head = (tiny / name).read_text()[:1000]
+        assert "command: `ts-drake bench" in head and "commit: " in head and "machine: " in head, name
+
+
+def test_report_numbers_equal_those_recomputed_from_results_csv(tiny):
+    rows = read_csv(tiny / "results.csv")
+    summary, stats_text = (tiny / "summary.md").read_text(), (tiny / "stats.md").read_text()
+    for name in ("SS", "SWT"):
+        for m in ("po", "slam"):
+            mine = [r for r in rows if r["trajectory"] == name and r["method"] == m]
+            for key, label in (("ale_cm", "ALE"), ("te_cm", "TE")):
+                expected = np.mean([r[key] for r in mine])
+                assert _cell(summary, name, f"{m.upper()} {label}") == f"{expected:.2f}"
+                assert template_mean(rows, m, name, key)[0] == pytest.approx(expected)
+    average = np.mean([np.mean([r["ale_cm"] for r in rows if r["trajectory"] == n and r["method"] == "slam"])
+                       for n in ("SS", "SWT")])
+    assert _cell(summary, "avg", "SLAM ALE") == f"{average:.2f}"
+    assert suite_average(rows, "slam", ["SS", "SWT"], "ale_cm") == pytest.approx(average)
+    assert _cell(summary, "SS", "paper PO ALE") == "0.70"  # the paper's own column, as in Table I
+    # stats.md: the pooled interval and the Welch p-value, recomputed.
+    ale = {m: [r["ale_cm"] for r in rows if r["method"] == m] for m in ("po", "slam")}
+    mean, lo, hi = stats.mean_ci(ale["slam"])
+    assert _cell(stats_text, "slam", "95 % CI") == f"[{lo:.2f}, {hi:.2f}]"
+    p = scipy_stats.ttest_ind(ale["po"], ale["slam"], equal_var=False).pvalue
+    assert _cell(stats_text, "po vs slam", "p") == f"{p:.2g}"
+
+
+def test_identical_seeds_give_identical_rows(tiny, tmp_path):
+    again = tmp_path / "again"
+    bench("--suite", "short", "--templates", "SWT", "--methods", "po", "slam", "--trials", "2", "--first-trial", "1",
+          "--scenario-text", LOW_RES, "--out", str(again))
+    first = {(r["method"], r["trial"]): r for r in read_csv(tiny / "results.csv") if r["trajectory"] == "SWT"}
+    for r in read_csv(again / "results.csv"):
+        before = first[(r["method"], r["trial"])]
+        for key, value in r.items():
+            if not is_timing(key):
+                assert value == before[key], (r["method"], key)
+
+
+def test_resume_after_a_killed_run_finishes_the_rest_and_loses_nothing(tmp_path):
+    out = tmp_path / "killed"
+    args = ["--suite", "short", "--methods", "po", "--trials", "2", "--jobs", "1", "--out", str(out)]
+    proc = subprocess.Popen([sys.executable, "-m", "ts_drake.cli", "bench", *args], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while len(list((out / "trials").glob("*.json"))) < 2 and time.time() < deadline:
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=60) != 0
+    records = {p.name: p.read_bytes() for p in (out / "trials").glob("*.json")}
+    statuses = [json.loads(b)["status"] for b in records.values()]
+    assert 2 <= statuses.count("done") < 10 and set(statuses) <= {"done", "interrupted"}
+    assert len(read_csv(out / "results.csv")) == len(records)
+
+    refused = bench(*args, check=False)  # without --resume the folder is not touched
+    assert refused.returncode == 2 and "--resume" in refused.stderr and "Traceback" not in refused.stderr
+    done_before = {k: v for k, v in records.items() if json.loads(v)["status"] == "done"}
+    assert {p.name: p.read_bytes() for p in (out / "trials").glob("*.json")} == records
+
+    bench(*args, "--resume")
+    rows = read_csv(out / "results.csv")
+    assert len(rows) == 5 * 2 and all(r["status"] == "done" and not r["failed"] for r in rows)
+    for name, data in done_before.items():  # finished trials were kept, byte for byte
+        assert (out / "trials" / name).read_bytes() == data
+
+
+def test_bad_arguments_give_one_line_errors(tmp_path):
+    for args, message in ((["--methods", "pose"], "--methods: unknown method 'pose' (accepted: po, ro, slam"),
+                          (["--templates", "XX"], "--templates: unknown template 'XX'"),
+                          (["--trials", "2", "--first-trial", "2"], "--first-trial in 0..1"),
+                          (["--scenario-text", "{camera: {widht: 3}}"], "widht")):
+        done = bench(*args, "--out", str(tmp_path / "bad"), check=False)
+        assert done.returncode == 2 and message in done.stderr, done.stderr
+        assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
+    assert not (tmp_path / "bad").exists()
+
+
+def test_mean_ci_against_hand_computed_values():
+    mean, lo, hi = stats.mean_ci([1.0, 2.0, 3.0, 4.0, 5.0])
+    # s = sqrt(2.5), t(0.975, 4) = 2.776445105: half width 2.776445105 * 1.58113883 / sqrt(5) = 1.963243
+    assert mean == 3.0 and lo == pytest.approx(3 - 1.963243, abs=1e-6) and hi == pytest.approx(3 + 1.963243, abs=1e-6)
+    assert np.isnan(stats.mean_ci([2.0])[1]) and np.isnan(stats.mean_ci([])[0])
+
+
+def test_welch_against_hand_computed_values():
+    a, b = [1.0, 2.0, 3.0, 4.0], [2.0, 4.0, 6.0, 8.0, 10.0]
+    # mean 2.5, var 5/3, n 4; mean 6, var 10, n 5: se^2 = 5/12 + 2 = 29/12, t = -3.5 / sqrt(29/12) = -2.251436
+    # Welch-Satterthwaite df = (29/12)^2 / ((5/12)^2 / 3 + 2^2 / 4) = 5.5208; two-sided p = 0.0691
+    t, p = stats.welch(a, b)
+    assert t == pytest.approx(-2.251436, abs=1e-6)
+    df = (29 / 12) ** 2 / ((5 / 12) ** 2 / 3 + 4 / 4)
+    assert df == pytest.approx(5.5208, abs=1e-4)
+    assert p == pytest.approx(2 * scipy_stats.t.sf(2.251436, df), abs=1e-6)
+    assert p == pytest.approx(0.0691, abs=5e-4)
+    assert np.isnan(stats.welch([1.0], b)[1])
+
+
+def test_ray_executor_runs_the_same_trials(tiny, tmp_path):
+    out = tmp_path / "ray"
+    bench("--suite", "short", "--templates", "SS", "--methods", "po", "--trials", "2", "--executor", "ray",
+          "--jobs", "2", "--scenario-text", LOW_RES, "--out", str(out))
+    local = {r["trial"]: r for r in read_csv(tiny / "results.csv") if r["trajectory"] == "SS" and r["method"] == "po"}
+    rows = read_csv(out / "results.csv")
+    assert len(rows) == 2
+    for r in rows:
+        assert r["ale_cm"] == local[r["trial"]]["ale_cm"] and r["te_cm"] == local[r["trial"]]["te_cm"]
+    assert re.search(r"executor ray", (out / "summary.md").read_text())

@@ -1,0 +1,121 @@
+"""Where the trials run: local worker processes, or Ray tasks.
+
+Both call `on_end(trial, status, value)` once per trial as it ends, in the
+driver's process: value is the worker's result for "done", else the reason.
+"""
+
+import ctypes
+import json
+import os
+import pickle
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from ts_drake.bench.store import CRASHED, DONE, INTERRUPTED
+
+POLL_S = 0.2
+
+
+def _die_with_parent():
+    """Child-side: the kernel kills the worker if the driver dies, even by SIGKILL (Linux)."""
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the driver decides what an interrupt does
+
+
+def _last_line(log: Path):
+    lines = [line for line in log.read_text(errors="replace").splitlines() if line.strip()] if log.exists() else []
+    return lines[-1].strip()[:300] if lines else "no output"
+
+
+def run_local(trials, jobs, work_dir: Path, on_end):
+    """Runs each trial as `python -m ts_drake.bench.worker`, `jobs` at a time.
+
+    On KeyboardInterrupt (Ctrl-C, or SIGTERM turned into one by the caller) the running
+    workers are killed and recorded as interrupted; the others stay unrecorded.
+    """
+    pending, running = list(trials), {}
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    try:
+        while pending or running:
+            while pending and len(running) < jobs:
+                trial = pending.pop(0)
+                result = work_dir / f"{trial.key}.pkl"
+                result.unlink(missing_ok=True)
+                log = open(work_dir / f"{trial.key}.log", "w")
+                proc = subprocess.Popen([sys.executable, "-m", "ts_drake.bench.worker", json.dumps(trial.to_dict()),
+                                         str(result)], stdout=log, stderr=subprocess.STDOUT, env=env,
+                                        preexec_fn=_die_with_parent)
+                running[proc] = (trial, result, log)
+            time.sleep(POLL_S)
+            for proc in [p for p in running if p.poll() is not None]:
+                trial, result, log = running.pop(proc)
+                log.close()
+                if proc.returncode == 0 and result.exists():
+                    with open(result, "rb") as f:
+                        value = pickle.load(f)
+                    result.unlink()
+                    Path(log.name).unlink()  # a finished trial's log is of no further use
+                    on_end(trial, DONE, value)
+                else:
+                    code = proc.returncode
+                    how = f"killed by signal {-code}" if code < 0 else f"exit status {code}"
+                    on_end(trial, CRASHED, f"worker crashed ({how}): {_last_line(Path(log.name))}")
+    except KeyboardInterrupt:
+        for proc, (trial, _, log) in running.items():
+            proc.kill()
+            proc.wait()
+            log.close()
+            on_end(trial, INTERRUPTED, "interrupted before it ended")
+        raise
+
+
+def run_ray(trials, jobs, address, on_end):
+    """Runs each trial as a Ray task on the cluster at `address` (None: a local Ray instance).
+
+    Each task gets a fresh worker process (max_calls=1), for the same reason as the local
+    workers; `jobs` caps the tasks in flight (None: as many as the cluster has CPUs).
+    """
+    try:
+        import ray
+    except ImportError:
+        from ts_drake.bench.store import BenchError
+
+        raise BenchError("--executor ray needs Ray: pip install 'ts-drake[ray]'") from None
+
+    from ts_drake.bench.worker import execute
+
+    started_here = not ray.is_initialized()
+    if started_here:
+        root = str(Path(__file__).resolve().parents[2])
+        ray.init(address=address, include_dashboard=False, log_to_driver=False,
+                 runtime_env={"env_vars": {"PYTHONPATH": root}})
+    task = ray.remote(num_cpus=1, max_calls=1)(execute)
+    pending, running = list(trials), {}
+    limit = jobs or max(1, int(ray.cluster_resources().get("CPU", 1)))
+    try:
+        while pending or running:
+            while pending and len(running) < limit:
+                trial = pending.pop(0)
+                running[task.remote(trial)] = trial
+            ready, _ = ray.wait(list(running), num_returns=1)
+            for ref in ready:
+                trial = running.pop(ref)
+                try:
+                    on_end(trial, DONE, ray.get(ref))
+                except ray.exceptions.RayError as e:
+                    reason = str(e).strip().splitlines()[-1][:300] if str(e).strip() else type(e).__name__
+                    on_end(trial, CRASHED, f"Ray task failed: {reason}")
+    except KeyboardInterrupt:
+        for ref, trial in running.items():
+            ray.cancel(ref, force=True)
+            on_end(trial, INTERRUPTED, "interrupted before it ended")
+        raise
+    finally:
+        if started_here:
+            ray.shutdown()

@@ -1,0 +1,97 @@
+"""The bench's pictures: confidence-interval charts like the paper's Figs. 6 and 10, and the paths."""
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ts_drake.bench.report import METRICS, completed, methods_of, select, suites_of, values  # noqa: E402
+from ts_drake.bench.stats import mean_ci  # noqa: E402
+
+
+def _footer(fig, header):
+    fig.text(0.01, 0.005, " | ".join(h.replace("`", "") for h in header), fontsize=6, color="0.4", va="bottom")
+
+
+def _colours(methods):
+    cycle = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    return {m: cycle[i % len(cycle)] for i, m in enumerate(methods)}
+
+
+def ci_charts(rows, out_dir: Path, header):
+    """ci_<suite>.png: per template and pooled, each method's mean ALE and TE with its 95 % CI."""
+    files = []
+    for suite, templates in suites_of(rows).items():
+        done = completed(select(rows, templates=templates))
+        methods = methods_of(done)
+        if not methods:
+            continue
+        colours = _colours(methods)
+        fig, axes = plt.subplots(1, len(METRICS), figsize=(5.5 * len(METRICS), 4.2))
+        groups = [*templates, "all"]
+        width = 0.8 / len(methods)
+        for ax, (key, label) in zip(axes, METRICS):
+            for j, m in enumerate(methods):
+                stats = [mean_ci(values(select(done, m, None if g == "all" else [g]), key)) for g in groups]
+                mean = np.array([s[0] for s in stats])
+                err = np.array([[s[0] - s[1], s[2] - s[0]] for s in stats]).T
+                x = np.arange(len(groups)) + (j - (len(methods) - 1) / 2) * width
+                ax.bar(x, mean, width, color=colours[m], label=m, alpha=0.85)
+                ax.errorbar(x, mean, yerr=np.nan_to_num(err), fmt="none", ecolor="k", capsize=3, lw=1)
+            ax.set_xticks(np.arange(len(groups)), groups)
+            ax.set_ylabel(label)
+            ax.set_title(f"{suite} templates: {label.split()[0]} with 95 % CI")
+            ax.grid(axis="y", alpha=0.3)
+        axes[0].legend()
+        fig.tight_layout(rect=(0, 0.03, 1, 1))
+        _footer(fig, header)
+        path = out_dir / f"ci_{suite}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        files.append(path)
+    return files
+
+
+def path_overlays(rows, store, header):
+    """paths_<template>.png: the desired path and every trial's driven path per method, and the position error."""
+    files = []
+    for templates in suites_of(rows).values():
+        for name in templates:
+            mine = [r for r in select(rows, templates=[name]) if r["status"] == "done"]
+            methods = methods_of(mine)
+            colours = _colours(methods)
+            fig, (ax_xy, ax_e) = plt.subplots(1, 2, figsize=(12, 5), gridspec_kw={"width_ratios": [1, 1.3]})
+            desired_drawn = False
+            for r in mine:
+                path = store.path(f"{name}-{r['method']}-{int(r['trial'])}")
+                if path is None:
+                    continue
+                if not desired_drawn:
+                    ax_xy.plot(path["desired"][:, 0], path["desired"][:, 1], "k--", lw=1.2, label="desired")
+                    desired_drawn = True
+                first = r["trial"] == min(x["trial"] for x in select(mine, r["method"]))
+                c = colours[r["method"]]
+                ax_xy.plot(path["actual"][:, 0], path["actual"][:, 1], color=c, lw=0.8, alpha=0.7,
+                           label=r["method"] if first else None)
+                error = 100 * np.linalg.norm(path["actual"][:, :2] - path["desired"][:, :2], axis=1)
+                ax_e.plot(path["t"], error, color=c, lw=0.7, alpha=0.7, label=r["method"] if first else None)
+            ax_xy.set_aspect("equal")
+            ax_xy.set_xlabel("x [m]")
+            ax_xy.set_ylabel("y [m]")
+            ax_xy.set_title(f"{name}: desired and driven paths (every trial)")
+            ax_xy.legend(fontsize=8)
+            ax_e.set_xlabel("t [s]")
+            ax_e.set_ylabel("position error |p - p*| [cm]")
+            ax_e.set_title("position error per trial")
+            ax_e.grid(alpha=0.3)
+            ax_e.legend(fontsize=8)
+            fig.tight_layout(rect=(0, 0.03, 1, 1))
+            _footer(fig, header)
+            out = store.dir / f"paths_{name}.png"
+            fig.savefig(out, dpi=110)
+            plt.close(fig)
+            files.append(out)
+    return files

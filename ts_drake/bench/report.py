@@ -1,0 +1,224 @@
+"""The bench report, computed from results.csv alone: summary.md, stats.md and the plots.
+
+Means, intervals and tests use the trials that completed (a failed trial's metrics
+cover only its run up to the failure); failures are counted beside them, and the
+servo distance, which says how far a method got, uses every trial.
+"""
+
+import os
+import platform
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+from ts_drake.bench.protocol import PAPER, PAPER_ACS, PAPER_POSE_QUERIES_PER_M, PAPER_VS_PLUS_DISTANCE_M
+from ts_drake.bench.stats import mean_ci, welch
+from ts_drake.bench.store import read_csv, write_atomic
+
+ROOT = Path(__file__).resolve().parents[2]
+PAPER_LABEL = "paper"  # column prefix of the paper's own numbers (Feng et al. 2022, simulation, 5 trials)
+
+
+def commit():
+    """The checkout's commit, with '-dirty' when it has uncommitted changes; 'unknown' outside git."""
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True,
+                              check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
+                               capture_output=True, text=True).stdout.strip()
+        return head + ("-dirty" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def machine():
+    cpu = platform.processor() or platform.machine()
+    try:
+        cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    from importlib.metadata import version
+
+    return (f"{platform.node()}: {cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+            f"drake {version('drake')}")
+
+
+def provenance(command_line):
+    """The three header lines every report file carries."""
+    return [f"command: `{command_line}`", f"commit: {commit()}", f"machine: {machine()}"]
+
+
+def suites_of(rows):
+    from ts_drake.trajectory.templates import TEMPLATES
+
+    out = {}
+    for r in rows:
+        out.setdefault(TEMPLATES[r["trajectory"]].suite, [])
+        if r["trajectory"] not in out[TEMPLATES[r["trajectory"]].suite]:
+            out[TEMPLATES[r["trajectory"]].suite].append(r["trajectory"])
+    return {s: out[s] for s in ("short", "long") if s in out}
+
+
+def methods_of(rows):
+    from ts_drake.scenario import METHODS
+
+    present = {r["method"] for r in rows}
+    return [m for m in METHODS if m in present]
+
+
+def completed(rows):
+    return [r for r in rows if r["status"] == "done" and not r["failed"]]
+
+
+def select(rows, method=None, templates=None):
+    return [r for r in rows if (method is None or r["method"] == method)
+            and (templates is None or r["trajectory"] in templates)]
+
+
+def values(rows, key):
+    return [r[key] for r in rows if r.get(key) is not None]
+
+
+def _mean(rows, key):
+    v = values(rows, key)
+    return float(np.mean(v)) if v else np.nan
+
+
+def _fmt(x, digits=2):
+    return "—" if x is None or not np.isfinite(x) else f"{x:.{digits}f}"
+
+
+def template_mean(rows, method, template, key):
+    """Mean of `key` over the completed trials of (method, template), and 'k/n failed' or ''."""
+    mine = select(rows, method, [template])
+    failed = len(mine) - len(completed(mine))
+    return _mean(completed(mine), key), (f" ({failed}/{len(mine)} failed)" if failed else "")
+
+
+def suite_average(rows, method, templates, key):
+    """Mean of the per-template means, only when every template has one (as the paper's 'avg' rows)."""
+    means = [template_mean(rows, method, n, key)[0] for n in templates]
+    return float(np.mean(means)) if means and all(np.isfinite(means)) else np.nan
+
+
+def paper_average(method, templates, index):
+    v = [PAPER[n][method][index] for n in templates if method in PAPER.get(n, {})]
+    return float(np.mean(v)) if len(v) == len(templates) else np.nan
+
+
+def _table(header, body):
+    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header), *("| " + " | ".join(r) + " |" for r in body)]
+
+
+def tracking_table(rows, suite, templates):
+    methods = methods_of(select(rows, templates=templates))
+    paper = [m for m in methods if any(m in PAPER.get(n, {}) for n in templates)]
+    header = ["template"]
+    for label in ("ALE", "TE"):
+        header += [f"{m.upper()} {label}" for m in methods] + [f"{PAPER_LABEL} {m.upper()} {label}" for m in paper]
+    body = []
+    for name in [*templates, "avg"]:
+        cells = [name]
+        for index, key in ((0, "ale_cm"), (1, "te_cm")):
+            for m in methods:
+                if name == "avg":
+                    cells.append(_fmt(suite_average(rows, m, templates, key)))
+                else:
+                    mean, failed = template_mean(rows, m, name, key)
+                    cells.append(_fmt(mean) + failed)
+            for m in paper:
+                value = paper_average(m, templates, index) if name == "avg" else PAPER[name].get(m, (np.nan,) * 2)[index]
+                cells.append(_fmt(value))
+        body.append(cells)
+    return _table(header, body)
+
+
+def methods_table(rows, suite, templates):
+    mine = select(rows, templates=templates)
+    header = ["method", "trials", "failed", "ACS", f"{PAPER_LABEL} ACS", "servo distance m (all trials)",
+              "path m", "replenishments per m", "pose queries per m", f"{PAPER_LABEL} pose queries per m",
+              "nF mean", "feature lifetime frames", "control ms (median)", "wall s per trial"]
+    body = []
+    for m in methods_of(mine):
+        trials = select(mine, m)
+        done = completed(trials)
+        paper_queries = PAPER_POSE_QUERIES_PER_M.get(m, np.nan)
+        body.append([m, str(len(trials)), str(len(trials) - len(done)), _fmt(_mean(done, "acs"), 3),
+                     _fmt(PAPER_ACS.get(suite, {}).get(m, np.nan), 3), _fmt(_mean(trials, "servo_distance_m")),
+                     _fmt(_mean(trials, "length_m")), _fmt(_mean(done, "replenishments_per_m")),
+                     _fmt(_mean(done, "pose_queries_per_m"), 1), _fmt(paper_queries, 1), _fmt(_mean(done, "nf_mean"), 1),
+                     _fmt(_mean(done, "feature_lifetime_frames"), 1), _fmt(_mean(done, "control_ms_median"), 3),
+                     _fmt(_mean(trials, "wall_time_s"), 0)])
+    return _table(header, body)
+
+
+def summary_md(rows, header):
+    lines = ["# Bench summary", "", *[f"- {h}" for h in header], "",
+             f"ALE and TE in cm, means over the completed trials; columns headed '{PAPER_LABEL}' are the paper's "
+             "own results (Feng et al. 2022, Tables I-II, simulation, 5 trials), not ours. "
+             "'avg' is the mean of the template means, given when every template has one.", ""]
+    for suite, templates in suites_of(rows).items():
+        lines += [f"## {suite.capitalize()} templates (Table {'I' if suite == 'short' else 'II'})", "",
+                  *tracking_table(rows, suite, templates), "", *methods_table(rows, suite, templates), ""]
+        if any(r["method"] == "vs_plus" for r in select(rows, templates=templates)):
+            lines += [f"The paper's VS+ failed on every short path after about {PAPER_VS_PLUS_DISTANCE_M} m.", ""]
+    failed = [r for r in rows if r["failed"]]
+    if failed:
+        lines += ["## Failed trials", "", *[f"- {r['trajectory']} {r['method']} trial {r['trial']:.0f} "
+                                            f"({r['status']}): {r['failure_reason']}" for r in failed], ""]
+    return "\n".join(lines)
+
+
+METRICS = (("ale_cm", "ALE cm"), ("te_cm", "TE cm"))
+
+
+def stats_md(rows, header):
+    lines = ["# Bench statistics", "", *[f"- {h}" for h in header], "",
+             "95 % confidence intervals of the mean (Student's t) and two-sided Welch t-test p-values "
+             "(scipy.stats.ttest_ind, equal_var=False), over the completed trials of each suite's templates "
+             "pooled, as the paper's Figs. 6 and 10; per-template intervals below.", ""]
+    for suite, templates in suites_of(rows).items():
+        done = completed(select(rows, templates=templates))
+        methods = methods_of(done)
+        lines += [f"## {suite.capitalize()} templates", ""]
+        for key, label in METRICS:
+            body = []
+            for m in methods:
+                v = values(select(done, m), key)
+                mean, lo, hi = mean_ci(v)
+                body.append([m, str(len(v)), _fmt(mean), f"[{_fmt(lo)}, {_fmt(hi)}]"])
+            lines += [f"### {label}", "", *_table(["method", "n", "mean", "95 % CI"], body), ""]
+            pairs = []
+            for i, a in enumerate(methods):
+                for b in methods[i + 1:]:
+                    va, vb = values(select(done, a), key), values(select(done, b), key)
+                    t, p = welch(va, vb)
+                    pairs.append([f"{a} vs {b}", _fmt(np.mean(va) - np.mean(vb) if va and vb else np.nan),
+                                  _fmt(t), "—" if not np.isfinite(p) else f"{p:.2g}"])
+            if pairs:
+                lines += [*_table(["pair", "mean difference", "Welch t", "p"], pairs), ""]
+            body = []
+            for name in templates:
+                cells = [name]
+                for m in methods:
+                    mean, lo, hi = mean_ci(values(select(done, m, [name]), key))
+                    cells.append(f"{_fmt(mean)} [{_fmt(lo)}, {_fmt(hi)}]")
+                body.append(cells)
+            lines += [*_table(["template", *methods], body), ""]
+    return "\n".join(lines)
+
+
+def write_report(store, command_line):
+    """Writes summary.md, stats.md and the plots from DIR/results.csv; returns the files written."""
+    from ts_drake.bench.plots import ci_charts, path_overlays
+
+    rows = read_csv(store.dir / "results.csv")
+    header = provenance(command_line)
+    files = [store.dir / "summary.md", store.dir / "stats.md"]
+    write_atomic(files[0], summary_md(rows, header))
+    write_atomic(files[1], stats_md(rows, header))
+    if rows:
+        files += ci_charts(rows, store.dir, header)
+        files += path_overlays(rows, store, header)
+    return files

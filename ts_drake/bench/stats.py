@@ -1,0 +1,26 @@
+"""The statistics of the report: t-based confidence intervals and Welch's unequal-variance t-test."""
+
+import numpy as np
+from scipy import stats
+
+
+def mean_ci(values, level=0.95):
+    """(mean, low, high) of the mean's `level` confidence interval from Student's t; NaN bounds below 2 values."""
+    x = np.asarray([v for v in values if v is not None and np.isfinite(v)], dtype=float)
+    if x.size == 0:
+        return np.nan, np.nan, np.nan
+    mean = float(x.mean())
+    if x.size < 2:
+        return mean, np.nan, np.nan
+    half = float(stats.t.ppf(0.5 + level / 2, x.size - 1) * x.std(ddof=1) / np.sqrt(x.size))
+    return mean, mean - half, mean + half
+
+
+def welch(a, b):
+    """(t, p) of Welch's two-sided t-test of equal means; NaN when either side has fewer than 2 values."""
+    a = np.asarray([v for v in a if v is not None and np.isfinite(v)], dtype=float)
+    b = np.asarray([v for v in b if v is not None and np.isfinite(v)], dtype=float)
+    if a.size < 2 or b.size < 2:
+        return np.nan, np.nan
+    result = stats.ttest_ind(a, b, equal_var=False)
+    return float(result.statistic), float(result.pvalue)

@@ -1,0 +1,143 @@
+"""The results folder of a bench run.
+
+    DIR/bench.json         what the folder holds results of (the scenario text); checked on --resume
+    DIR/trials/KEY.json    one record per trial: the trial, its status and its metrics row
+    DIR/paths/KEY.npz      the trial's true and desired path at 10 Hz
+    DIR/logs/KEY.log       the worker's stderr (kept for crashed trials)
+    DIR/results.csv        one row per trial, every metric; rewritten from the records after each trial
+
+Every file is written to a temporary name and renamed, so an interrupted run
+never leaves a half-written record, and records of other trials are never touched.
+"""
+
+import csv
+import io
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ts_drake.bench.protocol import BenchTrial
+
+# Record statuses: "done" ran to its end or to a failure the simulation detected (a result);
+# "crashed" and "interrupted" are kept with their reason, and --resume runs them again.
+DONE, CRASHED, INTERRUPTED = "done", "crashed", "interrupted"
+
+# results.csv's leading columns; any other metric follows in sorted order.
+LEADING = ("trajectory", "method", "trial", "seed", "status", "failed", "failure_reason", "ale_cm", "te_cm",
+           "acs", "ance", "length_m", "sim_time_s", "wall_time_s")
+
+
+class BenchError(Exception):
+    """A user-facing error about the results folder: one line, exit status 2."""
+
+
+def write_atomic(path: Path, data: bytes | str):
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.part")
+    with open(tmp, "wb") as f:
+        f.write(data.encode() if isinstance(data, str) else data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+class ResultStore:
+    def __init__(self, out_dir: Path):
+        self.dir = Path(out_dir)
+        self.trials_dir, self.paths_dir, self.logs_dir = (self.dir / n for n in ("trials", "paths", "logs"))
+
+    def open(self, scenario_text: str, resume: bool):
+        """Prepares the folder; refuses to mix results of another scenario text or to overwrite without --resume."""
+        manifest = self.dir / "bench.json"
+        if self.dir.exists() and not self.dir.is_dir():
+            raise BenchError(f"--out {self.dir} is a file, not a folder")
+        if manifest.exists():
+            held = json.loads(manifest.read_text())["scenario_text"]
+            if not resume:
+                raise BenchError(f"--out {self.dir} already holds bench results: pass --resume to add to them, "
+                                 "or choose another --out")
+            if held != scenario_text:
+                raise BenchError(f"--out {self.dir} holds results for --scenario-text {held!r}, not "
+                                 f"{scenario_text!r}: choose another --out")
+        try:
+            for d in (self.dir, self.trials_dir, self.paths_dir, self.logs_dir):
+                d.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise BenchError(f"cannot create --out {self.dir} ({e.strerror})") from None
+        if not manifest.exists():
+            write_atomic(manifest, json.dumps({"scenario_text": scenario_text}) + "\n")
+
+    def records(self):
+        """{key: record} of every trial recorded in the folder."""
+        out = {}
+        for path in sorted(self.trials_dir.glob("*.json")):
+            record = json.loads(path.read_text())
+            out[path.stem] = record
+        return out
+
+    def finished(self):
+        return {k for k, r in self.records().items() if r["status"] == DONE}
+
+    def record(self, trial: BenchTrial, status: str, row: dict, path: dict | None = None):
+        if path is not None:
+            buffer = io.BytesIO()
+            np.savez_compressed(buffer, **path)
+            write_atomic(self.paths_dir / f"{trial.key}.npz", buffer.getvalue())
+        base = {"trajectory": trial.trajectory, "method": trial.method, "trial": trial.trial, "seed": trial.seed}
+        record = {"trial": trial.to_dict(), "status": status, "row": {**row, **base, "status": status}}
+        write_atomic(self.trials_dir / f"{trial.key}.json", json.dumps(record, indent=1) + "\n")
+
+    def failed_row(self, trial: BenchTrial, status: str, reason: str):
+        self.record(trial, status, {"failed": True, "failure_reason": reason})
+
+    def path(self, key):
+        """The recorded path of a trial: {"t", "actual", "desired"}, or None."""
+        file = self.paths_dir / f"{key}.npz"
+        if not file.exists():
+            return None
+        with np.load(file) as data:
+            return {k: data[k] for k in data.files}
+
+    def rows(self):
+        """Every recorded trial's row, in protocol order (template, method, trial)."""
+        from ts_drake.trajectory.templates import TEMPLATES
+
+        order = list(TEMPLATES)
+        rows = [r["row"] for r in self.records().values()]
+        return sorted(rows, key=lambda r: (order.index(r["trajectory"]) if r["trajectory"] in order else 99,
+                                           r["method"], r["trial"]))
+
+    def write_csv(self, header=()):
+        """results.csv: `# ` header lines (command, commit, machine), then one row per recorded trial."""
+        rows = self.rows()
+        keys = sorted({k for r in rows for k in r} - set(LEADING))
+        buffer = io.StringIO()
+        buffer.writelines(f"# {h}\n" for h in header)
+        writer = csv.DictWriter(buffer, [*LEADING, *keys], extrasaction="ignore", lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(rows)
+        write_atomic(self.dir / "results.csv", buffer.getvalue())
+
+
+def read_csv(path: Path):
+    """results.csv back as typed rows (numbers as float, failed as bool, empty as None)."""
+    rows = []
+    with open(path, newline="") as f:
+        for raw in csv.DictReader(line for line in f if not line.startswith("#")):
+            row = {}
+            for k, v in raw.items():
+                if v == "":
+                    row[k] = None
+                elif k == "failed":
+                    row[k] = v == "True"
+                elif k in ("trajectory", "method", "status", "failure_reason"):
+                    row[k] = v
+                else:
+                    try:
+                        row[k] = float(v)
+                    except ValueError:
+                        row[k] = v
+            rows.append(row)
+    return rows
