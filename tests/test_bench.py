@@ -25,7 +25,7 @@ TINY = ["--suite", "short", "--templates", "SS", "SWT", "--methods", "po", "slam
 
 def is_timing(key):
     """Measured computer time, which differs between identical runs."""
-    return key == "wall_time_s" or "_ms_" in key or key.endswith("_ms")
+    return key == "wall_time_s" or "_ms_" in key or key.endswith(("_ms", "_s_total"))
 
 
 

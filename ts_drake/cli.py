@@ -4,6 +4,7 @@
     ts-drake diagram [SCENARIO_FILE] [--scenario-text YAML] --out FILE.svg
     ts-drake bench [--suite short|long|all] [--methods ...] [--trials N] [--jobs N] [--executor local|ray]
                    [--ray-address ADDR] [--scenario-text YAML] [--out DIR] [--resume]
+    ts-drake bench-perf [--main SCENARIO] [--long SCENARIO] [--bench-dir DIR ...] [--out DIR]
 """
 
 import argparse
@@ -126,6 +127,10 @@ def _parser():
     bench.add_argument("--out", type=Path, default=Path("out") / "bench", help="results folder (default: out/bench)")
     bench.add_argument("--resume", action="store_true", help="keep the folder's finished trials and run the rest")
     bench.set_defaults(func=cmd_bench, command_line=None)
+
+    from ts_drake.bench.perf_report import add_parser
+
+    add_parser(sub)
     return parser
 
 

@@ -60,8 +60,12 @@ def _failure_monitor(loop, scenario, reasons):
     return monitor
 
 
-def run(scenario: Scenario, replay=None, progress=True):
-    """Simulates the scenario to the end of its trajectory; returns logs and metrics."""
+def run(scenario: Scenario, replay=None, progress=True, on_advance=None):
+    """Simulates the scenario to the end of its trajectory; returns logs and metrics.
+
+    `on_advance(loop, simulator)`, if given, is called after every 0.5 s of simulated time
+    (the performance benchmark samples wall time and memory there).
+    """
     replay = scenario.outputs.replay if replay is None else replay
     meshcat = Meshcat(MeshcatParams(host="localhost", show_stats_plot=False)) if replay else None
     loop = build_loop(scenario, meshcat)
@@ -83,6 +87,8 @@ def run(scenario: Scenario, replay=None, progress=True):
     while t < end and not reasons:
         t = min(t + 0.5, end)
         simulator.AdvanceTo(t)
+        if on_advance is not None:
+            on_advance(loop, simulator)
         if bar is not None:
             bar.n = round(simulator.get_context().get_time(), 1)
             bar.refresh()
@@ -126,9 +132,11 @@ def run(scenario: Scenario, replay=None, progress=True):
         result_metrics["pose_queries_per_m"] = rate * float(context.get_time()) / loop.trajectory.length
     if loop.frame_tracker is not None:
         result_metrics.update(loop.frame_tracker.metrics())
-    if loop.frame_grabber is not None and loop.frame_grabber.render_seconds:
-        result_metrics["render_ms_median"] = 1e3 * float(np.median(loop.frame_grabber.render_seconds))
-        result_metrics["frames"] = len(loop.frame_grabber.render_seconds)
+    rendered = render_seconds(loop)
+    if rendered:
+        result_metrics["render_ms_median"] = 1e3 * float(np.median(rendered))
+        result_metrics["frames"] = len(rendered)
+        result_metrics["render_s_total"] = float(np.sum(rendered))
 
     extras = {}
     if isinstance(loop.controller, TrajectoryServoController):
@@ -147,6 +155,14 @@ def run(scenario: Scenario, replay=None, progress=True):
                              extras.get("replenishment_xy", ()))
     return RunResult(result_metrics, times, actual, desired, estimate, command_times, command, loop.trajectory, html,
                      extras)
+
+
+def render_seconds(loop):
+    """Wall seconds of each camera frame's rendering, from whichever system evaluates the images."""
+    for system in (loop.frame_grabber, loop.slam, loop.frame_tracker):
+        if system is not None and getattr(system, "render_seconds", None):
+            return system.render_seconds
+    return []
 
 
 def pools_in_world(loop, scenario, end_time):

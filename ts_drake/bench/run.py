@@ -2,6 +2,7 @@
 
 import signal
 import sys
+import time
 from pathlib import Path
 
 from tqdm import tqdm
@@ -80,6 +81,7 @@ def bench(args, command_line):
         bar.set_postfix_str(f"{trial.key} {status}, {len(failures)} failed")
 
     previous = signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
+    started = time.time()
     work = store.dir / "logs"
     try:
         if args.executor == "ray":
@@ -90,6 +92,7 @@ def bench(args, command_line):
         signal.signal(signal.SIGTERM, previous)
         bar.close()
         store.write_csv(header)
+        store.log_run(command_line, started, time.time() - started, len(todo), args.jobs or 2)
     for line in failures:
         print(f"bench: failed {line}", file=sys.stderr)
     from ts_drake.bench.report import write_report  # imported late: a long run uses the report code of its end

@@ -4,6 +4,7 @@
     DIR/trials/KEY.json    one record per trial: the trial, its status and its metrics row
     DIR/paths/KEY.npz      the trial's true and desired path at 10 Hz
     DIR/logs/KEY.log       the worker's stderr (kept for crashed trials)
+    DIR/runs.json          each invocation's command and wall time
     DIR/results.csv        one row per trial, every metric; rewritten from the records after each trial
 
 Every file is written to a temporary name and renamed, so an interrupted run
@@ -91,6 +92,14 @@ class ResultStore:
 
     def failed_row(self, trial: BenchTrial, status: str, reason: str):
         self.record(trial, status, {"failed": True, "failure_reason": reason})
+
+    def log_run(self, command_line, started, elapsed_s, trials, jobs):
+        """Appends this invocation to DIR/runs.json (for the protocol's wall time)."""
+        runs_file = self.dir / "runs.json"
+        runs = json.loads(runs_file.read_text()) if runs_file.exists() else []
+        runs.append({"command": command_line, "started": started, "elapsed_s": elapsed_s, "trials": trials,
+                     "jobs": jobs})
+        write_atomic(runs_file, json.dumps(runs, indent=1) + "\n")
 
     def path(self, key):
         """The recorded path of a trial: {"t", "actual", "desired"}, or None."""

@@ -36,4 +36,5 @@ class FrameTrackerSystem(ImageFeatureSource):
         return {
             "feature_lifetime_frames": float(lifetimes.mean()) if len(lifetimes) else 0.0,
             "tracker_ms_median": 1e3 * float(np.median([f.seconds for f in self.frames])) if self.frames else 0.0,
+            "tracker_s_total": float(sum(f.seconds for f in self.frames)),
         }

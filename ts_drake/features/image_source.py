@@ -29,6 +29,7 @@ class ImageFeatureSource(LeafSystem):
         super().__init__()
         self._camera, self._latency, self._seed = camera, latency, seed
         self._start = np.asarray(start_pose, float)
+        self.render_seconds = []  # wall time of each frame's image evaluation (the rendering), for benchmarks
         self.left_input, self.right_input, self.depth_input = declare_image_inputs(self, camera.mode)
         self._state = self.DeclareAbstractState(AbstractValue.Make((self._initial(), self._initial())))
         self.DeclareInitializationUnrestrictedUpdateEvent(self._reset)
@@ -54,11 +55,13 @@ class ImageFeatureSource(LeafSystem):
 
     def _reset(self, context, state):
         self.reset_source()
+        self.render_seconds.clear()
         state.get_mutable_abstract_state(0).set_value((self._initial(), self._initial()))
 
     def _sample(self, context, state):
-        frame, _ = capture_frame(context, self.left_input, self.right_input, self.depth_input,
-                                 self._camera.rate_hz, self._camera.pixel_noise_std, self._seed)
+        frame, seconds = capture_frame(context, self.left_input, self.right_input, self.depth_input,
+                                       self._camera.rate_hz, self._camera.pixel_noise_std, self._seed)
+        self.render_seconds.append(seconds)
         _, latest = context.get_abstract_state(self._state).get_value()
         state.get_mutable_abstract_state(0).set_value((self._published(context), self.process(frame, latest)))
 

@@ -100,6 +100,7 @@ def slam_metrics(system: SlamEstimatorSystem, log_times, true_poses, path_length
         "feature_lifetime_frames": float(lifetimes.mean()) if len(lifetimes) else 0.0,
         "tracking_lost": int(system.estimator.losses),
         "slam_ms_median": 1e3 * float(np.median([r.timings["total"] for r in system.results])),
+        "slam_s_total": float(np.sum([r.timings["total"] for r in system.results])),
         # Medians per stage; the back end runs on keyframes only, so also its mean per frame.
         **{f"slam_{stage}_ms_median": 1e3 * float(np.median([r.timings.get(stage, 0.0) for r in system.results]))
            for stage in ("detection", "stereo", "tracking")},

@@ -1,0 +1,157 @@
+"""`ts-drake bench-perf`: where a camera run's time goes, and whether it grows along 100 m.
+
+Two closed-loop `ts` runs at the scenario's settings (default 640x480 stereo, 30 Hz),
+each in its own process: the main job (diagrams/default.yaml, a long template) for the
+per-frame time by stage and the real-time factor, and three laps of a 33 m loop
+(diagrams/ts_loop_100m.yaml) for the growth of per-frame cost and memory. Wall time and
+resident memory are sampled every 0.5 s of simulated time; the stages are timed inside
+the systems: render (the frame grabber's image evaluation), SLAM front end (ORB detection
+and stereo matching), SLAM tracking, SLAM back end (local bundle adjustment), the TS law,
+and the rest of the diagram (the wall time of a 0.5 s chunk minus those, per frame).
+"""
+
+import multiprocessing
+import os
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+STAGES = ("render", "slam_frontend", "slam_tracking", "slam_backend", "ts_law", "rest")
+GROWTH_FRACTION = 0.10  # compare the last 10 % of the run with the first 10 %
+
+
+def resident_mb():
+    """This process's resident memory [MB] (Linux /proc)."""
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 1e6
+
+
+@dataclass
+class Profile:
+    """One profiled run: per-chunk series (every 0.5 s of simulated time) and per-frame stage seconds."""
+
+    name: str
+    metrics: dict
+    chunk_end: np.ndarray  # sim time at the end of each chunk [s]
+    chunk_wall: np.ndarray  # wall seconds of each chunk
+    chunk_frames: np.ndarray  # camera frames captured in each chunk
+    chunk_stage: dict  # stage -> seconds spent in each chunk (rest included)
+    chunk_rss_mb: np.ndarray  # resident memory at the end of each chunk
+    chunk_distance_m: np.ndarray  # distance travelled along g* at the end of each chunk
+    frame_stage: dict  # stage -> seconds per frame (rest: per-frame mean within its chunk)
+
+
+def _binned(times, seconds, edges):
+    return np.histogram(np.asarray(times, float), bins=edges, weights=np.asarray(seconds, float))[0]
+
+
+def profile(scenario_file, scenario_text="", name=""):
+    """Runs the scenario in this process and times it (call in a fresh process: see measure())."""
+    from ts_drake.bench.store import BenchError
+    from ts_drake.scenario import load_scenario, needs_images
+    from ts_drake.simulation import render_seconds, run
+
+    scenario = load_scenario(scenario_file, scenario_text)
+    if not needs_images(scenario) or scenario.method not in ("slam", "ts", "ts_po"):
+        raise BenchError(f"bench-perf: {scenario_file} must run a SLAM camera method (slam, ts or ts_po), "
+                         f"not {scenario.method}")
+    samples, handles = [(0.0, time.perf_counter(), resident_mb())], {}
+
+    def on_advance(loop, simulator):
+        handles["loop"] = loop
+        samples.append((simulator.get_context().get_time(), time.perf_counter(), resident_mb()))
+
+    result = run(scenario, replay=False, progress=True, on_advance=on_advance)
+    loop = handles["loop"]
+    ends, walls, rss = (np.array(x) for x in zip(*samples))
+    edges = ends.copy()
+    edges[-1] += 1e-9
+    rate = scenario.camera.rate_hz
+    rendered = render_seconds(loop)
+    frame_times = np.arange(len(rendered)) / rate
+    frames = np.histogram(frame_times, bins=edges)[0]
+    slam = loop.slam.results
+    slam_t = [r.time for r in slam]
+    per_frame = {
+        "render": np.array(rendered),
+        "slam_frontend": np.array([r.timings.get("detection", 0.0) + r.timings.get("stereo", 0.0) for r in slam]),
+        "slam_tracking": np.array([r.timings.get("tracking", 0.0) for r in slam]),
+        "slam_backend": np.array([r.timings.get("backend", 0.0) for r in slam]),
+        "ts_law": np.array([s.seconds for s in getattr(loop.controller, "steps", [])]),
+    }
+    times = {"render": frame_times, "slam_frontend": slam_t, "slam_tracking": slam_t, "slam_backend": slam_t,
+             "ts_law": [s.time for s in getattr(loop.controller, "steps", [])]}
+    chunk_stage = {k: _binned(times[k], per_frame[k], edges) for k in per_frame}
+    chunk_wall = np.diff(walls)
+    chunk_stage["rest"] = chunk_wall - sum(chunk_stage.values())
+    per_frame["rest"] = np.repeat(chunk_stage["rest"] / np.maximum(frames, 1), frames)
+    distance = np.interp(ends[1:], loop.trajectory.times, np.concatenate(
+        [[0.0], np.cumsum(np.linalg.norm(np.diff(loop.trajectory.poses[:, :2], axis=0), axis=1))]))
+    return Profile(name or str(scenario_file), result.metrics, ends[1:], chunk_wall, frames, chunk_stage, rss[1:],
+                   distance, per_frame)
+
+
+def _profile_star(args):
+    return profile(*args)
+
+
+def measure(scenario_file, scenario_text="", name=""):
+    """profile() in a fresh worker process (Drake's Python systems are never freed in-process)."""
+    with multiprocessing.get_context("spawn").Pool(1, maxtasksperchild=1) as pool:
+        return pool.apply(_profile_star, ((str(scenario_file), scenario_text, name),))
+
+
+def stage_medians_ms(p: Profile):
+    """Median ms per frame of each stage; the back end also as its mean per frame (it runs on keyframes)."""
+    out = {k: 1e3 * float(np.median(v)) if len(v) else 0.0 for k, v in p.frame_stage.items()}
+    out["slam_backend_mean"] = 1e3 * float(np.mean(p.frame_stage["slam_backend"])) if len(p.frame_stage["slam_backend"]) else 0.0
+    busy = p.chunk_frames > 0
+    out["total"] = 1e3 * float(np.median(p.chunk_wall[busy] / p.chunk_frames[busy]))
+    return out
+
+
+def growth(p: Profile, fraction=GROWTH_FRACTION):
+    """Per-frame wall cost and resident memory, last `fraction` of the run over the first."""
+    n = max(1, int(round(fraction * len(p.chunk_wall))))
+    skip = 1  # the first chunk holds the SLAM's initialisation
+    per_frame = p.chunk_wall / np.maximum(p.chunk_frames, 1)
+    first, last = slice(skip, skip + n), slice(len(per_frame) - n, None)
+    return {"cost_first_ms": 1e3 * float(np.median(per_frame[first])),
+            "cost_last_ms": 1e3 * float(np.median(per_frame[last])),
+            "cost_ratio": float(np.median(per_frame[last]) / np.median(per_frame[first])),
+            "rss_first_mb": float(np.mean(p.chunk_rss_mb[first])), "rss_last_mb": float(np.mean(p.chunk_rss_mb[last])),
+            "rss_ratio": float(np.mean(p.chunk_rss_mb[last]) / np.mean(p.chunk_rss_mb[first]))}
+
+
+def law_ms(counts=(50, 100, 200, 300), repeats=2000):
+    """{features: (median ms, p90 ms)} of the TS law (eq. 13) on real features.
+
+    The features are exact projections of wall points seen along STT, with the desired set
+    from the pose 0.2 s earlier, so ids, pixels and depths are those of a control step.
+    """
+    from ts_drake.diagram import make_trajectory
+    from ts_drake.features.ground_truth import visible_features, wall_points
+    from ts_drake.scenario import load_scenario
+    from ts_drake.sensors.camera import intrinsic_matrix, left_camera_pose
+    from ts_drake.servo.law import trajectory_servoing_law
+
+    scenario = load_scenario(None, "{trajectory: {name: STT}}")
+    g = make_trajectory(scenario)
+    points = wall_points(20000, seed=0)
+    K, X_RC = intrinsic_matrix(scenario.camera), left_camera_pose(scenario.camera)
+    tracked = visible_features(points, g.pose(5.0), scenario.camera)
+    desired = visible_features(points, g.pose(4.8), scenario.camera)
+    out = {}
+    for n in counts:
+        keep = np.sort(np.random.default_rng(n).choice(len(tracked), size=min(n, len(tracked)), replace=False))
+        ids, uv, depth = tracked.ids[keep], tracked.uv[keep], tracked.depth[keep]
+        seconds = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            command = trajectory_servoing_law(ids, uv, depth, desired.ids, desired.uv, desired.depth, 0.3, 0.1, K,
+                                              X_RC, 7.0)
+            seconds.append(time.perf_counter() - start)
+        ms = 1e3 * np.array(seconds)
+        out[command.matched] = (float(np.median(ms)), float(np.percentile(ms, 90)))
+    return out

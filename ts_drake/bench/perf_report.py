@@ -1,0 +1,146 @@
+"""`ts-drake bench-perf`: runs the two profiled runs and writes perf.md, perf.json and perf.png.
+
+The targets are issue 6's: the diagram's own overhead at most 10 % beyond render + SLAM
+per frame, per-frame cost and memory flat along 100 m (last 10 % over first 10 % <= 1.2),
+the TS law <= 0.2 ms per step with 200 features, and the paper protocol within 1.15x of
+its render + SLAM time divided by the cores.
+"""
+
+import json
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ts_drake import DIAGRAMS_DIR
+from ts_drake.bench.perf import STAGES, growth, law_ms, measure, stage_medians_ms
+from ts_drake.bench.report import provenance
+from ts_drake.bench.store import BenchError, read_csv, write_atomic
+
+STAGE_LABELS = {"render": "render (stereo pair)", "slam_frontend": "SLAM front end (ORB + stereo)",
+                "slam_tracking": "SLAM tracking", "slam_backend": "SLAM back end (median / mean per frame)",
+                "ts_law": "TS law", "rest": "rest of the diagram", "total": "total per frame"}
+
+
+def protocol_time(bench_dirs):
+    """Wall time of bench runs against their trials' render + SLAM seconds divided by the cores."""
+    elapsed, work, trials = 0.0, 0.0, 0
+    for d in bench_dirs:
+        runs = Path(d) / "runs.json"
+        if not runs.exists():
+            raise BenchError(f"--bench-dir {d} holds no bench run (no runs.json)")
+        elapsed += sum(r["elapsed_s"] for r in json.loads(runs.read_text()))
+        rows = read_csv(Path(d) / "results.csv")
+        trials += len(rows)
+        work += sum((r.get("render_s_total") or 0) + (r.get("slam_s_total") or 0) + (r.get("tracker_s_total") or 0)
+                    for r in rows)
+    cores = os.cpu_count()
+    return {"trials": trials, "wall_s": elapsed, "render_slam_s": work, "cores": cores,
+            "ratio": elapsed / (work / cores) if work else float("nan")}
+
+
+def _plot(p, out, header):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax_c, ax_m) = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
+    frames = np.maximum(p.chunk_frames, 1)
+    bottom = np.zeros(len(frames))
+    for stage in STAGES:
+        ms = 1e3 * np.clip(p.chunk_stage[stage], 0, None) / frames
+        ax_c.fill_between(p.chunk_distance_m, bottom, bottom + ms, step="post", label=STAGE_LABELS[stage], alpha=0.8)
+        bottom += ms
+    ax_c.set_ylabel("wall ms per frame")
+    ax_c.set_title(f"{p.name}: per-frame cost by stage along the path")
+    ax_c.legend(fontsize=7, loc="upper right")
+    ax_c.grid(alpha=0.3)
+    ax_m.plot(p.chunk_distance_m, p.chunk_rss_mb, "k")
+    ax_m.set_ylabel("resident memory [MB]")
+    ax_m.set_xlabel("distance along the path [m]")
+    ax_m.grid(alpha=0.3)
+    fig.text(0.01, 0.005, " | ".join(h.replace("`", "") for h in header), fontsize=6, color="0.4")
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def bench_perf(args, command_line):
+    header = provenance(command_line)
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise BenchError(f"cannot create --out {out} ({e.strerror})") from None
+    protocol = protocol_time(args.bench_dir) if args.bench_dir else None
+    print("bench-perf: TS law timing", file=sys.stderr)
+    law = law_ms(repeats=args.law_repeats)
+    print(f"bench-perf: main job {args.main}", file=sys.stderr)
+    main = measure(args.main, args.scenario_text, Path(args.main).stem)
+    long = None
+    if not args.skip_long:
+        print(f"bench-perf: long run {args.long}", file=sys.stderr)
+        long = measure(args.long, args.scenario_text, Path(args.long).stem)
+
+    stages = stage_medians_ms(main)
+    m = main.metrics
+    rtf = m["sim_time_s"] / m["wall_time_s"]
+    # Over the whole run: the diagram's own time (the chunks' wall time minus the timed stages) per render + SLAM time.
+    render_slam = sum(float(np.sum(main.chunk_stage[k])) for k in ("render", "slam_frontend", "slam_tracking",
+                                                                     "slam_backend"))
+    overhead = float(np.sum(main.chunk_stage["rest"]) + np.sum(main.chunk_stage["ts_law"])) / render_slam
+    lines = ["# Performance benchmark", "", *[f"- {h}" for h in header], "",
+             f"## Per frame, {main.name} ({m['method']} on {m['trajectory']}, {m['length_m']:.1f} m, "
+             f"{m.get('frames', 0)} frames)", "", "| stage | median ms per frame |", "|---|---|"]
+    for stage in (*STAGES, "total"):
+        value = (f"{stages[stage]:.1f} / {stages['slam_backend_mean']:.1f}" if stage == "slam_backend"
+                 else f"{stages[stage]:.1f}")
+        lines.append(f"| {STAGE_LABELS[stage]} | {value} |")
+    lines += ["", f"- real-time factor: {rtf:.3f} ({m['sim_time_s']:.1f} sim s in {m['wall_time_s']:.1f} wall s)",
+              f"- ALE {m['ale_cm']:.2f} cm, TE {m['te_cm']:.2f} cm, {m.get('replenishments', 0)} replenishments",
+              f"- the diagram beyond render + SLAM: {100 * overhead:+.1f} % of their time per frame "
+              f"(target <= 10 %; over the whole run: wall time minus render and SLAM, the TS law included)",
+              "", "## TS law per step", "", "| features | median ms | p90 ms |", "|---|---|---|",
+              *[f"| {n} | {a:.3f} | {b:.3f} |" for n, (a, b) in law.items()], "", "(target: <= 0.2 ms at 200)", ""]
+    result = {"header": header, "stages_ms": stages, "real_time_factor": rtf, "overhead": overhead,
+              "law_ms": {str(k): v for k, v in law.items()}, "main_metrics": m}
+    if long is not None:
+        g = growth(long)
+        lm = long.metrics
+        lines += [f"## Growth along {lm['length_m']:.0f} m ({long.name})", "",
+                  f"- per-frame cost: {g['cost_first_ms']:.1f} ms in the first 10 %, {g['cost_last_ms']:.1f} ms in "
+                  f"the last 10 %: ratio {g['cost_ratio']:.2f} (target <= 1.2)",
+                  f"- resident memory: {g['rss_first_mb']:.0f} MB, then {g['rss_last_mb']:.0f} MB: ratio "
+                  f"{g['rss_ratio']:.2f} (target <= 1.2)",
+                  f"- real-time factor {lm['sim_time_s'] / lm['wall_time_s']:.3f}; ALE {lm['ale_cm']:.2f} cm, "
+                  f"{lm.get('replenishments', 0)} replenishments, failed: {lm['failed']}", "",
+                  "![per-frame cost and memory along the path](perf.png)", ""]
+        result["growth"] = g
+        result["long_metrics"] = lm
+        _plot(long, out / "perf.png", header)
+    if protocol is not None:
+        lines += ["## Bench protocol wall time", "",
+                  f"- {protocol['trials']} trials in {protocol['wall_s'] / 60:.1f} min of bench runs; their render + "
+                  f"SLAM time {protocol['render_slam_s'] / 60:.1f} min / {protocol['cores']} cores = "
+                  f"{protocol['render_slam_s'] / protocol['cores'] / 60:.1f} min: ratio {protocol['ratio']:.2f} "
+                  "(target <= 1.15)", ""]
+        result["protocol"] = protocol
+    text = "\n".join(lines)
+    write_atomic(out / "perf.md", text)
+    write_atomic(out / "perf.json", json.dumps(result, indent=1, default=float) + "\n")
+    print(text)
+    return 0
+
+
+def add_parser(sub):
+    perf = sub.add_parser("bench-perf", help="per-frame time by stage, real-time factor, growth along 100 m")
+    perf.add_argument("--main", default=str(DIAGRAMS_DIR / "default.yaml"), help="scenario of the per-stage run")
+    perf.add_argument("--long", default=str(DIAGRAMS_DIR / "ts_loop_100m.yaml"), help="scenario of the growth run")
+    perf.add_argument("--skip-long", action="store_true", help="no growth run")
+    perf.add_argument("--scenario-text", default="", help="YAML layered over both scenarios")
+    perf.add_argument("--law-repeats", type=int, default=2000, help="TS law steps timed per feature count")
+    perf.add_argument("--bench-dir", nargs="+", help="bench results folders whose wall time to report")
+    perf.add_argument("--out", default=str(Path("out") / "perf"), help="output folder (default: out/perf)")
+    perf.set_defaults(func=lambda a: bench_perf(a, "ts-drake " + " ".join(sys.argv[1:])))
