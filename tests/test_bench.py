@@ -176,3 +176,29 @@ def test_ray_executor_runs_the_same_trials(tiny, tmp_path):
     for r in rows:
         assert r["ale_cm"] == local[r["trial"]]["ale_cm"] and r["te_cm"] == local[r["trial"]]["te_cm"]
     assert re.search(r"executor ray", (out / "summary.md").read_text())
+
+
+def test_profile_accounts_for_every_frame_and_the_wall_time():
+    from ts_drake.bench.perf import growth, measure, stage_medians_ms
+
+    p = measure(ROOT / "diagrams" / "ts_short.yaml", "{camera: {width: 160, height: 120, rate_hz: 10}, "
+                "trajectory: {name: SS}}", "tiny")
+    frames = len(p.frame_stage["render"])
+    assert abs(frames - p.metrics["sim_time_s"] * 10) <= 1
+    assert p.chunk_frames.sum() == frames == len(p.frame_stage["rest"])
+    assert len(p.frame_stage["slam_frontend"]) == frames and len(p.frame_stage["ts_law"]) > 0.9 * frames
+    timed = sum(p.chunk_stage[k] for k in ("render", "slam_frontend", "slam_tracking", "slam_backend", "ts_law"))
+    assert np.allclose(timed + p.chunk_stage["rest"], p.chunk_wall)
+    assert np.sum(p.chunk_stage["rest"]) > 0 and np.all(p.chunk_rss_mb > 100)
+    assert p.chunk_distance_m[-1] == pytest.approx(p.metrics["length_m"], rel=0.02)
+    medians = stage_medians_ms(p)
+    assert 0 < medians["render"] < medians["total"]
+    g = growth(p)
+    assert g["cost_ratio"] == pytest.approx(g["cost_last_ms"] / g["cost_first_ms"])
+
+
+def test_bench_perf_refuses_a_scenario_without_images(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "ts_drake.cli", "bench-perf", "--main", "diagrams/po_short.yaml",
+                           "--out", str(tmp_path / "perf")], capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 2 and "must run the SLAM on images" in done.stderr and "Traceback" not in done.stderr
+    assert not (tmp_path / "perf").exists()

@@ -46,16 +46,23 @@ def _binned(times, seconds, edges):
     return np.histogram(np.asarray(times, float), bins=edges, weights=np.asarray(seconds, float))[0]
 
 
-def profile(scenario_file, scenario_text="", name=""):
-    """Runs the scenario in this process and times it (call in a fresh process: see measure())."""
+def profilable_scenario(scenario_file, scenario_text=""):
+    """The scenario, if it runs the SLAM on rendered images (what the benchmark times); else BenchError."""
     from ts_drake.bench.store import BenchError
     from ts_drake.scenario import load_scenario, needs_images
-    from ts_drake.simulation import render_seconds, run
 
     scenario = load_scenario(scenario_file, scenario_text)
     if not needs_images(scenario) or scenario.method not in ("slam", "ts", "ts_po"):
-        raise BenchError(f"bench-perf: {scenario_file} must run a SLAM camera method (slam, ts or ts_po), "
-                         f"not {scenario.method}")
+        raise BenchError(f"bench-perf: {scenario_file} must run the SLAM on images (method slam, ts or ts_po "
+                         f"with tracker features), not method {scenario.method}")
+    return scenario
+
+
+def profile(scenario_file, scenario_text="", name=""):
+    """Runs the scenario in this process and times it (call in a fresh process: see measure())."""
+    from ts_drake.simulation import render_seconds, run
+
+    scenario = profilable_scenario(scenario_file, scenario_text)
     samples, handles = [(0.0, time.perf_counter(), resident_mb())], {}
 
     def on_advance(loop, simulator):
@@ -65,6 +72,7 @@ def profile(scenario_file, scenario_text="", name=""):
     result = run(scenario, replay=False, progress=True, on_advance=on_advance)
     loop = handles["loop"]
     ends, walls, rss = (np.array(x) for x in zip(*samples))
+    walls[0] = walls[-1] - result.metrics["wall_time_s"]  # the simulation's start, after the diagram was built
     edges = ends.copy()
     edges[-1] += 1e-9
     rate = scenario.camera.rate_hz

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ts_drake import DIAGRAMS_DIR
-from ts_drake.bench.perf import STAGES, growth, law_ms, measure, stage_medians_ms
+from ts_drake.bench.perf import STAGES, growth, law_ms, measure, profilable_scenario, stage_medians_ms
 from ts_drake.bench.report import provenance
 from ts_drake.bench.store import BenchError, read_csv, write_atomic
 
@@ -68,6 +68,9 @@ def _plot(p, out, header):
 
 
 def bench_perf(args, command_line):
+    profilable_scenario(args.main, args.scenario_text)
+    if not args.skip_long:
+        profilable_scenario(args.long, args.scenario_text)
     header = provenance(command_line)
     out = Path(args.out)
     try:
