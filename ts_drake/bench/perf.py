@@ -113,7 +113,8 @@ def measure(scenario_file, scenario_text="", name=""):
 def stage_medians_ms(p: Profile):
     """Median ms per frame of each stage; the back end also as its mean per frame (it runs on keyframes)."""
     out = {k: 1e3 * float(np.median(v)) if len(v) else 0.0 for k, v in p.frame_stage.items()}
-    out["slam_backend_mean"] = 1e3 * float(np.mean(p.frame_stage["slam_backend"])) if len(p.frame_stage["slam_backend"]) else 0.0
+    backend = p.frame_stage["slam_backend"]
+    out["slam_backend_mean"] = 1e3 * float(np.mean(backend)) if len(backend) else 0.0
     busy = p.chunk_frames > 0
     out["total"] = 1e3 * float(np.median(p.chunk_wall[busy] / p.chunk_frames[busy]))
     return out

@@ -128,7 +128,8 @@ def tracking_table(rows, suite, templates):
                     mean, failed = template_mean(rows, m, name, key)
                     cells.append(_fmt(mean) + failed)
             for m in paper:
-                value = paper_average(m, templates, index) if name == "avg" else PAPER[name].get(m, (np.nan,) * 2)[index]
+                value = (paper_average(m, templates, index) if name == "avg"
+                         else PAPER[name].get(m, (np.nan, np.nan))[index])
                 cells.append(_fmt(value))
         body.append(cells)
     return _table(header, body)
@@ -147,7 +148,8 @@ def methods_table(rows, suite, templates):
         body.append([m, str(len(trials)), str(len(trials) - len(done)), _fmt(_mean(done, "acs"), 3),
                      _fmt(PAPER_ACS.get(suite, {}).get(m, np.nan), 3), _fmt(_mean(trials, "servo_distance_m")),
                      _fmt(_mean(trials, "length_m")), _fmt(_mean(done, "replenishments_per_m")),
-                     _fmt(_mean(done, "pose_queries_per_m"), 1), _fmt(paper_queries, 1), _fmt(_mean(done, "nf_mean"), 1),
+                     _fmt(_mean(done, "pose_queries_per_m"), 1), _fmt(paper_queries, 1),
+                     _fmt(_mean(done, "nf_mean"), 1),
                      _fmt(_mean(done, "feature_lifetime_frames"), 1), _fmt(_mean(done, "control_ms_median"), 3),
                      _fmt(_mean(trials, "wall_time_s"), 0)])
     return _table(header, body)

@@ -60,8 +60,9 @@ def bench(args, command_line):
                              args.scenario_text)
     done = store.finished()
     todo = [t for t in trials if t.key not in done]
+    jobs = args.jobs or (2 if args.executor == "local" else "all")
     print(f"bench: {len(trials)} trials, {len(trials) - len(todo)} already done, {len(todo)} to run "
-          f"({args.executor}, {args.jobs or (2 if args.executor == 'local' else 'all')} at a time) -> {store.dir}", file=sys.stderr)
+          f"({args.executor}, {jobs} at a time) -> {store.dir}", file=sys.stderr)
     durations = _durations(todo)
     bar = tqdm(total=sum(durations.values()), unit="sim s", desc="bench", dynamic_ncols=True,
                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.0f}/{total:.0f} sim s [{elapsed}<{remaining}] "
@@ -82,17 +83,16 @@ def bench(args, command_line):
 
     previous = signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
     started = time.time()
-    work = store.dir / "logs"
     try:
         if args.executor == "ray":
             run_ray(todo, args.jobs, args.ray_address, on_end)
         else:
-            run_local(todo, args.jobs or 2, work, on_end)
+            run_local(todo, args.jobs or 2, store.logs_dir, on_end)
     finally:
         signal.signal(signal.SIGTERM, previous)
         bar.close()
         store.write_csv(header)
-        store.log_run(command_line, started, time.time() - started, len(todo), args.jobs or 2)
+        store.log_run(command_line, started, time.time() - started, len(todo), jobs)
     for line in failures:
         print(f"bench: failed {line}", file=sys.stderr)
     from ts_drake.bench.report import write_report  # imported late: a long run uses the report code of its end
