@@ -50,10 +50,10 @@ def _sigterm_as_interrupt(signum, frame):
 
 def bench(args, command_line):
     """Runs what is missing in args.out and writes its report; returns the number of trials not done."""
-    from ts_drake.bench.report import provenance
+    from ts_drake.bench.report import commit, provenance
 
     _check(args)
-    header = provenance(command_line)
+    header, checkout = provenance(command_line), commit()
     store = ResultStore(args.out)
     store.open(args.scenario_text, args.resume)
     trials = protocol_trials(args.suite, args.methods, args.trials, args.first_trial, args.templates,
@@ -71,7 +71,7 @@ def bench(args, command_line):
 
     def on_end(trial, status, value):
         if status == DONE:
-            store.record(trial, status, value["row"], value["path"])
+            store.record(trial, status, {**value["row"], "commit": checkout}, value["path"])
             if value["row"]["failed"]:
                 failures.append(f"{trial.key}: {value['row']['failure_reason']}")
         else:

@@ -141,7 +141,7 @@ def read_csv(path: Path):
                     row[k] = None
                 elif k == "failed":
                     row[k] = v == "True"
-                elif k in ("trajectory", "method", "status", "failure_reason"):
+                elif k in ("trajectory", "method", "status", "failure_reason", "commit"):
                     row[k] = v
                 else:
                     try:
