@@ -82,11 +82,21 @@ def cmd_diagram(args):
     return 0
 
 
+def _command_line():
+    """The command as typed, for the headers of the bench's files."""
+    return "ts-drake " + " ".join(sys.argv[1:])
+
+
 def cmd_bench(args):
     from ts_drake.bench.run import bench
 
-    not_done = bench(args, "ts-drake " + " ".join(sys.argv[1:]) if args.command_line is None else args.command_line)
-    return 1 if not_done else 0
+    return 1 if bench(args, _command_line()) else 0
+
+
+def cmd_bench_perf(args):
+    from ts_drake.bench.perf_report import bench_perf
+
+    return bench_perf(args, _command_line())
 
 
 def _parser():
@@ -126,11 +136,17 @@ def _parser():
     bench.add_argument("--scenario-text", default="", help="YAML layered over every trial's scenario")
     bench.add_argument("--out", type=Path, default=Path("out") / "bench", help="results folder (default: out/bench)")
     bench.add_argument("--resume", action="store_true", help="keep the folder's finished trials and run the rest")
-    bench.set_defaults(func=cmd_bench, command_line=None)
+    bench.set_defaults(func=cmd_bench)
 
-    from ts_drake.bench.perf_report import add_parser
-
-    add_parser(sub)
+    perf = sub.add_parser("bench-perf", help="per-frame time by stage, real-time factor, growth along 100 m")
+    perf.add_argument("--main", default=str(DEFAULT_SCENARIO), help="scenario of the per-stage run")
+    perf.add_argument("--long", default=str(DIAGRAMS_DIR / "ts_loop_100m.yaml"), help="scenario of the growth run")
+    perf.add_argument("--skip-long", action="store_true", help="no growth run")
+    perf.add_argument("--scenario-text", default="", help="YAML layered over both scenarios")
+    perf.add_argument("--law-repeats", type=int, default=2000, help="TS law steps timed per feature count")
+    perf.add_argument("--bench-dir", nargs="+", help="bench results folders whose wall time to report")
+    perf.add_argument("--out", default=str(Path("out") / "perf"), help="output folder (default: out/perf)")
+    perf.set_defaults(func=cmd_bench_perf)
     return parser
 
 

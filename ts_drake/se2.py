@@ -3,6 +3,12 @@
 import numpy as np
 
 
+def travelled(poses):
+    """Cumulative distance along a sequence of poses (N x >= 2, x and y first) [m], starting at 0."""
+    steps = np.linalg.norm(np.diff(np.asarray(poses)[:, :2], axis=0), axis=1)
+    return np.concatenate([[0.0], np.cumsum(steps)])
+
+
 def wrap_angle(angle):
     """Wraps angles to [-pi, pi)."""
     return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi

@@ -15,6 +15,11 @@ class Trial:
     seed: int
     scenario_text: str | tuple = ""  # YAML layered over the trial's scenario (a tuple: layered in turn)
 
+    @property
+    def key(self):
+        """The trial's name, e.g. 'LRU-ts-3' (the bench's file name stem; its trial index is the seed)."""
+        return f"{self.trajectory}-{self.method}-{self.seed}"
+
 
 def trial_scenario(trial: Trial):
     """The trial's Scenario: its method, template and seed, no replay or plots, then its scenario text."""

@@ -12,6 +12,7 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 from ts_drake.bench.store import CRASHED, DONE, INTERRUPTED
@@ -48,7 +49,7 @@ def run_local(trials, jobs, work_dir: Path, on_end):
                 result = work_dir / f"{trial.key}.pkl"
                 result.unlink(missing_ok=True)
                 log = open(work_dir / f"{trial.key}.log", "w")
-                proc = subprocess.Popen([sys.executable, "-m", "ts_drake.bench.worker", json.dumps(trial.to_dict()),
+                proc = subprocess.Popen([sys.executable, "-m", "ts_drake.bench.worker", json.dumps(asdict(trial)),
                                          str(result)], stdout=log, stderr=subprocess.STDOUT, env=env,
                                         preexec_fn=_die_with_parent)
                 running[proc] = (trial, result, log)

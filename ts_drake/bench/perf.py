@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ts_drake import se2
+
 STAGES = ("render", "slam_frontend", "slam_tracking", "slam_backend", "ts_law", "rest")
 GROWTH_FRACTION = 0.10  # compare the last 10 % of the run with the first 10 %
 
@@ -94,8 +96,7 @@ def profile(scenario_file, scenario_text="", name=""):
     chunk_wall = np.diff(walls)
     chunk_stage["rest"] = chunk_wall - sum(chunk_stage.values())
     per_frame["rest"] = np.repeat(chunk_stage["rest"] / np.maximum(frames, 1), frames)
-    distance = np.interp(ends[1:], loop.trajectory.times, np.concatenate(
-        [[0.0], np.cumsum(np.linalg.norm(np.diff(loop.trajectory.poses[:, :2], axis=0), axis=1))]))
+    distance = np.interp(ends[1:], loop.trajectory.times, se2.travelled(loop.trajectory.poses))
     return Profile(name or str(scenario_file), result.metrics, ends[1:], chunk_wall, frames, chunk_stage, rss[1:],
                    distance, per_frame)
 

@@ -13,7 +13,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ts_drake import DIAGRAMS_DIR
 from ts_drake.bench.perf import STAGES, growth, law_ms, measure, profilable_scenario, stage_medians_ms
 from ts_drake.bench.report import provenance
 from ts_drake.bench.store import BenchError, read_csv, write_atomic
@@ -41,10 +40,9 @@ def protocol_time(bench_dirs):
 
 
 def _plot(p, out, header):
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from ts_drake.bench.plots import footer
 
     fig, (ax_c, ax_m) = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
     frames = np.maximum(p.chunk_frames, 1)
@@ -61,7 +59,7 @@ def _plot(p, out, header):
     ax_m.set_ylabel("resident memory [MB]")
     ax_m.set_xlabel("distance along the path [m]")
     ax_m.grid(alpha=0.3)
-    fig.text(0.01, 0.005, " | ".join(h.replace("`", "") for h in header), fontsize=6, color="0.4")
+    footer(fig, header)
     fig.tight_layout(rect=(0, 0.03, 1, 1))
     fig.savefig(out, dpi=110)
     plt.close(fig)
@@ -136,14 +134,3 @@ def bench_perf(args, command_line):
     print(text)
     return 0
 
-
-def add_parser(sub):
-    perf = sub.add_parser("bench-perf", help="per-frame time by stage, real-time factor, growth along 100 m")
-    perf.add_argument("--main", default=str(DIAGRAMS_DIR / "default.yaml"), help="scenario of the per-stage run")
-    perf.add_argument("--long", default=str(DIAGRAMS_DIR / "ts_loop_100m.yaml"), help="scenario of the growth run")
-    perf.add_argument("--skip-long", action="store_true", help="no growth run")
-    perf.add_argument("--scenario-text", default="", help="YAML layered over both scenarios")
-    perf.add_argument("--law-repeats", type=int, default=2000, help="TS law steps timed per feature count")
-    perf.add_argument("--bench-dir", nargs="+", help="bench results folders whose wall time to report")
-    perf.add_argument("--out", default=str(Path("out") / "perf"), help="output folder (default: out/perf)")
-    perf.set_defaults(func=lambda a: bench_perf(a, "ts-drake " + " ".join(sys.argv[1:])))

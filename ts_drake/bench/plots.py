@@ -12,7 +12,8 @@ from ts_drake.bench.report import METRICS, completed, methods_of, select, suites
 from ts_drake.bench.stats import mean_ci  # noqa: E402
 
 
-def _footer(fig, header):
+def footer(fig, header):
+    """The command, commit and machine, in small print at the foot of a figure."""
     fig.text(0.01, 0.005, " | ".join(h.replace("`", "") for h in header), fontsize=6, color="0.4", va="bottom")
 
 
@@ -47,7 +48,7 @@ def ci_charts(rows, out_dir: Path, header):
             ax.grid(axis="y", alpha=0.3)
         axes[0].legend()
         fig.tight_layout(rect=(0, 0.03, 1, 1))
-        _footer(fig, header)
+        footer(fig, header)
         path = out_dir / f"ci_{suite}.png"
         fig.savefig(path, dpi=110)
         plt.close(fig)
@@ -89,7 +90,7 @@ def path_overlays(rows, store, header):
             ax_e.grid(alpha=0.3)
             ax_e.legend(fontsize=8)
             fig.tight_layout(rect=(0, 0.03, 1, 1))
-            _footer(fig, header)
+            footer(fig, header)
             out = store.dir / f"paths_{name}.png"
             fig.savefig(out, dpi=110)
             plt.close(fig)

@@ -1,12 +1,11 @@
 """The paper's protocol: which methods run on which templates, and the paper's own results.
 
-Trial k of every method on a template uses random seed k, so methods are compared
-on the same plant noise and sensor noise draws.
+Trial k of every method on a template uses random seed k (a ts_drake.trials.Trial
+with seed k), so methods are compared on the same plant noise and sensor noise draws.
 """
 
-from dataclasses import asdict, dataclass
-
 from ts_drake.trajectory.templates import TEMPLATES
+from ts_drake.trials import Trial
 
 # The paper's methods per suite (Tables I and II; VS+ only on the short paths, TS+PO only on the long).
 SUITE_METHODS = {"short": ("po", "slam", "ts", "vs_plus"), "long": ("po", "slam", "ts", "ts_po")}
@@ -31,26 +30,6 @@ PAPER_VS_PLUS_DISTANCE_M = 0.4  # VS+ failed on every short path after ~0.4 m
 PAPER_POSE_QUERIES_PER_M = {"ts": 1.5}
 
 
-@dataclass(frozen=True)
-class BenchTrial:
-    trajectory: str  # template name
-    method: str
-    trial: int  # trial index k; the run's random seed is k
-    scenario_text: str = ""  # YAML layered over every trial's scenario
-
-    @property
-    def seed(self):
-        return self.trial
-
-    @property
-    def key(self):
-        """The trial's file name stem in the results folder."""
-        return f"{self.trajectory}-{self.method}-{self.trial}"
-
-    def to_dict(self):
-        return asdict(self)
-
-
 def templates_of(suite, names=None):
     """Template names of a suite ('short', 'long' or 'all'), optionally only `names`."""
     return [n for n, t in TEMPLATES.items() if suite in ("all", t.suite) and (not names or n in names)]
@@ -66,5 +45,5 @@ def protocol_trials(suite, methods=None, trials=5, first_trial=0, templates=None
     for k in range(first_trial, trials):
         for name in templates_of(suite, templates):
             for method in methods or SUITE_METHODS[TEMPLATES[name].suite]:
-                out.append(BenchTrial(name, method, k, scenario_text))
+                out.append(Trial(method, name, k, scenario_text))
     return out

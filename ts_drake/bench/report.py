@@ -50,14 +50,12 @@ def provenance(command_line):
 
 
 def suites_of(rows):
-    from ts_drake.trajectory.templates import TEMPLATES
+    """{suite: its templates present in the rows, in the paper's order}, short first."""
+    from ts_drake.bench.protocol import templates_of
 
-    out = {}
-    for r in rows:
-        out.setdefault(TEMPLATES[r["trajectory"]].suite, [])
-        if r["trajectory"] not in out[TEMPLATES[r["trajectory"]].suite]:
-            out[TEMPLATES[r["trajectory"]].suite].append(r["trajectory"])
-    return {s: out[s] for s in ("short", "long") if s in out}
+    present = {r["trajectory"] for r in rows}
+    suites = {s: [n for n in templates_of(s) if n in present] for s in ("short", "long")}
+    return {s: names for s, names in suites.items() if names}
 
 
 def methods_of(rows):

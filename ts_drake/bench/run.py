@@ -34,13 +34,12 @@ def _check(args):
 def _durations(trials):
     """Each trial's simulated duration [s], the progress bar's unit of work."""
     from ts_drake.diagram import make_trajectory
-    from ts_drake.trials import Trial, trial_scenario
+    from ts_drake.trials import trial_scenario
 
     cache = {}
     for t in trials:
         if (t.trajectory, t.scenario_text) not in cache:
-            scenario = trial_scenario(Trial(t.method, t.trajectory, t.seed, t.scenario_text))
-            cache[t.trajectory, t.scenario_text] = make_trajectory(scenario).duration
+            cache[t.trajectory, t.scenario_text] = make_trajectory(trial_scenario(t)).duration
     return {t.key: cache[t.trajectory, t.scenario_text] for t in trials}
 
 
@@ -100,4 +99,5 @@ def bench(args, command_line):
     files = write_report(store, command_line)
     print(f"bench: wrote {', '.join(str(Path(f).relative_to(store.dir)) for f in files)} in {store.dir}",
           file=sys.stderr)
-    return len(todo) - len([t for t in todo if t.key in store.finished()])
+    finished = store.finished()
+    return sum(t.key not in finished for t in todo)

@@ -15,11 +15,12 @@ import csv
 import io
 import json
 import os
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 
-from ts_drake.bench.protocol import BenchTrial
+from ts_drake.trials import Trial
 
 # Record statuses: "done" ran to its end or to a failure the simulation detected (a result);
 # "crashed" and "interrupted" are kept with their reason, and --resume runs them again.
@@ -81,16 +82,17 @@ class ResultStore:
     def finished(self):
         return {k for k, r in self.records().items() if r["status"] == DONE}
 
-    def record(self, trial: BenchTrial, status: str, row: dict, path: dict | None = None):
+    def record(self, trial: Trial, status: str, row: dict, path: dict | None = None):
         if path is not None:
             buffer = io.BytesIO()
             np.savez_compressed(buffer, **path)
             write_atomic(self.paths_dir / f"{trial.key}.npz", buffer.getvalue())
-        base = {"trajectory": trial.trajectory, "method": trial.method, "trial": trial.trial, "seed": trial.seed}
-        record = {"trial": trial.to_dict(), "status": status, "row": {**row, **base, "status": status}}
+        # Trial k runs with seed k: the row names both.
+        base = {"trajectory": trial.trajectory, "method": trial.method, "trial": trial.seed, "seed": trial.seed}
+        record = {"trial": asdict(trial), "status": status, "row": {**row, **base, "status": status}}
         write_atomic(self.trials_dir / f"{trial.key}.json", json.dumps(record, indent=1) + "\n")
 
-    def failed_row(self, trial: BenchTrial, status: str, reason: str):
+    def failed_row(self, trial: Trial, status: str, reason: str):
         self.record(trial, status, {"failed": True, "failure_reason": reason})
 
     def log_run(self, command_line, started, elapsed_s, trials, jobs):

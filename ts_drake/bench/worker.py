@@ -11,33 +11,27 @@ import sys
 
 import numpy as np
 
-from ts_drake.bench.protocol import BenchTrial
+from ts_drake.bench.store import write_atomic
+from ts_drake.trials import Trial
 
 PATH_PERIOD_S = 0.1  # the driven path is kept at 10 Hz for the overlay plots
 
 
-def execute(trial: BenchTrial):
+def execute(trial: Trial):
     """Runs the trial; returns {"row": metrics, "path": {"t", "actual", "desired"}}."""
     from ts_drake.simulation import run
-    from ts_drake.trials import Trial, trial_scenario
+    from ts_drake.trials import trial_scenario
 
-    scenario = trial_scenario(Trial(trial.method, trial.trajectory, trial.seed, trial.scenario_text))
+    scenario = trial_scenario(trial)
     result = run(scenario, progress=False)
     step = max(1, round(PATH_PERIOD_S / scenario.outputs.log_period))
     path = {"t": result.times[::step], "actual": result.actual[::step], "desired": result.desired[::step]}
-    row = {"trial": trial.trial, **result.metrics}
-    return {"row": row, "path": {k: np.asarray(v, dtype=np.float32) for k, v in path.items()}}
+    return {"row": result.metrics, "path": {k: np.asarray(v, dtype=np.float32) for k, v in path.items()}}
 
 
 def main(argv):
-    trial = BenchTrial(**json.loads(argv[1]))
-    out = execute(trial)
-    tmp = argv[2] + ".part"
-    with open(tmp, "wb") as f:
-        pickle.dump(out, f)
-    import os
-
-    os.replace(tmp, argv[2])
+    out = execute(Trial(**json.loads(argv[1])))
+    write_atomic(argv[2], pickle.dumps(out))
 
 
 if __name__ == "__main__":

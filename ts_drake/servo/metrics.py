@@ -2,13 +2,15 @@
 
 import numpy as np
 
+from ts_drake import se2
+
 
 def servo_metrics(steps, min_features, log_times, true_poses):
     """servo_distance_m: distance travelled while at least `min_features` were matched;
     nf_min / nf_mean: matched features per step once a pool exists; control_ms_median: the law's time."""
     if not steps:
         return {"servo_distance_m": 0.0, "nf_min": 0, "nf_mean": 0.0, "control_ms_median": 0.0, "fallback_steps": 0}
-    travelled = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(true_poses[:, :2], axis=0), axis=1))])
+    travelled = se2.travelled(true_poses)
     times = np.array([s.time for s in steps])
     servoing = np.array([s.matched >= min_features and not s.fallback for s in steps])
     # Each step's command holds until the next step (the last one until the end of the log).

@@ -34,7 +34,7 @@ class DesiredTrajectory:
     @property
     def length(self):
         """Distance travelled along g*, in metres."""
-        return float(np.sum(np.linalg.norm(np.diff(self.poses[:, :2], axis=0), axis=1)))
+        return float(se2.travelled(self.poses)[-1])
 
     def pose(self, t):
         """g*(t) = (x, y, theta); theta unwrapped."""
