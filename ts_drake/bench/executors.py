@@ -2,6 +2,9 @@
 
 Both call `on_end(trial, status, value)` once per trial as it ends, in the
 driver's process: value is the worker's result for "done", else the reason.
+Both stop when `stop` (a threading.Event, set by the driver's SIGINT/SIGTERM
+handler) is set: they check it between polls, so a signal never lands in the
+middle of recording a trial.
 """
 
 import ctypes
@@ -11,7 +14,6 @@ import pickle
 import signal
 import subprocess
 import sys
-import time
 from dataclasses import asdict
 from pathlib import Path
 
@@ -34,11 +36,11 @@ def _last_line(log: Path):
     return lines[-1].strip()[:300] if lines else "no output"
 
 
-def run_local(trials, jobs, work_dir: Path, on_end):
+def run_local(trials, jobs, work_dir: Path, on_end, stop):
     """Runs each trial as `python -m ts_drake.bench.worker`, `jobs` at a time.
 
-    On KeyboardInterrupt (Ctrl-C, or SIGTERM turned into one by the caller) the running
-    workers are killed and recorded as interrupted; the others stay unrecorded.
+    When `stop` is set the running workers are killed and recorded as interrupted, the
+    others stay unrecorded, and KeyboardInterrupt is raised.
     """
     pending, running = list(trials), {}
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
@@ -53,7 +55,8 @@ def run_local(trials, jobs, work_dir: Path, on_end):
                                          str(result)], stdout=log, stderr=subprocess.STDOUT, env=env,
                                         preexec_fn=_die_with_parent)
                 running[proc] = (trial, result, log)
-            time.sleep(POLL_S)
+            if stop.wait(POLL_S):
+                raise KeyboardInterrupt
             for proc in [p for p in running if p.poll() is not None]:
                 trial, result, log = running.pop(proc)
                 log.close()
@@ -76,7 +79,7 @@ def run_local(trials, jobs, work_dir: Path, on_end):
         raise
 
 
-def run_ray(trials, jobs, address, on_end):
+def run_ray(trials, jobs, address, on_end, stop):
     """Runs each trial as a Ray task on the cluster at `address` (None: a local Ray instance).
 
     Each task gets a fresh worker process (max_calls=1), for the same reason as the local
@@ -104,7 +107,9 @@ def run_ray(trials, jobs, address, on_end):
             while pending and len(running) < limit:
                 trial = pending.pop(0)
                 running[task.remote(trial)] = trial
-            ready, _ = ray.wait(list(running), num_returns=1)
+            if stop.is_set():
+                raise KeyboardInterrupt
+            ready, _ = ray.wait(list(running), num_returns=1, timeout=POLL_S)
             for ref in ready:
                 trial = running.pop(ref)
                 try:

@@ -2,6 +2,7 @@
 
 import signal
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -43,10 +44,6 @@ def _durations(trials):
     return {t.key: cache[t.trajectory, t.scenario_text] for t in trials}
 
 
-def _sigterm_as_interrupt(signum, frame):
-    raise KeyboardInterrupt
-
-
 def bench(args, command_line):
     """Runs what is missing in args.out and writes its report; returns the number of trials not done."""
     from ts_drake.bench.report import commit, provenance
@@ -80,15 +77,18 @@ def bench(args, command_line):
         bar.update(durations[trial.key])
         bar.set_postfix_str(f"{trial.key} {status}, {len(failures)} failed")
 
-    previous = signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
+    # Ctrl-C and SIGTERM only ask the executor to stop; it does so between polls (see executors.py).
+    stop = threading.Event()
+    previous = {sig: signal.signal(sig, lambda signum, frame: stop.set()) for sig in (signal.SIGINT, signal.SIGTERM)}
     started = time.time()
     try:
         if args.executor == "ray":
-            run_ray(todo, args.jobs, args.ray_address, on_end)
+            run_ray(todo, args.jobs, args.ray_address, on_end, stop)
         else:
-            run_local(todo, args.jobs or 2, store.logs_dir, on_end)
+            run_local(todo, args.jobs or 2, store.logs_dir, on_end, stop)
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
         bar.close()
         store.write_csv(header)
         store.log_run(command_line, started, time.time() - started, len(todo), jobs)
