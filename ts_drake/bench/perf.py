@@ -81,7 +81,7 @@ def profile(scenario_file, scenario_text="", name=""):
     rendered = render_seconds(loop)
     frame_times = np.arange(len(rendered)) / rate
     frames = np.histogram(frame_times, bins=edges)[0]
-    slam = loop.slam.results
+    slam = loop.slam.frame_records
     slam_t = [r.time for r in slam]
     per_frame = {
         "render": np.array(rendered),

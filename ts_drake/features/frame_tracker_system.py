@@ -18,15 +18,15 @@ class FrameTrackerSystem(ImageFeatureSource):
     def __init__(self, camera: CameraConfig, config: FrameTrackerConfig, start_pose, seed):
         super().__init__(camera, config.latency, start_pose, seed)
         self.tracker = FrameToFrameTracker(stereo_rig(camera), config, seed)
-        self.frames = []  # every TrackedFrame (diagnostics, not state)
+        self.seconds = []  # the tracker's wall time of every frame, for metrics (not state)
 
     def reset_source(self):
         self.tracker.reset()
-        self.frames.clear()
+        self.seconds.clear()
 
     def process(self, frame, latest):
         tracked = self.tracker.process(frame.left, frame.right, frame.depth)
-        self.frames.append(tracked)
+        self.seconds.append(tracked.seconds)
         features = FeatureSet(frame.index, frame.time, len(tracked.ids) > 0, tracked.ids, tracked.uv + 0.5,
                               tracked.depth, tracked.p_C, tracked.p_C)
         return Published(frame.time, latest.pose, features)
@@ -35,6 +35,6 @@ class FrameTrackerSystem(ImageFeatureSource):
         lifetimes = self.tracker.track_frames
         return {
             "feature_lifetime_frames": float(lifetimes.mean()) if len(lifetimes) else 0.0,
-            "tracker_ms_median": 1e3 * float(np.median([f.seconds for f in self.frames])) if self.frames else 0.0,
-            "tracker_s_total": float(sum(f.seconds for f in self.frames)),
+            "tracker_ms_median": 1e3 * float(np.median(self.seconds)) if self.seconds else 0.0,
+            "tracker_s_total": float(sum(self.seconds)),
         }

@@ -49,9 +49,9 @@ class ServoStep:
     matched: int
     fallback: bool
     seconds: float  # wall time of the law
-    ids: np.ndarray  # matched feature ids
-    uv: np.ndarray  # their tracked pixels (N x 2)
-    uv_desired: np.ndarray  # their desired pixels (N x 2)
+    ids: np.ndarray  # matched feature ids (int32)
+    uv: np.ndarray  # their tracked pixels (N x 2, float32)
+    uv_desired: np.ndarray  # their desired pixels (N x 2, float32)
     w: float
 
 
@@ -100,9 +100,11 @@ class TrajectoryServoController(LeafSystem):
                                           self._config.feedforward, self._config.min_features)
         seconds = time.perf_counter() - start
         t = context.get_time()
+        # Compact copies (int32 ids, float32 pixels): a step a frame adds up along a long run.
         self.steps.append(ServoStep(t, desired.pool, command.matched, command.fallback, seconds,
-                                    tracked.ids[command.tracked_index], tracked.uv[command.tracked_index],
-                                    desired.uv[command.desired_index], command.w))
+                                    tracked.ids[command.tracked_index].astype(np.int32),
+                                    tracked.uv[command.tracked_index].astype(np.float32),
+                                    desired.uv[command.desired_index].astype(np.float32), command.w))
         discrete_state.set_value(0, [command.v, command.w])
         last = self.last_servo_time(context)
         discrete_state.set_value(1, [command.matched, last if command.fallback else t])

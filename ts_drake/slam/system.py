@@ -5,6 +5,7 @@ later (see ImageFeatureSource). The map lives in the estimator object, outside
 the context; it is reset when a simulation starts.
 """
 
+import typing
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,6 +25,18 @@ class SlamSystemConfig:
     latency: float = 0.028
     # The estimator: front end, tracking, mapping and back end.
     estimator: SlamConfig = field(default_factory=SlamConfig)
+
+
+class SlamFrameRecord(typing.NamedTuple):
+    """What the metrics and benchmarks keep of one frame's SlamResult.
+
+    Not the result itself: its arrays (ids, pixels, positions) cost ~30 KB a frame,
+    which would grow a 100 m run by ~300 MB.
+    """
+
+    time: float
+    status: str
+    timings: dict  # seconds per stage, as SlamResult.timings
 
 
 def planar(X):
@@ -53,7 +66,7 @@ class SlamEstimatorSystem(ImageFeatureSource):
         self.estimator = StereoSlam(stereo_rig(camera), config.estimator, seed)
         self._X_RC = left_camera_pose(camera)
         self._X_WM = None  # the map frame in the world, fixed when the map starts
-        self.results = []  # every SlamResult, for metrics and benchmarks (diagnostics, not state)
+        self.frame_records = []  # a SlamFrameRecord of every frame, for metrics and benchmarks (not state)
         self.estimates = []  # (image time, planar pose estimate) of every image
 
     def map_points_in_world(self):
@@ -65,13 +78,13 @@ class SlamEstimatorSystem(ImageFeatureSource):
 
     def reset_source(self):
         self.estimator.reset()
-        self.results.clear()
+        self.frame_records.clear()
         self.estimates.clear()
         self._X_WM = None
 
     def process(self, frame, latest):
         result = self.estimator.process(frame.index, frame.time, frame.left, frame.right, frame.depth)
-        self.results.append(result)
+        self.frame_records.append(SlamFrameRecord(result.time, result.status, result.timings))
         if self._X_WM is None and result.tracking:
             # Anchor the map where the robot believes it is when the map starts.
             self._X_WM = robot_pose_transform(latest.pose) @ self._X_RC
@@ -94,20 +107,20 @@ def slam_metrics(system: SlamEstimatorSystem, log_times, true_poses, path_length
     errors = np.linalg.norm(estimates[:, :2] - truth, axis=1)
     points = system.estimator.map.points
     lifetimes = points.tracked_frames[: points.count]
+    timings = [r.timings for r in system.frame_records]
     return {
         "slam_ate_cm": 100.0 * float(np.sqrt(np.mean(errors**2))),
         "slam_drift_pct": 100.0 * float(errors[-1]) / path_length,
         "feature_lifetime_frames": float(lifetimes.mean()) if len(lifetimes) else 0.0,
         "tracking_lost": int(system.estimator.losses),
-        "slam_ms_median": 1e3 * float(np.median([r.timings["total"] for r in system.results])),
-        "slam_s_total": float(np.sum([r.timings["total"] for r in system.results])),
+        "slam_ms_median": 1e3 * float(np.median([t["total"] for t in timings])),
+        "slam_s_total": float(np.sum([t["total"] for t in timings])),
         # Medians per stage; the back end runs on keyframes only, so also its mean per frame.
-        **{f"slam_{stage}_ms_median": 1e3 * float(np.median([r.timings.get(stage, 0.0) for r in system.results]))
+        **{f"slam_{stage}_ms_median": 1e3 * float(np.median([t.get(stage, 0.0) for t in timings]))
            for stage in ("detection", "stereo", "tracking")},
         "slam_backend_ms_per_keyframe": 1e3 * float(np.median(
-            [r.timings["backend"] for r in system.results if "backend" in r.timings] or [0.0])),
-        "slam_backend_ms_mean_per_frame": 1e3 * float(np.mean([r.timings.get("backend", 0.0)
-                                                               for r in system.results])),
+            [t["backend"] for t in timings if "backend" in t] or [0.0])),
+        "slam_backend_ms_mean_per_frame": 1e3 * float(np.mean([t.get("backend", 0.0) for t in timings])),
         "map_points": int(points.count),
         "keyframes": len(system.estimator.map.keyframes),
     }
