@@ -10,6 +10,7 @@ and stereo matching), SLAM tracking, SLAM back end (local bundle adjustment), th
 and the rest of the diagram (the wall time of a 0.5 s chunk minus those, per frame).
 """
 
+import ctypes
 import multiprocessing
 import os
 import time
@@ -29,6 +30,27 @@ def resident_mb():
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 1e6
 
 
+class _MallInfo2(ctypes.Structure):
+    _fields_ = [(name, ctypes.c_size_t) for name in ("arena", "ordblks", "smblks", "hblks", "hblkhd", "usmblks",
+                                                      "fsmblks", "uordblks", "fordblks", "keepcost")]
+
+
+def heap_in_use_mb():
+    """Memory held by live malloc allocations [MB] (glibc's mallinfo2, all arenas), or NaN without it.
+
+    That is C, C++ and numpy buffers, not Python's small objects (pymalloc keeps those in
+    arenas of its own). Resident memory also counts what was freed but kept by the
+    allocator, so the two together tell growing data from allocator retention.
+    """
+    try:
+        mallinfo2 = ctypes.CDLL("libc.so.6").mallinfo2
+    except (OSError, AttributeError):
+        return float("nan")
+    mallinfo2.restype = _MallInfo2
+    info = mallinfo2()
+    return (info.uordblks + info.hblkhd) / 1e6
+
+
 @dataclass
 class Profile:
     """One profiled run: per-chunk series (every 0.5 s of simulated time) and per-frame stage seconds."""
@@ -40,6 +62,7 @@ class Profile:
     chunk_frames: np.ndarray  # camera frames captured in each chunk
     chunk_stage: dict  # stage -> seconds spent in each chunk (rest included)
     chunk_rss_mb: np.ndarray  # resident memory at the end of each chunk
+    chunk_heap_mb: np.ndarray  # malloc'd memory in use at the end of each chunk
     chunk_distance_m: np.ndarray  # distance travelled along g* at the end of each chunk
     frame_stage: dict  # stage -> seconds per frame (rest: per-frame mean within its chunk)
 
@@ -65,15 +88,15 @@ def profile(scenario_file, scenario_text="", name=""):
     from ts_drake.simulation import render_seconds, run
 
     scenario = profilable_scenario(scenario_file, scenario_text)
-    samples, handles = [(0.0, time.perf_counter(), resident_mb())], {}
+    samples, handles = [(0.0, time.perf_counter(), resident_mb(), heap_in_use_mb())], {}
 
     def on_advance(loop, simulator):
         handles["loop"] = loop
-        samples.append((simulator.get_context().get_time(), time.perf_counter(), resident_mb()))
+        samples.append((simulator.get_context().get_time(), time.perf_counter(), resident_mb(), heap_in_use_mb()))
 
     result = run(scenario, replay=False, progress=True, on_advance=on_advance)
     loop = handles["loop"]
-    ends, walls, rss = (np.array(x) for x in zip(*samples))
+    ends, walls, rss, heap = (np.array(x) for x in zip(*samples))
     walls[0] = walls[-1] - result.metrics["wall_time_s"]  # the simulation's start, after the diagram was built
     edges = ends.copy()
     edges[-1] += 1e-9
@@ -97,7 +120,8 @@ def profile(scenario_file, scenario_text="", name=""):
     chunk_stage["rest"] = chunk_wall - sum(chunk_stage.values())
     per_frame["rest"] = np.repeat(chunk_stage["rest"] / np.maximum(frames, 1), frames)
     distance = np.interp(ends[1:], loop.trajectory.times, se2.travelled(loop.trajectory.poses))
-    return Profile(name or str(scenario_file), result.metrics, ends[1:], chunk_wall, frames, chunk_stage, rss[1:],
+    metrics = {**result.metrics, "slam_map_mb": loop.slam.estimator.map.nbytes() / 1e6}
+    return Profile(name or str(scenario_file), metrics, ends[1:], chunk_wall, frames, chunk_stage, rss[1:], heap[1:],
                    distance, per_frame)
 
 
@@ -122,7 +146,7 @@ def stage_medians_ms(p: Profile):
 
 
 def growth(p: Profile, fraction=GROWTH_FRACTION):
-    """Per-frame wall cost and resident memory, last `fraction` of the run over the first."""
+    """Per-frame wall cost, resident memory and heap in use, last `fraction` of the run over the first."""
     n = max(1, int(round(fraction * len(p.chunk_wall))))
     skip = 1  # the first chunk holds the SLAM's initialisation
     per_frame = p.chunk_wall / np.maximum(p.chunk_frames, 1)
@@ -131,7 +155,10 @@ def growth(p: Profile, fraction=GROWTH_FRACTION):
             "cost_last_ms": 1e3 * float(np.median(per_frame[last])),
             "cost_ratio": float(np.median(per_frame[last]) / np.median(per_frame[first])),
             "rss_first_mb": float(np.mean(p.chunk_rss_mb[first])), "rss_last_mb": float(np.mean(p.chunk_rss_mb[last])),
-            "rss_ratio": float(np.mean(p.chunk_rss_mb[last]) / np.mean(p.chunk_rss_mb[first]))}
+            "rss_ratio": float(np.mean(p.chunk_rss_mb[last]) / np.mean(p.chunk_rss_mb[first])),
+            "heap_first_mb": float(np.mean(p.chunk_heap_mb[first])),
+            "heap_last_mb": float(np.mean(p.chunk_heap_mb[last])),
+            "heap_ratio": float(np.mean(p.chunk_heap_mb[last]) / np.mean(p.chunk_heap_mb[first]))}
 
 
 def law_ms(counts=(50, 100, 200, 300), repeats=2000):

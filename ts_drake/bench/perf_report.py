@@ -55,8 +55,10 @@ def _plot(p, out, header):
     ax_c.set_title(f"{p.name}: per-frame cost by stage along the path")
     ax_c.legend(fontsize=7, loc="upper right")
     ax_c.grid(alpha=0.3)
-    ax_m.plot(p.chunk_distance_m, p.chunk_rss_mb, "k")
-    ax_m.set_ylabel("resident memory [MB]")
+    ax_m.plot(p.chunk_distance_m, p.chunk_rss_mb, "k", label="resident")
+    ax_m.plot(p.chunk_distance_m, p.chunk_heap_mb, "C1", label="heap in use")
+    ax_m.set_ylabel("memory [MB]")
+    ax_m.legend()
     ax_m.set_xlabel("distance along the path [m]")
     ax_m.grid(alpha=0.3)
     footer(fig, header)
@@ -115,6 +117,9 @@ def bench_perf(args, command_line):
                   f"the last 10 %: ratio {g['cost_ratio']:.2f} (target <= 1.2)",
                   f"- resident memory: {g['rss_first_mb']:.0f} MB, then {g['rss_last_mb']:.0f} MB: ratio "
                   f"{g['rss_ratio']:.2f} (target <= 1.2)",
+                  f"- malloc heap in use (C, C++ and numpy buffers): {g['heap_first_mb']:.0f} MB, then {g['heap_last_mb']:.0f} "
+                  f"MB: ratio {g['heap_ratio']:.2f}; the SLAM map at the end: {lm['slam_map_mb']:.0f} MB "
+                  f"({lm['map_points']} points, {lm['keyframes']} keyframes)",
                   f"- real-time factor {lm['sim_time_s'] / lm['wall_time_s']:.3f}; ALE {lm['ale_cm']:.2f} cm, "
                   f"{lm.get('replenishments', 0)} replenishments, failed: {lm['failed']}", "",
                   "![per-frame cost and memory along the path](perf.png)", ""]

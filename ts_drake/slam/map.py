@@ -84,6 +84,17 @@ class SlamMap:
             self._observers.setdefault(int(pid), []).append(keyframe.index)
         self.points.observations[keyframe.point_ids] = [len(self._observers[int(p)]) for p in keyframe.point_ids]
 
+    def nbytes(self):
+        """Approximate memory of the map [bytes]: point arrays, keyframe arrays, the observer lists."""
+        import sys
+
+        points = sum(getattr(self.points, name).nbytes for name in vars(self.points) if name != "count")
+        keyframes = sum(getattr(kf, name).nbytes for kf in self.keyframes
+                        for name in ("T_MC", "point_ids", "u_left", "v", "u_right", "octave"))
+        observers = sys.getsizeof(self._observers) + sum(sys.getsizeof(v) + 28 * len(v)
+                                                         for v in self._observers.values())
+        return points + keyframes + observers
+
     def observers(self, point_id):
         return self._observers.get(int(point_id), [])
 
