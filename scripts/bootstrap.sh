@@ -1,7 +1,8 @@
 # Sourced by scripts/run and scripts/test: installs what the project needs on a
 # fresh Debian machine with only Python 3, then activates .venv.
 #   - Debian packages: graphviz (ts-drake diagram), Mesa EGL (headless VTK
-#     rendering), and, with BOOTSTRAP_CHROMIUM=1, chromium (replay screenshot test);
+#     rendering), Xvfb (the X display of camera.renderer gl), and, with
+#     BOOTSTRAP_CHROMIUM=1, chromium (replay screenshot test);
 #   - .venv from pyproject.toml, reinstalled whenever pyproject.toml changes.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -14,7 +15,7 @@ _missing_debs() {
   done
 }
 
-_debs=(graphviz libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglx-mesa0 libgomp1)
+_debs=(graphviz libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglx-mesa0 libgomp1 xvfb)
 if [ "${BOOTSTRAP_CHROMIUM:-0}" = 1 ]; then _debs+=(chromium); fi
 mapfile -t _need < <(_missing_debs "${_debs[@]}")
 if [ ${#_need[@]} -gt 0 ]; then

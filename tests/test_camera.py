@@ -15,7 +15,7 @@ from pydrake.systems.analysis import Simulator
 
 
 def render_markers(points_W, X_WC, config, radius=0.04):
-    """Label and depth images of labelled spheres (label i + 1) seen from X_WC."""
+    """Label and depth images of labelled spheres (label i + 1) seen from X_WC by config.renderer."""
     builder = DiagramBuilder()
     scene_graph = builder.AddSystem(SceneGraph())
     source = scene_graph.RegisterSource("markers")
@@ -25,7 +25,7 @@ def render_markers(points_W, X_WC, config, radius=0.04):
         props.AddProperty("phong", "diffuse", Rgba(1, 0, 0, 1))
         props.AddProperty("label", "id", RenderLabel(i + 1))
         scene_graph.AssignRole(source, gid, props)
-    scene_graph.AddRenderer(camera.RENDERER, camera.make_render_engine())
+    scene_graph.AddRenderer(camera.RENDERER, camera.make_render_engine(config.renderer))
     core = RenderCameraCore(camera.RENDERER, camera.camera_info(config), ClippingRange(config.near, config.far),
                             RigidTransform())
     sensor = builder.AddSystem(RgbdSensor(scene_graph.world_frame_id(), X_WC, ColorRenderCamera(core, False),
@@ -51,10 +51,11 @@ def test_level_camera_axes():
     np.testing.assert_allclose(R[:, 1], [0, 0, -1], atol=1e-12)
 
 
-@pytest.mark.parametrize("side", ["left", "right"])
-@pytest.mark.parametrize("mount", [([0.1, 0.0, 0.3], [0, 0, 0]), ([0.05, 0.1, 0.4], [0, 10, 5])])
-def test_world_point_renders_at_its_projection(side, mount):
-    config = camera.CameraConfig(mount_xyz=mount[0], mount_rpy_deg=mount[1])
+MOUNTS = [([0.1, 0.0, 0.3], [0, 0, 0]), ([0.05, 0.1, 0.4], [0, 10, 5])]
+
+
+def assert_points_render_at_their_projections(side, mount, renderer):
+    config = camera.CameraConfig(mount_xyz=mount[0], mount_rpy_deg=mount[1], renderer=renderer)
     robot = camera.robot_pose_transform([1.0, -2.0, 0.3])
     X_RC = camera.left_camera_pose(config) if side == "left" else camera.right_camera_pose(config)
     X_WC = robot @ X_RC
@@ -70,6 +71,12 @@ def test_world_point_renders_at_its_projection(side, mount):
         assert abs(cols.mean() + 0.5 - u[i]) < 0.5 and abs(rows.mean() + 0.5 - v[i]) < 0.5
         # The nearest surface point of the sphere is one radius closer than its centre.
         assert depth[rows, cols].min() == pytest.approx(z[i] - 0.04, abs=0.01)
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+@pytest.mark.parametrize("mount", MOUNTS)
+def test_world_point_renders_at_its_projection(side, mount):
+    assert_points_render_at_their_projections(side, mount, "vtk")
 
 
 def test_right_camera_disparity():

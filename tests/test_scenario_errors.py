@@ -35,6 +35,7 @@ BAD = {
     "negative rate": ("{camera: {rate_hz: -30}}", "camera.rate_hz must be a positive number"),
     "zero resolution": ("{camera: {width: 0}}", "camera.width must be a positive integer"),
     "bad mode": ("{camera: {mode: mono}}", "camera.mode must be one of stereo, rgbd"),
+    "bad renderer": ("{camera: {renderer: ogre}}", "camera.renderer must be one of vtk, gl"),
     "replenishment threshold": ("{replenishment: {threshold: -1}}", "replenishment.threshold must be a non-negative"),
     "replenishment horizon": ("{replenishment: {horizon_s: 0}}", "replenishment.horizon_s must be a positive number"),
     "servo features": ("{method: ts, servo: {features: oracle}}", "servo.features must be one of tracker, ground_truth"),
@@ -55,6 +56,14 @@ def test_bad_scenario_text_is_rejected(case):
         load_scenario(None, text)
     assert message in str(error.value)
     assert "\n" not in str(error.value)
+
+
+def test_gl_renderer_without_an_x_display_is_rejected(monkeypatch, tmp_path):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.setenv("PATH", str(tmp_path))  # no Xvfb to start
+    with pytest.raises(ScenarioError, match="camera.renderer 'gl' needs an X display"):
+        load_scenario(None, "{method: ts, camera: {renderer: gl}}")
+    load_scenario(None, "{method: po, camera: {renderer: gl}}")  # no cameras built: no display needed
 
 
 @pytest.mark.parametrize("case", ["unknown key", "negative rate", "unknown method", "waypoint row"])

@@ -28,15 +28,19 @@ def test_floor_plan():
     assert d[0] > 5 and d[1] == pytest.approx(1.9) and d[2] < 0
 
 
-@pytest.mark.parametrize("name", list(TEMPLATES))
-def test_every_view_is_lit_and_has_orb_features(camera_views, name):
+def assert_lit_with_orb_features(views, name):
     g = make_trajectory(load_scenario(None, f"{{trajectory: {{name: {name}}}}}"))
     counts = []
     for pose in poses_every(g, 0.5):
-        camera_views.set_pose(pose)
-        image = camera_views.color()
+        views.set_pose(pose)
+        image = views.color()
         grey = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
         counts.append(len(ORB.detect(grey)))
         assert 60 < grey.mean() < 190, f"view at {pose} is too dark or too bright"
         assert (grey < 8).mean() < 0.05 and (grey > 247).mean() < 0.05, f"view at {pose} is clipped"
     assert min(counts) >= 300, f"{name}: fewest ORB keypoints {min(counts)} (median {np.median(counts)})"
+
+
+@pytest.mark.parametrize("name", list(TEMPLATES))
+def test_every_view_is_lit_and_has_orb_features(camera_views, name):
+    assert_lit_with_orb_features(camera_views, name)

@@ -1,14 +1,16 @@
-"""The stereo pair (or one RGB-D camera) on the robot, rendered by RenderEngineVtk."""
+"""The stereo pair (or one RGB-D camera) on the robot, rendered by RenderEngineVtk or RenderEngineGl."""
 
 from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.geometry import (ClippingRange, ColorRenderCamera, DepthRange, DepthRenderCamera, LightParameter,
-                              MakeRenderEngineVtk, RenderCameraCore, RenderEngineVtkParams)
+                              MakeRenderEngineGl, MakeRenderEngineVtk, RenderCameraCore, RenderEngineGlParams,
+                              RenderEngineVtkParams, Rgba)
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.sensors import CameraInfo, RgbdSensor
 
-RENDERER = "vtk"
+RENDERER = "cameras"  # the SceneGraph renderer's name
+RENDER_ENGINES = ("vtk", "gl")
 
 # Optical frame C (z forward, x right, y down) in the robot frame R (x forward, y left, z up).
 R_RC_LEVEL = RotationMatrix(np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]))
@@ -40,6 +42,10 @@ class CameraConfig:
     far: float = 20.0
     # Standard deviation of additive Gaussian pixel noise [grey levels, 0-255]; 0 disables it.
     pixel_noise_std: float = 0.0
+    # Render engine: "vtk" (RenderEngineVtk, headless through EGL; every result in the README) or
+    # "gl" (RenderEngineGl, faster on the CPU; it needs an X display, so a private Xvfb is started
+    # when DISPLAY is unset, and takes at most five lights, so it has no camera fill light).
+    renderer: str = "vtk"
 
 
 def focal_length_px(config: CameraConfig):
@@ -68,8 +74,8 @@ def right_camera_pose(config: CameraConfig):
     return left_camera_pose(config) @ RigidTransform([config.baseline, 0.0, 0.0])
 
 
-def make_render_engine():
-    """VTK renderer lit like a room with diffuse ceiling lighting.
+def room_lights(camera_fill=True):
+    """Lights of a room with diffuse ceiling lighting.
 
     Four oblique world lights light every wall face whatever its orientation,
     one from below lights the ceiling, and a weak light at the camera fills in.
@@ -78,8 +84,20 @@ def make_render_engine():
     oblique = [[sx, sy, -1.0] for sx in (-1.0, 1.0) for sy in (-1.0, 1.0)]
     lights = [LightParameter(type="directional", frame="world", direction=d, intensity=0.45) for d in oblique]
     lights.append(LightParameter(type="directional", frame="world", direction=[0.0, 0.0, 1.0], intensity=0.5))
-    lights.append(LightParameter(type="directional", frame="camera", direction=[0.0, 0.0, 1.0], intensity=0.3))
-    return MakeRenderEngineVtk(RenderEngineVtkParams(lights=lights, default_clear_color=[0.6, 0.6, 0.6]))
+    if camera_fill:
+        lights.append(LightParameter(type="directional", frame="camera", direction=[0.0, 0.0, 1.0], intensity=0.3))
+    return lights
+
+
+def make_render_engine(engine="vtk"):
+    """The cameras' render engine, lit by room_lights()."""
+    if engine == "gl":
+        from ts_drake.sensors.x_display import ensure_x_display
+
+        ensure_x_display()
+        return MakeRenderEngineGl(RenderEngineGlParams(lights=room_lights(camera_fill=False),
+                                                       default_clear_color=Rgba(0.6, 0.6, 0.6)))
+    return MakeRenderEngineVtk(RenderEngineVtkParams(lights=room_lights(), default_clear_color=[0.6, 0.6, 0.6]))
 
 
 def add_cameras(builder, scene_graph, parent_frame_id, config: CameraConfig):
@@ -89,7 +107,7 @@ def add_cameras(builder, scene_graph, parent_frame_id, config: CameraConfig):
     consumer that evaluates each image once per frame renders each image once.
     """
     if not scene_graph.HasRenderer(RENDERER):
-        scene_graph.AddRenderer(RENDERER, make_render_engine())
+        scene_graph.AddRenderer(RENDERER, make_render_engine(config.renderer))
     core = RenderCameraCore(RENDERER, camera_info(config), ClippingRange(config.near, config.far), RigidTransform())
     color = ColorRenderCamera(core, False)
     depth = DepthRenderCamera(core, DepthRange(config.near, config.far))

@@ -1,0 +1,63 @@
+"""camera.renderer 'gl' (RenderEngineGl): the same camera model and world as the VTK engine.
+
+GLX (RenderEngineGl) and EGL (RenderEngineVtk) contexts do not mix in one process (an X
+BadAccess error), so every GL render here runs in a fresh spawned process, which starts
+its own Xvfb.
+"""
+
+import multiprocessing
+
+import cv2
+import numpy as np
+import pytest
+
+from test_camera import MOUNTS, assert_points_render_at_their_projections
+from test_world import assert_lit_with_orb_features, poses_every
+from ts_drake.diagram import make_trajectory
+from ts_drake.scenario import Scenario, load_scenario, world_sdf
+from ts_drake.sensors.camera import CameraConfig
+from ts_drake.world.views import CameraViews
+
+
+def in_gl_process(fn, *args):
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        return pool.apply(fn, args)
+
+
+def _markers(side, mount):
+    assert_points_render_at_their_projections(side, mount, "gl")
+
+
+def _views(names, spacing):
+    """Checks every view along `names` every 0.5 m; returns the grey images every `spacing` m along the first."""
+    views = CameraViews(world_sdf(Scenario()), CameraConfig(renderer="gl"))
+    for name in names:
+        assert_lit_with_orb_features(views, name)
+    return _grey_views(views, names[0], spacing)
+
+
+def _grey_views(views, name, spacing):
+    g = make_trajectory(load_scenario(None, f"{{trajectory: {{name: {name}}}}}"))
+    images = []
+    for pose in poses_every(g, spacing):
+        views.set_pose(pose)
+        images.append(cv2.cvtColor(views.color(), cv2.COLOR_RGB2GRAY))
+    return images
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_gl_world_point_renders_at_its_projection(side):
+    for mount in MOUNTS:
+        in_gl_process(_markers, side, mount)
+
+
+def test_gl_views_are_lit_have_orb_features_and_match_vtk(camera_views):
+    gl = in_gl_process(_views, ["LRU", "STT"], 5.0)
+    vtk = _grey_views(camera_views, "LRU", 5.0)
+    assert len(gl) == len(vtk) >= 4
+    # Same geometry, textures and intrinsics: the renders align to a small fraction of a pixel
+    # (a 0.02 rad turn moves them 8 px); only the lighting differs.
+    window = cv2.createHanningWindow(vtk[0].shape[::-1], cv2.CV_32F)
+    for a, b in zip(vtk, gl):
+        (du, dv), _ = cv2.phaseCorrelate(a.astype(np.float32), b.astype(np.float32), window)
+        assert np.hypot(du, dv) < 0.2, f"the GL render is shifted by ({du:.2f}, {dv:.2f}) px"
