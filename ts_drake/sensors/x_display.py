@@ -23,6 +23,14 @@ def _die_with_parent():
         pass
 
 
+def _stop(server):
+    server.terminate()
+    try:
+        server.wait(5)
+    except subprocess.TimeoutExpired:
+        server.kill()
+
+
 def x_display_available():
     return bool(os.environ.get("DISPLAY")) or shutil.which("Xvfb") is not None
 
@@ -46,6 +54,6 @@ def ensure_x_display():
     if not number:
         server.kill()
         raise NoXDisplay(f"camera.renderer 'gl': Xvfb exited with status {server.wait()} before it was ready")
-    atexit.register(server.terminate)
+    atexit.register(_stop, server)
     os.environ["DISPLAY"] = f":{number}"
     return os.environ["DISPLAY"]
