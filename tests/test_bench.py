@@ -190,7 +190,7 @@ def test_profile_accounts_for_every_frame_and_the_wall_time():
     timed = sum(p.chunk_stage[k] for k in ("render", "slam_frontend", "slam_tracking", "slam_backend", "ts_law"))
     assert np.allclose(timed + p.chunk_stage["rest"], p.chunk_wall)
     assert np.sum(p.chunk_stage["rest"]) > 0 and np.all(p.chunk_rss_mb > 100)
-    # Live allocations are part of what is resident; the map is a small part of them.
+    # Live allocations (touched, so resident) are less than the resident set; the map is part of them.
     assert np.all((p.chunk_heap_mb > 10) & (p.chunk_heap_mb < p.chunk_rss_mb))
     assert 0 < p.metrics["slam_map_mb"] < p.chunk_heap_mb[-1]
     assert p.chunk_distance_m[-1] == pytest.approx(p.metrics["length_m"], rel=0.02)

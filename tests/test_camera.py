@@ -14,6 +14,9 @@ from ts_drake.diagram import build_loop
 from pydrake.systems.analysis import Simulator
 
 
+ENGINE_TYPES = {"vtk": "RenderEngineVtk", "gl": "RenderEngineGl"}
+
+
 def render_markers(points_W, X_WC, config, radius=0.04):
     """Label and depth images of labelled spheres (label i + 1) seen from X_WC by config.renderer."""
     builder = DiagramBuilder()
@@ -26,6 +29,7 @@ def render_markers(points_W, X_WC, config, radius=0.04):
         props.AddProperty("label", "id", RenderLabel(i + 1))
         scene_graph.AssignRole(source, gid, props)
     scene_graph.AddRenderer(camera.RENDERER, camera.make_render_engine(config.renderer))
+    assert ENGINE_TYPES[config.renderer] in scene_graph.GetRendererTypeName(camera.RENDERER)
     core = RenderCameraCore(camera.RENDERER, camera.camera_info(config), ClippingRange(config.near, config.far),
                             RigidTransform())
     sensor = builder.AddSystem(RgbdSensor(scene_graph.world_frame_id(), X_WC, ColorRenderCamera(core, False),

@@ -11,12 +11,15 @@ import cv2
 import numpy as np
 import pytest
 
-from test_camera import MOUNTS, assert_points_render_at_their_projections
+from test_camera import ENGINE_TYPES, MOUNTS, assert_points_render_at_their_projections
 from test_world import assert_lit_with_orb_features, poses_every
 from ts_drake.diagram import make_trajectory
 from ts_drake.scenario import Scenario, load_scenario, world_sdf
 from ts_drake.sensors.camera import CameraConfig
+from ts_drake.sensors.x_display import x_display_available
 from ts_drake.world.views import CameraViews
+
+pytestmark = pytest.mark.skipif(not x_display_available(), reason="no X display and no Xvfb (apt-get install xvfb)")
 
 
 def in_gl_process(fn, *args):
@@ -24,13 +27,15 @@ def in_gl_process(fn, *args):
         return pool.apply(fn, args)
 
 
-def _markers(side, mount):
-    assert_points_render_at_their_projections(side, mount, "gl")
+def _markers(side):
+    for mount in MOUNTS:
+        assert_points_render_at_their_projections(side, mount, "gl")
 
 
 def _views(names, spacing):
     """Checks every view along `names` every 0.5 m; returns the grey images every `spacing` m along the first."""
     views = CameraViews(world_sdf(Scenario()), CameraConfig(renderer="gl"))
+    assert ENGINE_TYPES["gl"] in views.render_engine_type
     for name in names:
         assert_lit_with_orb_features(views, name)
     return _grey_views(views, names[0], spacing)
@@ -41,23 +46,24 @@ def _grey_views(views, name, spacing):
     images = []
     for pose in poses_every(g, spacing):
         views.set_pose(pose)
-        images.append(cv2.cvtColor(views.color(), cv2.COLOR_RGB2GRAY))
+        images.append(cv2.cvtColor(views.color(), cv2.COLOR_RGB2GRAY).astype(np.float32))
     return images
 
 
 @pytest.mark.parametrize("side", ["left", "right"])
 def test_gl_world_point_renders_at_its_projection(side):
-    for mount in MOUNTS:
-        in_gl_process(_markers, side, mount)
+    in_gl_process(_markers, side)
 
 
 def test_gl_views_are_lit_have_orb_features_and_match_vtk(camera_views):
     gl = in_gl_process(_views, ["LRU", "STT"], 5.0)
+    assert ENGINE_TYPES["vtk"] in camera_views.render_engine_type
     vtk = _grey_views(camera_views, "LRU", 5.0)
     assert len(gl) == len(vtk) >= 4
     # Same geometry, textures and intrinsics: the renders align to a small fraction of a pixel
-    # (a 0.02 rad turn moves them 8 px); only the lighting differs.
+    # (a 0.02 rad turn moves them 8 px), with a clear correlation peak; only the lighting differs.
     window = cv2.createHanningWindow(vtk[0].shape[::-1], cv2.CV_32F)
     for a, b in zip(vtk, gl):
-        (du, dv), _ = cv2.phaseCorrelate(a.astype(np.float32), b.astype(np.float32), window)
-        assert np.hypot(du, dv) < 0.2, f"the GL render is shifted by ({du:.2f}, {dv:.2f}) px"
+        (du, dv), peak = cv2.phaseCorrelate(a, b, window)
+        assert np.hypot(du, dv) < 0.2 and peak > 0.2, f"GL render shifted by ({du:.2f}, {dv:.2f}) px, peak {peak:.2f}"
+        assert np.abs(a - b).mean() > 1.0  # two engines, not one twice

@@ -18,8 +18,8 @@ from ts_drake.control.pose_controller import PoseControllerConfig
 from ts_drake.features.frame_to_frame import FrameTrackerConfig
 from ts_drake.plant.unicycle import PlantConfig
 from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig
-from ts_drake.sensors.x_display import x_display_available
 from ts_drake.sensors.pose_sources import GroundTruthPoseConfig, OdometryConfig
+from ts_drake.sensors.x_display import NO_DISPLAY, x_display_available
 from ts_drake.servo.controller import ServoConfig
 from ts_drake.servo.supervisor import ReplenishmentConfig
 from ts_drake.slam.system import SlamSystemConfig
@@ -251,9 +251,7 @@ def validate(s: Scenario):
     _require(c.enabled in ("auto", "on", "off"), f"camera.enabled must be one of auto, on, off, got '{c.enabled}'")
     _require(c.renderer in RENDER_ENGINES,
              f"camera.renderer must be one of {', '.join(RENDER_ENGINES)}, got '{c.renderer}'")
-    _require(c.renderer != "gl" or not uses_camera(s) or x_display_available(),
-             "camera.renderer 'gl' needs an X display: DISPLAY is unset and Xvfb is not installed "
-             "(apt-get install xvfb), or use renderer 'vtk'")
+    _require(c.renderer != "gl" or not uses_camera(s) or x_display_available(), NO_DISPLAY)
     _require(not (c.enabled == "off" and needs_images(s)),
              f"camera.enabled is 'off' but method '{s.method}' needs the camera images")
     _positive(c.rate_hz, "camera.rate_hz", " [Hz]")

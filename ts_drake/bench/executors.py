@@ -7,7 +7,6 @@ handler) is set: they check it between polls, so a signal never lands in the
 middle of recording a trial.
 """
 
-import ctypes
 import json
 import os
 import pickle
@@ -18,17 +17,9 @@ from dataclasses import asdict
 from pathlib import Path
 
 from ts_drake.bench.store import CRASHED, DONE, INTERRUPTED
+from ts_drake.child_process import die_with_parent
 
 POLL_S = 0.2
-
-
-def _die_with_parent():
-    """Child-side: the kernel kills the worker if the driver dies, even by SIGKILL (Linux)."""
-    try:
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except OSError:
-        pass
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the driver decides what an interrupt does
 
 
 def _last_line(log: Path):
@@ -53,7 +44,7 @@ def run_local(trials, jobs, work_dir: Path, on_end, stop):
                 log = open(work_dir / f"{trial.key}.log", "w")
                 proc = subprocess.Popen([sys.executable, "-m", "ts_drake.bench.worker", json.dumps(asdict(trial)),
                                          str(result)], stdout=log, stderr=subprocess.STDOUT, env=env,
-                                        preexec_fn=_die_with_parent)
+                                        preexec_fn=die_with_parent(signal.SIGKILL, ignore_sigint=True))
                 running[proc] = (trial, result, log)
             if stop.wait(POLL_S):
                 raise KeyboardInterrupt

@@ -35,6 +35,13 @@ class _MallInfo2(ctypes.Structure):
                                                       "fsmblks", "uordblks", "fordblks", "keepcost")]
 
 
+try:
+    _mallinfo2 = ctypes.CDLL("libc.so.6").mallinfo2
+    _mallinfo2.restype = _MallInfo2
+except (OSError, AttributeError):  # not glibc, or older than 2.33
+    _mallinfo2 = None
+
+
 def heap_in_use_mb():
     """Memory held by live malloc allocations [MB] (glibc's mallinfo2, all arenas), or NaN without it.
 
@@ -42,12 +49,9 @@ def heap_in_use_mb():
     arenas of its own). Resident memory also counts what was freed but kept by the
     allocator, so the two together tell growing data from allocator retention.
     """
-    try:
-        mallinfo2 = ctypes.CDLL("libc.so.6").mallinfo2
-    except (OSError, AttributeError):
+    if _mallinfo2 is None:
         return float("nan")
-    mallinfo2.restype = _MallInfo2
-    info = mallinfo2()
+    info = _mallinfo2()
     return (info.uordblks + info.hblkhd) / 1e6
 
 

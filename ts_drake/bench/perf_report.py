@@ -117,8 +117,9 @@ def bench_perf(args, command_line):
                   f"the last 10 %: ratio {g['cost_ratio']:.2f} (target <= 1.2)",
                   f"- resident memory: {g['rss_first_mb']:.0f} MB, then {g['rss_last_mb']:.0f} MB: ratio "
                   f"{g['rss_ratio']:.2f} (target <= 1.2)",
-                  f"- malloc heap in use (C, C++ and numpy buffers): {g['heap_first_mb']:.0f} MB, then {g['heap_last_mb']:.0f} "
-                  f"MB: ratio {g['heap_ratio']:.2f}; the SLAM map at the end: {lm['slam_map_mb']:.0f} MB "
+                  f"- malloc heap in use (C, C++ and numpy buffers): {g['heap_first_mb']:.0f} MB, then "
+                  f"{g['heap_last_mb']:.0f} MB: ratio {g['heap_ratio']:.2f}; the SLAM map at the end: "
+                  f"{lm['slam_map_mb']:.0f} MB "
                   f"({lm['map_points']} points, {lm['keyframes']} keyframes)",
                   f"- real-time factor {lm['sim_time_s'] / lm['wall_time_s']:.3f}; ALE {lm['ale_cm']:.2f} cm, "
                   f"{lm.get('replenishments', 0)} replenishments, failed: {lm['failed']}", "",

@@ -90,7 +90,9 @@ def room_lights(camera_fill=True):
 
 
 def make_render_engine(engine="vtk"):
-    """The cameras' render engine, lit by room_lights()."""
+    """The cameras' render engine ("vtk" or "gl"), lit by room_lights()."""
+    if engine not in RENDER_ENGINES:
+        raise ValueError(f"camera.renderer must be one of {', '.join(RENDER_ENGINES)}, got '{engine}'")
     if engine == "gl":
         from ts_drake.sensors.x_display import ensure_x_display
 

@@ -1,34 +1,29 @@
 """A private X display for RenderEngineGl, which renders through GLX and so needs one.
 
 Started once per process when DISPLAY is unset (a headless machine, a CI job, a
-bench worker); processes started afterwards inherit DISPLAY and share it.
+bench worker); processes started afterwards inherit DISPLAY and share it. The
+server ends with the thread that started it (PR_SET_PDEATHSIG; here the main
+thread, so with the process), not at interpreter exit: GL contexts destroyed late
+in shutdown still need their display.
 """
 
-import atexit
-import ctypes
 import os
+import select
 import shutil
 import signal
 import subprocess
+import tempfile
+import time
+
+from ts_drake.child_process import die_with_parent
+
+NO_DISPLAY = ("camera.renderer 'gl' needs an X display: DISPLAY is unset and Xvfb is not installed "
+              "(apt-get install xvfb), or use renderer 'vtk'")
+START_TIMEOUT_S = 10.0
 
 
 class NoXDisplay(RuntimeError):
     pass
-
-
-def _die_with_parent():
-    try:
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-    except OSError:
-        pass
-
-
-def _stop(server):
-    server.terminate()
-    try:
-        server.wait(5)
-    except subprocess.TimeoutExpired:
-        server.kill()
 
 
 def x_display_available():
@@ -36,24 +31,63 @@ def x_display_available():
 
 
 def ensure_x_display():
-    """DISPLAY, after starting Xvfb on a free display number if it was unset."""
+    """DISPLAY, after starting Xvfb if it was unset (NoXDisplay if it cannot)."""
     if os.environ.get("DISPLAY"):
         return os.environ["DISPLAY"]
     xvfb = shutil.which("Xvfb")
     if xvfb is None:
-        raise NoXDisplay("camera.renderer 'gl' needs an X display: DISPLAY is unset and Xvfb is not installed "
-                         "(apt-get install xvfb), or use renderer 'vtk'")
+        raise NoXDisplay(NO_DISPLAY)
+    # Display numbers from the pid, not the lowest free one, so that sibling processes starting
+    # and stopping servers in quick succession (tests, bench workers) do not reuse each other's.
+    first = 100 + os.getpid() % 20000
+    reason = ""
+    for number in range(first, first + 20):
+        ready, reason = _start_xvfb(xvfb, number)
+        if ready:
+            os.environ["DISPLAY"] = f":{number}"
+            return os.environ["DISPLAY"]
+    raise NoXDisplay(f"camera.renderer 'gl': Xvfb did not start on displays :{first}-:{first + 19} ({reason})")
+
+
+def _read_line(fd, timeout_s):
+    """The first line written to fd within timeout_s, without its newline ("" on timeout or EOF).
+
+    Xvfb writes the number and the newline separately, and dies if the second write finds
+    the pipe closed, so the reader waits for the newline.
+    """
+    deadline = time.monotonic() + timeout_s
+    data = b""
+    while not data.endswith(b"\n"):
+        ready, _, _ = select.select([fd], [], [], max(0.0, deadline - time.monotonic()))
+        chunk = os.read(fd, 64) if ready else b""
+        if not chunk:
+            break
+        data += chunk
+    return data.decode(errors="replace").strip() if data.endswith(b"\n") else ""
+
+
+def _start_xvfb(xvfb, number):
+    """(True, "") once Xvfb accepts clients on :number, else (False, why)."""
     read, write = os.pipe()
-    # -displayfd: Xvfb picks a free display number and writes it once it accepts clients.
-    server = subprocess.Popen([xvfb, "-displayfd", str(write), "-screen", "0", "640x480x24", "-nolisten", "tcp"],
-                              pass_fds=(write,), stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL, preexec_fn=_die_with_parent)
-    os.close(write)
-    with os.fdopen(read) as f:
-        number = f.readline().strip()
-    if not number:
-        server.kill()
-        raise NoXDisplay(f"camera.renderer 'gl': Xvfb exited with status {server.wait()} before it was ready")
-    atexit.register(_stop, server)
-    os.environ["DISPLAY"] = f":{number}"
-    return os.environ["DISPLAY"]
+    log = tempfile.TemporaryFile()
+    try:
+        # With -displayfd Xvfb writes the display number once it accepts clients.
+        server = subprocess.Popen([xvfb, f":{number}", "-displayfd", str(write), "-screen", "0", "640x480x24",
+                                   "-nolisten", "tcp"], pass_fds=(write,), stdin=subprocess.DEVNULL,
+                                  stdout=subprocess.DEVNULL, stderr=log, preexec_fn=die_with_parent(signal.SIGTERM))
+        os.close(write)
+        write = None
+        written = _read_line(read, START_TIMEOUT_S)
+    finally:
+        os.close(read)
+        if write is not None:
+            os.close(write)
+    if written == str(number):
+        log.close()
+        return True, ""
+    server.kill()
+    server.wait()
+    log.seek(0)
+    lines = [line.strip() for line in log.read().decode(errors="replace").splitlines() if line.strip()]
+    log.close()
+    return False, lines[-1] if lines else f"exit status {server.returncode}"

@@ -6,6 +6,7 @@ point's row index is its id: ids are never reused, and a culled point keeps its
 row with `alive` False.
 """
 
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -85,9 +86,10 @@ class SlamMap:
         self.points.observations[keyframe.point_ids] = [len(self._observers[int(p)]) for p in keyframe.point_ids]
 
     def nbytes(self):
-        """Approximate memory of the map [bytes]: point arrays, keyframe arrays, the observer lists."""
-        import sys
+        """Approximate memory of the map [bytes]: point arrays, keyframe arrays, the observer lists.
 
+        An estimate: each observer entry counts as a small int object, though Python shares those.
+        """
         points = sum(getattr(self.points, name).nbytes for name in vars(self.points) if name != "count")
         keyframes = sum(getattr(kf, name).nbytes for kf in self.keyframes
                         for name in ("T_MC", "point_ids", "u_left", "v", "u_right", "octave"))

@@ -9,7 +9,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from ts_drake.plant.geometry import add_scene_geometry
-from ts_drake.sensors.camera import CameraConfig, add_cameras
+from ts_drake.sensors.camera import RENDERER, CameraConfig, add_cameras
 
 
 class CameraViews:
@@ -18,6 +18,7 @@ class CameraViews:
         builder = DiagramBuilder()
         geometry = add_scene_geometry(builder, world_sdf)
         self.sensors = add_cameras(builder, geometry.scene_graph, geometry.base_frame_id, self.config)
+        self.render_engine_type = geometry.scene_graph.GetRendererTypeName(RENDERER)
         self._pose = builder.AddSystem(ConstantVectorSource(np.zeros(3)))
         builder.Connect(self._pose.get_output_port(), geometry.to_pose.get_input_port())
         self.diagram = builder.Build()
