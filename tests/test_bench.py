@@ -200,6 +200,29 @@ def test_profile_accounts_for_every_frame_and_the_wall_time():
     assert g["cost_ratio"] == pytest.approx(g["cost_last_ms"] / g["cost_first_ms"])
 
 
+def test_growth_compares_the_same_stretch_of_a_revisited_path():
+    from ts_drake.bench.perf import Profile, growth
+
+    # Three laps of a 10 m circle; a frame's cost depends only on where the robot is (what it sees).
+    n, laps, radius = 600, 3, 10.0 / (2 * np.pi)
+    angle = np.linspace(0, laps * 2 * np.pi, n)
+    pose = np.column_stack([radius * np.cos(angle), radius * np.sin(angle), angle + np.pi / 2])
+    cost = 0.08 + 0.02 * np.sin(angle)  # s per frame, the same on every lap
+    frames = np.full(n, 15)
+    p = Profile("loop", {}, np.arange(n) * 0.5, cost * frames, frames, {}, np.full(n, 500.0), np.full(n, 300.0),
+                radius * angle, pose, {})
+    g = growth(p)
+    assert g["cost_ratio"] != pytest.approx(1.0, abs=0.05)  # the first and last 10 % see different views
+    assert g["cost_same_place_ratio"] == pytest.approx(1.0, abs=0.01)
+    # Now each frame also costs more the farther along the path: x1.475 in the last 10 % (27-30 m),
+    # x1.142 where lap 1 drove the same stretch (7-10 m).
+    p.chunk_wall = p.chunk_wall * np.linspace(1.0, 1.5, n)
+    assert growth(p)["cost_same_place_ratio"] == pytest.approx(1.475 / 1.142, abs=0.02)
+    straight = Profile("line", {}, p.chunk_end, p.chunk_wall, frames, {}, p.chunk_rss_mb, p.chunk_heap_mb,
+                       np.linspace(0, 30, n), np.column_stack([np.linspace(0, 30, n), np.zeros((n, 2))]), {})
+    assert "cost_same_place_ratio" not in growth(straight)  # never returns: nothing to compare
+
+
 def test_bench_perf_refuses_a_scenario_without_images(tmp_path):
     done = subprocess.run([sys.executable, "-m", "ts_drake.cli", "bench-perf", "--main", "diagrams/po_short.yaml",
                            "--out", str(tmp_path / "perf")], capture_output=True, text=True, cwd=ROOT)

@@ -68,6 +68,7 @@ class Profile:
     chunk_rss_mb: np.ndarray  # resident memory at the end of each chunk
     chunk_heap_mb: np.ndarray  # malloc'd memory in use at the end of each chunk
     chunk_distance_m: np.ndarray  # distance travelled along g* at the end of each chunk
+    chunk_pose: np.ndarray  # g* (x, y, theta) at the end of each chunk
     frame_stage: dict  # stage -> seconds per frame (rest: per-frame mean within its chunk)
 
 
@@ -124,9 +125,10 @@ def profile(scenario_file, scenario_text="", name=""):
     chunk_stage["rest"] = chunk_wall - sum(chunk_stage.values())
     per_frame["rest"] = np.repeat(chunk_stage["rest"] / np.maximum(frames, 1), frames)
     distance = np.interp(ends[1:], loop.trajectory.times, se2.travelled(loop.trajectory.poses))
+    pose = loop.trajectory.poses_at(ends[1:])
     metrics = {**result.metrics, "slam_map_mb": loop.slam.estimator.map.nbytes() / 1e6}
     return Profile(name or str(scenario_file), metrics, ends[1:], chunk_wall, frames, chunk_stage, rss[1:], heap[1:],
-                   distance, per_frame)
+                   distance, pose, per_frame)
 
 
 def _profile_star(args):
@@ -149,20 +151,45 @@ def stage_medians_ms(p: Profile):
     return out
 
 
+def same_place_earlier(pose, distance, index, min_gap_m, first=0, radius_m=0.3, heading_rad=0.3):
+    """The first chunk from `first` on at which g* passed where it is at chunk `index`, in the same
+    direction and at least `min_gap_m` of path earlier (None if it never did): the same views."""
+    earlier = np.nonzero(distance <= distance[index] - min_gap_m)[0]
+    earlier = earlier[earlier >= first]
+    near = np.hypot(*(pose[earlier, :2] - pose[index, :2]).T) < radius_m
+    aligned = np.abs(np.angle(np.exp(1j * (pose[earlier, 2] - pose[index, 2])))) < heading_rad
+    match = earlier[near & aligned]
+    if not len(match):
+        return None
+    first_pass = match[distance[match] <= distance[match[0]] + 2 * radius_m]
+    return int(first_pass[np.argmin(np.hypot(*(pose[first_pass, :2] - pose[index, :2]).T))])
+
+
 def growth(p: Profile, fraction=GROWTH_FRACTION):
-    """Per-frame wall cost, resident memory and heap in use, last `fraction` of the run over the first."""
+    """Per-frame wall cost, resident memory and heap in use, last `fraction` of the run over the first.
+
+    A frame's cost depends on what the cameras see, so where the path revisits its own stretch
+    (a loop driven several times), the last `fraction` is also compared with the same stretch
+    when first driven: `cost_same_place_*` (absent if the path does not return).
+    """
     n = max(1, int(round(fraction * len(p.chunk_wall))))
     skip = 1  # the first chunk holds the SLAM's initialisation
     per_frame = p.chunk_wall / np.maximum(p.chunk_frames, 1)
     first, last = slice(skip, skip + n), slice(len(per_frame) - n, None)
-    return {"cost_first_ms": 1e3 * float(np.median(per_frame[first])),
-            "cost_last_ms": 1e3 * float(np.median(per_frame[last])),
-            "cost_ratio": float(np.median(per_frame[last]) / np.median(per_frame[first])),
-            "rss_first_mb": float(np.mean(p.chunk_rss_mb[first])), "rss_last_mb": float(np.mean(p.chunk_rss_mb[last])),
-            "rss_ratio": float(np.mean(p.chunk_rss_mb[last]) / np.mean(p.chunk_rss_mb[first])),
-            "heap_first_mb": float(np.mean(p.chunk_heap_mb[first])),
-            "heap_last_mb": float(np.mean(p.chunk_heap_mb[last])),
-            "heap_ratio": float(np.mean(p.chunk_heap_mb[last]) / np.mean(p.chunk_heap_mb[first]))}
+    out = {"cost_first_ms": 1e3 * float(np.median(per_frame[first])),
+           "cost_last_ms": 1e3 * float(np.median(per_frame[last])),
+           "cost_ratio": float(np.median(per_frame[last]) / np.median(per_frame[first])),
+           "rss_first_mb": float(np.mean(p.chunk_rss_mb[first])), "rss_last_mb": float(np.mean(p.chunk_rss_mb[last])),
+           "rss_ratio": float(np.mean(p.chunk_rss_mb[last]) / np.mean(p.chunk_rss_mb[first])),
+           "heap_first_mb": float(np.mean(p.chunk_heap_mb[first])),
+           "heap_last_mb": float(np.mean(p.chunk_heap_mb[last])),
+           "heap_ratio": float(np.mean(p.chunk_heap_mb[last]) / np.mean(p.chunk_heap_mb[first]))}
+    gap = 2 * fraction * p.chunk_distance_m[-1]
+    matches = [same_place_earlier(p.chunk_pose, p.chunk_distance_m, i, gap, skip) for i in range(len(per_frame))[last]]
+    if all(m is not None for m in matches):
+        out["cost_same_place_first_ms"] = 1e3 * float(np.median(per_frame[matches]))
+        out["cost_same_place_ratio"] = float(np.median(per_frame[last]) / np.median(per_frame[matches]))
+    return out
 
 
 def law_ms(counts=(50, 100, 200, 300), repeats=2000):

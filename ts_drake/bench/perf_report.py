@@ -115,6 +115,9 @@ def bench_perf(args, command_line):
         lines += [f"## Growth along {lm['length_m']:.0f} m ({long.name})", "",
                   f"- per-frame cost: {g['cost_first_ms']:.1f} ms in the first 10 %, {g['cost_last_ms']:.1f} ms in "
                   f"the last 10 %: ratio {g['cost_ratio']:.2f} (target <= 1.2)",
+                  *([f"- per-frame cost in the last 10 % against the same stretch of the path when first driven "
+                     f"(the same views): {g['cost_last_ms']:.1f} ms vs {g['cost_same_place_first_ms']:.1f} ms: "
+                     f"ratio {g['cost_same_place_ratio']:.2f}"] if "cost_same_place_ratio" in g else []),
                   f"- resident memory: {g['rss_first_mb']:.0f} MB, then {g['rss_last_mb']:.0f} MB: ratio "
                   f"{g['rss_ratio']:.2f} (target <= 1.2)",
                   f"- malloc heap in use (C, C++ and numpy buffers): {g['heap_first_mb']:.0f} MB, then "
@@ -125,6 +128,10 @@ def bench_perf(args, command_line):
                   f"{lm.get('replenishments', 0)} replenishments, failed: {lm['failed']}", "",
                   "![per-frame cost and memory along the path](perf.png)", ""]
         result["growth"] = g
+        per_frame_ms = 1e3 * long.chunk_wall / np.maximum(long.chunk_frames, 1)
+        result["long_series"] = {"distance_m": long.chunk_distance_m.tolist(),
+                                 "cost_ms_per_frame": per_frame_ms.tolist(),
+                                 "rss_mb": long.chunk_rss_mb.tolist(), "heap_mb": long.chunk_heap_mb.tolist()}
         result["long_metrics"] = lm
         _plot(long, out / "perf.png", header)
     if protocol is not None:
