@@ -71,6 +71,10 @@ class Profile:
     chunk_pose: np.ndarray  # g* (x, y, theta) at the end of each chunk
     frame_stage: dict  # stage -> seconds per frame (rest: per-frame mean within its chunk)
 
+    def chunk_seconds_per_frame(self):
+        """Wall seconds per camera frame in each chunk (a chunk without frames counts its whole wall)."""
+        return self.chunk_wall / np.maximum(self.chunk_frames, 1)
+
 
 def _binned(times, seconds, edges):
     return np.histogram(np.asarray(times, float), bins=edges, weights=np.asarray(seconds, float))[0]
@@ -146,8 +150,7 @@ def stage_medians_ms(p: Profile):
     out = {k: 1e3 * float(np.median(v)) if len(v) else 0.0 for k, v in p.frame_stage.items()}
     backend = p.frame_stage["slam_backend"]
     out["slam_backend_mean"] = 1e3 * float(np.mean(backend)) if len(backend) else 0.0
-    busy = p.chunk_frames > 0
-    out["total"] = 1e3 * float(np.median(p.chunk_wall[busy] / p.chunk_frames[busy]))
+    out["total"] = 1e3 * float(np.median(p.chunk_seconds_per_frame()[p.chunk_frames > 0]))
     return out
 
 
@@ -156,13 +159,14 @@ def same_place_earlier(pose, distance, index, min_gap_m, first=0, radius_m=0.3, 
     direction and at least `min_gap_m` of path earlier (None if it never did): the same views."""
     earlier = np.nonzero(distance <= distance[index] - min_gap_m)[0]
     earlier = earlier[earlier >= first]
-    near = np.hypot(*(pose[earlier, :2] - pose[index, :2]).T) < radius_m
-    aligned = np.abs(np.angle(np.exp(1j * (pose[earlier, 2] - pose[index, 2])))) < heading_rad
-    match = earlier[near & aligned]
-    if not len(match):
+    gap = np.linalg.norm(pose[earlier, :2] - pose[index, :2], axis=1)
+    aligned = np.abs(se2.wrap_angle(pose[earlier, 2] - pose[index, 2])) < heading_rad
+    match = (gap < radius_m) & aligned
+    if not match.any():
         return None
-    first_pass = match[distance[match] <= distance[match[0]] + 2 * radius_m]
-    return int(first_pass[np.argmin(np.hypot(*(pose[first_pass, :2] - pose[index, :2]).T))])
+    # The closest chunk of the first pass that came this near.
+    first_pass = match & (distance[earlier] <= distance[earlier[match][0]] + 2 * radius_m)
+    return int(earlier[first_pass][np.argmin(gap[first_pass])])
 
 
 def growth(p: Profile, fraction=GROWTH_FRACTION):
@@ -174,7 +178,7 @@ def growth(p: Profile, fraction=GROWTH_FRACTION):
     """
     n = max(1, int(round(fraction * len(p.chunk_wall))))
     skip = 1  # the first chunk holds the SLAM's initialisation
-    per_frame = p.chunk_wall / np.maximum(p.chunk_frames, 1)
+    per_frame = p.chunk_seconds_per_frame()
     first, last = slice(skip, skip + n), slice(len(per_frame) - n, None)
     out = {"cost_first_ms": 1e3 * float(np.median(per_frame[first])),
            "cost_last_ms": 1e3 * float(np.median(per_frame[last])),

@@ -128,9 +128,8 @@ def bench_perf(args, command_line):
                   f"{lm.get('replenishments', 0)} replenishments, failed: {lm['failed']}", "",
                   "![per-frame cost and memory along the path](perf.png)", ""]
         result["growth"] = g
-        per_frame_ms = 1e3 * long.chunk_wall / np.maximum(long.chunk_frames, 1)
         result["long_series"] = {"distance_m": long.chunk_distance_m.tolist(),
-                                 "cost_ms_per_frame": per_frame_ms.tolist(),
+                                 "cost_ms_per_frame": (1e3 * long.chunk_seconds_per_frame()).tolist(),
                                  "rss_mb": long.chunk_rss_mb.tolist(), "heap_mb": long.chunk_heap_mb.tolist()}
         result["long_metrics"] = lm
         _plot(long, out / "perf.png", header)

@@ -35,7 +35,6 @@ class SlamFrameRecord(typing.NamedTuple):
     """
 
     time: float
-    status: str
     timings: dict  # seconds per stage, as SlamResult.timings
 
 
@@ -84,7 +83,7 @@ class SlamEstimatorSystem(ImageFeatureSource):
 
     def process(self, frame, latest):
         result = self.estimator.process(frame.index, frame.time, frame.left, frame.right, frame.depth)
-        self.frame_records.append(SlamFrameRecord(result.time, result.status, result.timings))
+        self.frame_records.append(SlamFrameRecord(result.time, result.timings))
         if self._X_WM is None and result.tracking:
             # Anchor the map where the robot believes it is when the map starts.
             self._X_WM = robot_pose_transform(latest.pose) @ self._X_RC
