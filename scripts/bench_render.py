@@ -11,7 +11,6 @@ Each engine runs in a fresh process (GLX and EGL contexts do not mix in one proc
 """
 
 import argparse
-import multiprocessing
 import sys
 import time
 from pathlib import Path
@@ -21,6 +20,7 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
+from ts_drake.child_process import in_fresh_process  # noqa: E402
 from ts_drake.scenario import load_scenario, world_sdf  # noqa: E402
 from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig  # noqa: E402
 from ts_drake.diagram import make_trajectory  # noqa: E402
@@ -71,8 +71,7 @@ def main():
     parser.add_argument("--renderers", nargs="+", choices=RENDER_ENGINES, default=["vtk"])
     args = parser.parse_args()
     for renderer in args.renderers:
-        with multiprocessing.get_context("spawn").Pool(1) as pool:
-            pool.apply(bench, (args, renderer))
+        in_fresh_process(bench, args, renderer)
 
 
 if __name__ == "__main__":

@@ -5,26 +5,19 @@ BadAccess error), so every GL render here runs in a fresh spawned process, which
 its own Xvfb.
 """
 
-import multiprocessing
-
 import cv2
 import numpy as np
 import pytest
 
 from test_camera import ENGINE_TYPES, MOUNTS, assert_points_render_at_their_projections
-from test_world import assert_lit_with_orb_features, poses_every
-from ts_drake.diagram import make_trajectory
-from ts_drake.scenario import Scenario, load_scenario, world_sdf
+from test_world import assert_lit_with_orb_features, grey_views
+from ts_drake.child_process import in_fresh_process
+from ts_drake.scenario import Scenario, world_sdf
 from ts_drake.sensors.camera import CameraConfig
 from ts_drake.sensors.x_display import x_display_available
 from ts_drake.world.views import CameraViews
 
 pytestmark = pytest.mark.skipif(not x_display_available(), reason="no X display and no Xvfb (apt-get install xvfb)")
-
-
-def in_gl_process(fn, *args):
-    with multiprocessing.get_context("spawn").Pool(1) as pool:
-        return pool.apply(fn, args)
 
 
 def _markers(side):
@@ -42,21 +35,16 @@ def _views(names, spacing):
 
 
 def _grey_views(views, name, spacing):
-    g = make_trajectory(load_scenario(None, f"{{trajectory: {{name: {name}}}}}"))
-    images = []
-    for pose in poses_every(g, spacing):
-        views.set_pose(pose)
-        images.append(cv2.cvtColor(views.color(), cv2.COLOR_RGB2GRAY).astype(np.float32))
-    return images
+    return [grey.astype(np.float32) for _, grey in grey_views(views, name, spacing)]
 
 
 @pytest.mark.parametrize("side", ["left", "right"])
 def test_gl_world_point_renders_at_its_projection(side):
-    in_gl_process(_markers, side)
+    in_fresh_process(_markers, side)
 
 
 def test_gl_views_are_lit_have_orb_features_and_match_vtk(camera_views):
-    gl = in_gl_process(_views, ["LRU", "STT"], 5.0)
+    gl = in_fresh_process(_views, ["LRU", "STT"], 5.0)
     assert ENGINE_TYPES["vtk"] in camera_views.render_engine_type
     vtk = _grey_views(camera_views, "LRU", 5.0)
     assert len(gl) == len(vtk) >= 4

@@ -28,13 +28,17 @@ def test_floor_plan():
     assert d[0] > 5 and d[1] == pytest.approx(1.9) and d[2] < 0
 
 
-def assert_lit_with_orb_features(views, name):
+def grey_views(views, name, spacing):
+    """(pose, grey left image) every `spacing` m along the template `name`."""
     g = make_trajectory(load_scenario(None, f"{{trajectory: {{name: {name}}}}}"))
-    counts = []
-    for pose in poses_every(g, 0.5):
+    for pose in poses_every(g, spacing):
         views.set_pose(pose)
-        image = views.color()
-        grey = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
+        yield pose, cv2.cvtColor(views.color(), cv2.COLOR_RGB2GRAY)
+
+
+def assert_lit_with_orb_features(views, name):
+    counts = []
+    for pose, grey in grey_views(views, name, 0.5):
         counts.append(len(ORB.detect(grey)))
         assert 60 < grey.mean() < 190, f"view at {pose} is too dark or too bright"
         assert (grey < 8).mean() < 0.05 and (grey > 247).mean() < 0.05, f"view at {pose} is clipped"

@@ -1,6 +1,7 @@
-"""Child processes that end with their parent (Linux PR_SET_PDEATHSIG)."""
+"""Child processes: ones that end with their parent (Linux PR_SET_PDEATHSIG), and a call in a fresh one."""
 
 import ctypes
+import multiprocessing
 import signal
 
 PR_SET_PDEATHSIG = 1
@@ -23,3 +24,13 @@ def die_with_parent(signum=signal.SIGKILL, ignore_sigint=False):
             signal.signal(signal.SIGINT, signal.SIG_IGN)
 
     return preexec
+
+
+def in_fresh_process(fn, *args):
+    """fn(*args) in a freshly spawned Python process, its result (or its exception) returned here.
+
+    For what must not share a process: Drake's Python systems are never freed in-process, and
+    GLX (RenderEngineGl) and EGL (RenderEngineVtk) contexts do not mix in one.
+    """
+    with multiprocessing.get_context("spawn").Pool(1, maxtasksperchild=1) as pool:
+        return pool.apply(fn, args)

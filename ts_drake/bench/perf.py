@@ -11,7 +11,6 @@ and the rest of the diagram (the wall time of a 0.5 s chunk minus those, per fra
 """
 
 import ctypes
-import multiprocessing
 import os
 import time
 from dataclasses import dataclass
@@ -19,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ts_drake import se2
+from ts_drake.child_process import in_fresh_process
 
 STAGES = ("render", "slam_frontend", "slam_tracking", "slam_backend", "ts_law", "rest")
 GROWTH_FRACTION = 0.10  # compare the last 10 % of the run with the first 10 %
@@ -135,14 +135,9 @@ def profile(scenario_file, scenario_text="", name=""):
                    distance, pose, per_frame)
 
 
-def _profile_star(args):
-    return profile(*args)
-
-
 def measure(scenario_file, scenario_text="", name=""):
-    """profile() in a fresh worker process (Drake's Python systems are never freed in-process)."""
-    with multiprocessing.get_context("spawn").Pool(1, maxtasksperchild=1) as pool:
-        return pool.apply(_profile_star, ((str(scenario_file), scenario_text, name),))
+    """profile() in a fresh process (Drake's Python systems are never freed in-process)."""
+    return in_fresh_process(profile, str(scenario_file), scenario_text, name)
 
 
 def stage_medians_ms(p: Profile):
