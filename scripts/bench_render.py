@@ -23,8 +23,8 @@ import numpy as np  # noqa: E402
 from ts_drake.child_process import in_fresh_process  # noqa: E402
 from ts_drake.scenario import load_scenario, world_sdf  # noqa: E402
 from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig  # noqa: E402
-from ts_drake.diagram import make_trajectory  # noqa: E402
 from ts_drake.simulation import run  # noqa: E402
+from ts_drake.trajectory.desired import make_trajectory  # noqa: E402
 from ts_drake.world.views import CameraViews  # noqa: E402
 
 
@@ -35,7 +35,7 @@ def median_ms(samples):
 def bench(args, renderer):
     size = f"width: {args.width}, height: {args.height}, renderer: {renderer}"
     scenario = load_scenario(None, f"{{trajectory: {{name: {args.trajectory}}}, camera: {{{size}}}}}")
-    g = make_trajectory(scenario)
+    g = make_trajectory(scenario.trajectory)
     poses = g.poses_at(np.linspace(0, g.duration, args.frames))
 
     for mode in ("stereo", "rgbd"):

@@ -24,8 +24,10 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
+from ts_drake.bench.executors import run_trials  # noqa: E402
+from ts_drake.bench.store import BenchError  # noqa: E402
+from ts_drake.bench.trials import Trial  # noqa: E402
 from ts_drake.trajectory.templates import LONG  # noqa: E402
-from ts_drake.trials import Trial, run_trials  # noqa: E402
 
 COLUMNS = (("trajectory", "template", "{}"), ("seed", "seed", "{}"), ("slam_drift_pct", "drift %", "{:.2f}"),
            ("slam_ate_cm", "ATE cm", "{:.1f}"), ("feature_lifetime_frames", "lifetime fr", "{:.1f}"),
@@ -67,4 +69,7 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except BenchError as e:  # a crashed trial: one line, exit status 2
+        sys.exit(f"{Path(__file__).name}: error: {e}")

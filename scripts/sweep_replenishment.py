@@ -19,7 +19,9 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
-from ts_drake.trials import Trial, run_trials  # noqa: E402
+from ts_drake.bench.executors import run_trials  # noqa: E402
+from ts_drake.bench.store import BenchError  # noqa: E402
+from ts_drake.bench.trials import Trial  # noqa: E402
 
 FIELDS = ("tau", "horizon_s", "trajectory", "seed", "ale_cm", "te_cm", "acs", "replenishments",
           "replenishments_per_m", "nf_min", "nf_mean", "servo_distance_m", "length_m", "failed", "failure_reason")
@@ -69,4 +71,7 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except BenchError as e:  # a crashed trial: one line, exit status 2
+        sys.exit(f"{Path(__file__).name}: error: {e}")

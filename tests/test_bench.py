@@ -15,6 +15,8 @@ from scipy import stats as scipy_stats
 from ts_drake.bench import stats
 from ts_drake.bench.report import suite_average, template_mean
 from ts_drake.bench.store import read_csv
+from ts_drake.bench.trials import Trial, trial_scenario
+from ts_drake.simulation import run
 
 ROOT = Path(__file__).resolve().parents[1]
 # Low resolution and rate keep the camera method cheap; the harness does not care.
@@ -64,8 +66,14 @@ def test_tiny_suite_writes_every_report_file(tiny):
         assert (tiny / name).stat().st_size > 0, name
     rows = read_csv(tiny / "results.csv")
     assert len(rows) == 2 * 2 * 2 and all(r["status"] == "done" for r in rows)
-    # Trial k uses seed k for every method.
+    # Trial k ran with seed k for every method: the seed is the one the run reports, and a direct run
+    # of the trial's scenario gives the row's numbers.
     assert all(r["seed"] == r["trial"] for r in rows)
+    direct = run(trial_scenario(Trial("po", "SS", 1, LOW_RES)), progress=False).metrics
+    row = next(r for r in rows if (r["trajectory"], r["method"], r["trial"]) == ("SS", "po", 1.0))
+    assert row["ale_cm"] == direct["ale_cm"] and row["seed"] == direct["seed"] == 1
+    other = next(r for r in rows if (r["trajectory"], r["method"], r["trial"]) == ("SS", "po", 0.0))
+    assert other["ale_cm"] != row["ale_cm"]
     assert {(r["trajectory"], r["method"], r["trial"]) for r in rows} == {
         (n, m, k) for n in ("SS", "SWT") for m in ("po", "slam") for k in (0.0, 1.0)}
     for name in ("results.csv", "summary.md", "stats.md"):

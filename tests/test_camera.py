@@ -2,17 +2,27 @@
 
 import numpy as np
 import pytest
-from pydrake.geometry import (ClippingRange, ColorRenderCamera, DepthRange, DepthRenderCamera, GeometryInstance,
-                              PerceptionProperties, RenderCameraCore, RenderLabel, Rgba, SceneGraph, Sphere)
+from pydrake.geometry import (
+    ClippingRange,
+    ColorRenderCamera,
+    DepthRange,
+    DepthRenderCamera,
+    GeometryInstance,
+    PerceptionProperties,
+    RenderCameraCore,
+    RenderLabel,
+    Rgba,
+    SceneGraph,
+    Sphere,
+)
 from pydrake.math import RigidTransform
+from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.sensors import RgbdSensor
 
+from ts_drake.diagram import build_loop
 from ts_drake.scenario import load_scenario
 from ts_drake.sensors import camera
-from ts_drake.diagram import build_loop
-from pydrake.systems.analysis import Simulator
-
 
 ENGINE_TYPES = {"vtk": "RenderEngineVtk", "gl": "RenderEngineGl"}
 
@@ -102,7 +112,7 @@ def test_frame_grabber_captures_once_per_frame(mode):
     loop = build_loop(scenario)
     simulator = Simulator(loop.diagram)
     simulator.AdvanceTo(1.05)  # events at t are handled when the simulator steps past t
-    grabber = loop.frame_grabber
+    grabber = loop.camera_consumer
     frame = grabber.frame_output.Eval(grabber.GetMyContextFromRoot(simulator.get_context()))
     assert len(grabber.render_seconds) == 11  # t = 0, 0.1, ..., 1.0
     assert frame.index == 10 and frame.time == pytest.approx(1.0)

@@ -6,13 +6,13 @@ from ts_drake.scenario import load_scenario
 from ts_drake.sensors.camera import CameraConfig, intrinsic_matrix, left_camera_pose
 from ts_drake.servo.feature_trajectory import desired_features
 from ts_drake.servo.jacobian import robot_to_camera_twist
-from ts_drake.diagram import make_trajectory
+from ts_drake.trajectory.desired import make_trajectory
 
 
 def test_direct_projection_equals_the_integrated_feature_dynamics():
     config = CameraConfig()
     X_RC = left_camera_pose(config)
-    g = make_trajectory(load_scenario(None, "{trajectory: {name: STT}}"))
+    g = make_trajectory(load_scenario(None, "{trajectory: {name: STT}}").trajectory)
     rng = np.random.default_rng(0)
     p_C = np.column_stack([rng.uniform(-2, 2, 40), rng.uniform(-0.25, 0.25, 40), rng.uniform(5, 10, 40)])
     start = g.pose(2.0)

@@ -3,17 +3,17 @@
 import numpy as np
 import pytest
 
-from ts_drake.diagram import make_trajectory
 from ts_drake.features.frame_to_frame import FrameToFrameTracker
 from ts_drake.scenario import Scenario, load_scenario
 from ts_drake.sensors.camera import left_camera_pose, project_points, robot_pose_transform
 from ts_drake.simulation import run
-from ts_drake.slam.system import stereo_rig
+from ts_drake.slam.camera_model import stereo_rig
+from ts_drake.trajectory.desired import make_trajectory
 
 
 @pytest.fixture(scope="module")
 def ss():
-    return make_trajectory(load_scenario(None, "{trajectory: {name: SS}}"))
+    return make_trajectory(load_scenario(None, "{trajectory: {name: SS}}").trajectory)
 
 
 def _world_points(tracked, pose):

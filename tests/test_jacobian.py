@@ -5,7 +5,7 @@ import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
 
 from ts_drake.se2 import integrate_unicycle
-from ts_drake.sensors.camera import CameraConfig, R_RC_LEVEL, intrinsic_matrix, project_points, robot_pose_transform
+from ts_drake.sensors.camera import R_RC_LEVEL, CameraConfig, intrinsic_matrix, project_points, robot_pose_transform
 from ts_drake.servo.jacobian import feature_columns, interaction_matrix, robot_to_camera_twist
 
 

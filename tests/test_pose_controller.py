@@ -9,7 +9,7 @@ from ts_drake.control.pose_controller import PoseControllerConfig, PoseTrackingC
 from ts_drake.plant.unicycle import PlantConfig, UnicyclePlant
 from ts_drake.scenario import load_scenario
 from ts_drake.se2 import lateral_offsets
-from ts_drake.diagram import make_trajectory
+from ts_drake.trajectory.desired import make_trajectory
 from ts_drake.trajectory.source import TrajectorySource
 
 
@@ -29,7 +29,7 @@ def test_law_signs():
 
 
 def test_converges_from_an_offset():
-    g = make_trajectory(load_scenario(None, "{trajectory: {name: SS}}"))
+    g = make_trajectory(load_scenario(None, "{trajectory: {name: SS}}").trajectory)
     builder = DiagramBuilder()
     source = builder.AddSystem(TrajectorySource(g))
     start = g.pose(0.0) + [0.0, 0.15, -0.1]  # 15 cm left, heading 0.1 rad right

@@ -8,9 +8,9 @@ its own Xvfb.
 import cv2
 import numpy as np
 import pytest
-
 from test_camera import ENGINE_TYPES, MOUNTS, assert_points_render_at_their_projections
 from test_world import assert_lit_with_orb_features, grey_views
+
 from ts_drake.child_process import in_fresh_process
 from ts_drake.scenario import Scenario, world_sdf
 from ts_drake.sensors.camera import CameraConfig

@@ -1,14 +1,83 @@
-"""The replenishment outer loop: when it fires, what the new segment starts from, horizons, TS+PO on LRU."""
+"""The replenishment outer loop: its rule alone, when it fires, what the new segment starts from, horizons,
+TS+PO on LRU."""
 
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
 from ts_drake.diagram import build_loop
+from ts_drake.feature_set import FeatureSet
 from ts_drake.scenario import load_scenario
+from ts_drake.servo.generator import NO_POOL, DesiredFeatures, FeaturePool
+from ts_drake.servo.supervisor import ReplenishmentConfig, decide
 from ts_drake.simulation import run
 
 EXACT = "servo: {features: ground_truth}, outputs: {replay: false, plots: false}"
+
+
+def _features(ids, time=5.0, tracking=True):
+    n = len(ids)
+    return FeatureSet(int(time * 30), time, tracking, np.asarray(ids), np.zeros((n, 2)), np.ones(n), np.ones((n, 3)),
+                      np.ones((n, 3)))
+
+
+def _pool(ids, time=0.0):
+    return FeaturePool(0, time, np.zeros(3), np.asarray(ids), np.ones((len(ids), 3)))
+
+
+def _desired(ids):
+    n = len(ids)
+    return DesiredFeatures(5.0, 0, np.asarray(ids), np.zeros((n, 2)), np.ones(n))
+
+
+TAU = ReplenishmentConfig().threshold  # 10
+
+
+def test_rule_waits_for_a_tracked_feature_set_then_takes_the_first_pool():
+    config = ReplenishmentConfig()
+    assert decide(_features([1, 2, 3], tracking=False), NO_POOL, _desired([]), config).action == "wait"
+    assert decide(_features([]), NO_POOL, _desired([]), config).action == "wait"
+    never = FeatureSet(-1, -np.inf, True, np.arange(3), np.zeros((3, 2)), np.ones(3), np.ones((3, 3)), np.ones((3, 3)))
+    assert decide(never, NO_POOL, _desired([]), config).action == "wait"
+    first = decide(_features([1, 2, 3]), NO_POOL, _desired([]), config)
+    assert first.action == "first" and first.matched is None
+
+
+def test_rule_replenishes_at_tau_shared_ids_and_not_above():
+    config = ReplenishmentConfig()
+    seen = np.arange(100, 140)  # 40 features in S, of which the pool predicts k
+    for k, action in ((TAU + 1, "keep"), (TAU, "replenish"), (0, "replenish")):
+        decision = decide(_features(seen), _pool(seen), _desired(np.r_[seen[:k], np.arange(500, 520)]), config)
+        assert (decision.action, decision.matched) == (action, k)
+        assert decision.reason == ("threshold" if action == "replenish" else "")
+
+
+def test_rule_needs_more_than_tau_features_to_replenish_from():
+    seen = np.arange(TAU)  # only tau features seen, none predicted
+    decision = decide(_features(seen), _pool([99]), _desired([99]), ReplenishmentConfig())
+    assert decision.action == "keep" and decision.matched == 0
+    assert decide(_features(np.arange(TAU + 1)), _pool([99]), _desired([99]), ReplenishmentConfig()).action == \
+        "replenish"
+
+
+def test_rule_ends_a_segment_at_its_horizon():
+    seen = np.arange(50)
+    config = ReplenishmentConfig(horizon_s=2.0)
+    for t, action in ((1.99, "keep"), (2.0, "replenish"), (3.5, "replenish")):
+        decision = decide(_features(seen, time=t), _pool(seen, time=0.0), _desired(seen), config)
+        assert decision.action == action and decision.matched == 50
+        assert decision.reason == ("horizon" if action == "replenish" else "")
+    # Both due: the threshold is the reason given.
+    short = decide(_features(seen, time=3.0), _pool(seen), _desired(seen[:TAU]), config)
+    assert (short.action, short.reason) == ("replenish", "threshold")
+    # No horizon: a pool serves as long as it predicts more than tau features.
+    assert decide(_features(seen, time=1e3), _pool(seen), _desired(seen), ReplenishmentConfig()).action == "keep"
+
+
+def test_rule_disabled_keeps_the_pool_without_checking():
+    seen = np.arange(50)
+    decision = decide(_features(seen), _pool(seen), _desired([]), ReplenishmentConfig(enabled=False))
+    assert decision.action == "keep" and decision.matched is None
 
 
 def _simulate(text):

@@ -8,7 +8,8 @@ import sys
 import pytest
 
 from ts_drake import DIAGRAMS_DIR
-from ts_drake.scenario import METHODS, Scenario, ScenarioError, load_scenario
+from ts_drake.methods import METHODS
+from ts_drake.scenario import Scenario, ScenarioError, load_scenario
 
 
 def cli(*args, cwd=None):
@@ -38,7 +39,8 @@ BAD = {
     "bad renderer": ("{camera: {renderer: ogre}}", "camera.renderer must be one of vtk, gl"),
     "replenishment threshold": ("{replenishment: {threshold: -1}}", "replenishment.threshold must be a non-negative"),
     "replenishment horizon": ("{replenishment: {horizon_s: 0}}", "replenishment.horizon_s must be a positive number"),
-    "servo features": ("{method: ts, servo: {features: oracle}}", "servo.features must be one of tracker, ground_truth"),
+    "servo features": ("{method: ts, servo: {features: oracle}}",
+                       "servo.features must be one of tracker, ground_truth"),
     "servo gain": ("{method: ts, servo: {gain: -7}}", "servo.gain must be a positive number"),
     "servo min features": ("{servo: {min_features: 0}}", "servo.min_features must be a positive integer"),
     "tracker latency": ("{frame_tracker: {latency: 0.05}}", "frame_tracker.latency must be in [0, 0.0333)"),

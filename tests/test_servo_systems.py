@@ -5,22 +5,23 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from ts_drake.diagram import make_trajectory
-from ts_drake.features.feature_set import FeatureSet, empty_features
+from ts_drake.feature_set import FeatureSet, empty_features
 from ts_drake.features.ground_truth import occluded, visible_features, wall_points
 from ts_drake.scenario import Scenario, load_scenario
 from ts_drake.sensors.camera import left_camera_pose, project_points, robot_pose_transform
 from ts_drake.servo.controller import ServoConfig, TrajectoryServoController, servo_gain
 from ts_drake.servo.generator import FeatureTrajectoryGenerator, desired_feature_set, pool_from
+from ts_drake.servo.law import ServoLaw
 from ts_drake.servo.supervisor import ReplenishmentConfig, ReplenishmentSupervisor
 from ts_drake.simulation import run
+from ts_drake.trajectory.desired import make_trajectory
 
 CAMERA = Scenario().camera
 
 
 @pytest.fixture(scope="module")
 def stt():
-    return make_trajectory(load_scenario(None, "{trajectory: {name: STT}}"))
+    return make_trajectory(load_scenario(None, "{trajectory: {name: STT}}").trajectory)
 
 
 @pytest.fixture(scope="module")
@@ -56,10 +57,10 @@ def test_exact_features_agree_with_the_rendered_depth(camera_views, points):
         assert near.sum() > 20 and np.mean(error[near] < 0.05) > 0.97
 
 
-def _generator_context(trajectory, features, pose, offset=0.0, config=ReplenishmentConfig()):
+def _generator_context(trajectory, features, pose, offset=0.0, config=None):
     """Supervisor and generator wired as in the diagram, fed a fixed feature set and pose."""
     builder = DiagramBuilder()
-    supervisor = builder.AddSystem(ReplenishmentSupervisor(config, 30.0, offset))
+    supervisor = builder.AddSystem(ReplenishmentSupervisor(config or ReplenishmentConfig(), 30.0, offset))
     generator = builder.AddSystem(FeatureTrajectoryGenerator(trajectory, CAMERA))
     builder.Connect(supervisor.pool_output, generator.pool_input)
     builder.Connect(generator.desired_features_output, supervisor.desired_features_input)
@@ -105,8 +106,9 @@ def test_generator_waits_for_a_tracked_feature_set(stt):
     assert len(generator.desired_features_output.Eval(generator.GetMyContextFromRoot(root)).ids) == 0
 
 
-def _controller_step(tracked, desired, twist, config=ServoConfig()):
-    controller = TrajectoryServoController(config, 7.0, CAMERA, 30.0)
+def _controller_step(tracked, desired, twist):
+    law = ServoLaw.for_camera(CAMERA, 7.0)
+    controller = TrajectoryServoController(law, 30.0)
     context = controller.CreateDefaultContext()
     controller.features_input.FixValue(context, tracked)
     controller.desired_features_input.FixValue(context, desired)

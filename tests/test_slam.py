@@ -5,12 +5,13 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
+from ts_drake.diagram import build_loop
 from ts_drake.scenario import Scenario, load_scenario
 from ts_drake.sensors.camera import left_camera_pose, robot_pose_transform
-from ts_drake.diagram import build_loop, make_trajectory
+from ts_drake.slam.camera_model import stereo_rig
 from ts_drake.slam.estimator import StereoSlam
-from ts_drake.slam.system import stereo_rig
 from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
+from ts_drake.trajectory.desired import make_trajectory
 
 
 @pytest.fixture(scope="module")
@@ -20,7 +21,7 @@ def rig():
 
 @pytest.fixture(scope="module")
 def lru():
-    return make_trajectory(load_scenario(None, "{trajectory: {name: LRU}}"))
+    return make_trajectory(load_scenario(None, "{trajectory: {name: LRU}}").trajectory)
 
 
 def bilinear(image, u, v):
@@ -79,7 +80,7 @@ def test_ids_persist_and_are_recovered_after_leaving_the_view(camera_views, rig)
 
 
 def test_pose_and_points_agree_with_ground_truth_on_a_short_path(camera_views, rig):
-    g = make_trajectory(load_scenario(None, "{trajectory: {name: SS}}"))
+    g = make_trajectory(load_scenario(None, "{trajectory: {name: SS}}").trajectory)
     times = np.arange(0.0, 4.0, 1 / 30)
     slam = StereoSlam(rig)
     results = _run(slam, camera_views, [g.pose(t) for t in times], times=times)
@@ -112,7 +113,7 @@ def test_bad_images_are_reported(rig):
 
 
 def test_dropped_frames_and_a_blank_view_mid_run(camera_views, rig):
-    g = make_trajectory(load_scenario(None, "{trajectory: {name: SWT}}"))
+    g = make_trajectory(load_scenario(None, "{trajectory: {name: SWT}}").trajectory)
     slam = StereoSlam(rig)
     frames = [0, 1, 2, 3, 6, 7, 8]  # frames 4 and 5 were dropped
     results = _run(slam, camera_views, [g.pose(k / 30) for k in frames], times=[k / 30 for k in frames])
@@ -161,7 +162,7 @@ def test_rgbd_mode_tracks_with_the_depth_image(rig):
     from ts_drake.world.views import CameraViews
 
     views = CameraViews(world_sdf(Scenario()), CameraConfig(mode="rgbd"))
-    g = make_trajectory(load_scenario(None, "{trajectory: {name: SWT}}"))
+    g = make_trajectory(load_scenario(None, "{trajectory: {name: SWT}}").trajectory)
     times = np.arange(0.0, 3.0, 1 / 30)
     slam = StereoSlam(rig)
     X_RC = left_camera_pose(Scenario().camera).GetAsMatrix4()

@@ -4,14 +4,14 @@ import numpy as np
 import pytest
 
 from ts_drake.scenario import load_scenario
-from ts_drake.diagram import make_trajectory
+from ts_drake.trajectory.desired import make_trajectory
 from ts_drake.trajectory.templates import LONG, SHORT, TEMPLATES
 from ts_drake.world.layout import distance_to_walls
 
 
 def trajectory(name, **extra):
     text = "{trajectory: {name: %s%s}}" % (name, "".join(f", {k}: {v}" for k, v in extra.items()))
-    return make_trajectory(load_scenario(None, text))
+    return make_trajectory(load_scenario(None, text).trajectory)
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +64,7 @@ def test_interpolation_is_consistent_with_the_twist(trajectories):
 
 def test_custom_waypoints_and_start_pose():
     g = make_trajectory(load_scenario(None, "{trajectory: {name: custom, waypoints: [[0, 0, 0], [2, 1, 90]], "
-                                            "start_pose: [1, 2, 90]}}"))
+                                            "start_pose: [1, 2, 90]}}").trajectory)
     np.testing.assert_allclose(g.poses[0], [1, 2, np.pi / 2], atol=1e-12)
     # (2, 1) in the start frame rotated by 90 deg is (-1, 2) from the start.
     assert np.linalg.norm(g.poses[-1, :2] - [0.0, 4.0]) < 0.15

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from ts_drake.scenario import load_scenario
-from ts_drake.diagram import make_trajectory
+from ts_drake.trajectory.desired import make_trajectory
 from ts_drake.trajectory.templates import TEMPLATES
 from ts_drake.world import layout
 
@@ -30,7 +30,7 @@ def test_floor_plan():
 
 def grey_views(views, name, spacing):
     """(pose, grey left image) every `spacing` m along the template `name`."""
-    g = make_trajectory(load_scenario(None, f"{{trajectory: {{name: {name}}}}}"))
+    g = make_trajectory(load_scenario(None, f"{{trajectory: {{name: {name}}}}}").trajectory)
     for pose in poses_every(g, spacing):
         views.set_pose(pose)
         yield pose, cv2.cvtColor(views.color(), cv2.COLOR_RGB2GRAY)

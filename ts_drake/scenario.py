@@ -16,6 +16,7 @@ from pydrake.common.yaml import yaml_load_typed
 from ts_drake import MODELS_DIR
 from ts_drake.control.pose_controller import PoseControllerConfig
 from ts_drake.features.frame_to_frame import FrameTrackerConfig
+from ts_drake.methods import METHODS
 from ts_drake.plant.unicycle import PlantConfig
 from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig
 from ts_drake.sensors.pose_sources import GroundTruthPoseConfig, OdometryConfig
@@ -23,35 +24,12 @@ from ts_drake.sensors.x_display import NO_DISPLAY, x_display_available
 from ts_drake.servo.controller import ServoConfig
 from ts_drake.servo.supervisor import ReplenishmentConfig
 from ts_drake.slam.system import SlamSystemConfig
-from ts_drake.trajectory.near_identity import NearIdentityConfig
+from ts_drake.trajectory.desired import TrajectoryConfig
 from ts_drake.trajectory.templates import TEMPLATES
-
-METHODS = ("po", "ro", "slam", "ts", "ts_po", "vs_plus")
-SERVO_METHODS = ("ts", "ts_po", "vs_plus")  # trajectory servoing: the TS law on tracked features
-IMAGE_METHODS = ("slam", "ts", "ts_po", "vs_plus")  # methods whose controller consumes camera images
 
 
 class ScenarioError(ValueError):
     """A scenario that cannot be run; the message is one line naming the field."""
-
-
-@dataclass
-class TrajectoryConfig:
-    # Template name (SS, SWT, SST, STS, STT, LRU, LLU, LST, LZZ), or "custom" to use `waypoints`.
-    name: str = "SS"
-    # Custom path: [[x m, y m, yaw deg], ...] in the start frame; only with name "custom".
-    waypoints: list[list[float]] = field(default_factory=list)
-    # Pose of the start frame in the world [x m, y m, yaw deg]; empty: the template's default
-    # (custom paths: the SS start, in the corridor).
-    start_pose: list[float] = field(default_factory=list)
-    # Speed of the carrot along the path [m/s] (paper: 0.3).
-    speed: float = 0.3
-    # Sample period of the generated g*(t), v*(t), w*(t) [s]. The paper samples at 0.1 s;
-    # 0.01 s keeps the interpolated pose and twist consistent (S*(t) from g*(t) and eq. 12
-    # integrated with (v*, w*) then agree to well under 0.1 px).
-    sample_period: float = 0.01
-    # The near-identity tracker that makes the path a feasible trajectory.
-    near_identity: NearIdentityConfig = field(default_factory=NearIdentityConfig)
 
 
 @dataclass
@@ -78,10 +56,10 @@ class OutputConfig:
 
 @dataclass
 class Scenario:
-    # Tracking method: "po" (pose-based on ground truth), "ro" (on wheel odometry), "slam"
-    # (on the stereo SLAM estimate), "ts" (trajectory servoing on the SLAM's tracked map points,
-    # replenished from the SLAM pose), "ts_po" (the same, replenished from ground truth) or
-    # "vs_plus" (the TS law on a map-less frame-to-frame tracker, never replenished).
+    # Tracking method, a record of ts_drake/methods.py: "po" (pose-based on ground truth), "ro" (on
+    # wheel odometry), "slam" (on the stereo SLAM estimate), "ts" (trajectory servoing on the SLAM's
+    # tracked map points, replenished from the SLAM pose), "ts_po" (the same, replenished from ground
+    # truth) or "vs_plus" (the TS law on a map-less frame-to-frame tracker, never replenished).
     method: str = "po"
     # Seed of every random source in the diagram (plant slip, sensor noise, pixel noise).
     random_seed: int = 0
@@ -183,9 +161,10 @@ def world_sdf(scenario):
 
 def needs_images(scenario):
     """Whether the method's controller consumes camera images (exact servo features need none)."""
-    if scenario.method in SERVO_METHODS and scenario.servo.features == "ground_truth":
+    method = METHODS[scenario.method]
+    if method.controller == "servo" and scenario.servo.features == "ground_truth":
         return False
-    return scenario.method in IMAGE_METHODS
+    return method.needs_images
 
 
 def uses_camera(scenario):

@@ -1,41 +1,54 @@
-"""Runs the closed-loop diagram of a Scenario (see ts_drake.diagram) and measures it."""
+"""Simulates the closed-loop diagram of a Scenario (see ts_drake.diagram) and keeps its logs.
+
+`simulate` only simulates; `ts_drake.measure` turns the log into metrics, and
+`run` is the main job: simulate, measure, and make the Meshcat replay.
+"""
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatParams
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
-from ts_drake import metrics
-from ts_drake.diagram import build_loop
+from ts_drake.diagram import Loop, build_loop
 from ts_drake.scenario import Scenario
-from ts_drake.servo.controller import TrajectoryServoController
-from ts_drake.servo.metrics import servo_metrics
-from ts_drake.slam.system import slam_metrics
 from ts_drake.world.layout import distance_to_walls
+
+ADVANCE_S = 0.5  # simulated seconds between progress updates (and `on_advance` calls)
 
 
 @dataclass
-class RunResult:
-    metrics: dict
+class SimulationLog:
+    """What a simulation leaves: the diagram's handles (whose systems keep their diagnostics) and the logs."""
+
+    scenario: Scenario
+    loop: Loop
     times: np.ndarray  # log times [s]
     actual: np.ndarray  # true poses (N x 3)
     desired: np.ndarray  # time-matched desired poses (N x 3)
     estimate: np.ndarray | None  # the pose estimate the method has (N x 3); None if it has none
     command_times: np.ndarray
     command: np.ndarray  # applied (v, w) (M x 2)
-    trajectory: object
-    replay_html: str | None = None
-    extras: dict = field(default_factory=dict)
+    sim_time_s: float
+    wall_time_s: float
+    failure_reason: str  # "" when the run reached the end of its trajectory
+
+    @property
+    def trajectory(self):
+        return self.loop.trajectory
+
+    def positions_at(self, times):
+        """True (x, y) at the given times (N x 2), interpolated in the log."""
+        return np.column_stack([np.interp(times, self.times, self.actual[:, i]) for i in range(2)])
 
 
 def _failure_monitor(loop, scenario, reasons):
     plant_context = None
     max_error, min_wall = scenario.failure.max_position_error_m, scenario.failure.min_wall_distance_m
     max_loss = scenario.failure.max_servo_loss_s
-    servo = loop.controller if isinstance(loop.controller, TrajectoryServoController) else None
+    servo = loop.controller if loop.method.controller == "servo" else None
     servo_context = None
 
     def monitor(root_context):
@@ -44,7 +57,7 @@ def _failure_monitor(loop, scenario, reasons):
             plant_context = loop.plant.GetMyContextFromRoot(root_context)
             servo_context = servo.GetMyContextFromRoot(root_context) if servo is not None else None
         t = root_context.get_time()
-        pose = plant_context.get_discrete_state(0).value()[:3]
+        pose = loop.plant.pose_output.Eval(plant_context)
         error = np.linalg.norm(pose[:2] - loop.trajectory.pose(t)[:2])
         if error > max_error:
             reasons.append(f"position error {error:.2f} m exceeded {max_error} m at t = {t:.2f} s")
@@ -60,14 +73,19 @@ def _failure_monitor(loop, scenario, reasons):
     return monitor
 
 
-def run(scenario: Scenario, replay=None, progress=True, on_advance=None):
-    """Simulates the scenario to the end of its trajectory; returns logs and metrics.
+def _progress_bar(scenario, end):
+    from tqdm import tqdm
 
-    `on_advance(loop, simulator)`, if given, is called after every 0.5 s of simulated time
-    (the performance benchmark samples wall time and memory there).
+    return tqdm(total=round(end, 1), unit="sim s", desc=f"{scenario.method} {scenario.trajectory.name}",
+                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]")
+
+
+def simulate(scenario: Scenario, meshcat=None, progress=True, on_advance=None):
+    """Simulates the scenario to the end of its trajectory, or to a failure; returns its SimulationLog.
+
+    `meshcat`, if given, records the replay; `on_advance(loop, simulator)`, if given, is called after
+    every ADVANCE_S of simulated time (the performance benchmark samples wall time and memory there).
     """
-    replay = scenario.outputs.replay if replay is None else replay
-    meshcat = Meshcat(MeshcatParams(host="localhost", show_stats_plot=False)) if replay else None
     loop = build_loop(scenario, meshcat)
     simulator = Simulator(loop.diagram)
     reasons = []
@@ -78,14 +96,10 @@ def run(scenario: Scenario, replay=None, progress=True, on_advance=None):
     wall_start = time.perf_counter()
     simulator.Initialize()
     end = loop.trajectory.duration
-    bar = None
-    if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=round(end, 1), unit="sim s", desc=f"{scenario.method} {scenario.trajectory.name}",
-                   bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]")
+    bar = _progress_bar(scenario, end) if progress else None
     t = 0.0
     while t < end and not reasons:
-        t = min(t + 0.5, end)
+        t = min(t + ADVANCE_S, end)
         simulator.AdvanceTo(t)
         if on_advance is not None:
             on_advance(loop, simulator)
@@ -101,79 +115,37 @@ def run(scenario: Scenario, replay=None, progress=True, on_advance=None):
     times, actual = pose_log.sample_times(), pose_log.data().T.copy()
     estimate = loop.estimate_log.FindLog(context).data().T.copy() if loop.estimate_log is not None else None
     command_log = loop.command_log.FindLog(context)
-    command_times, command = command_log.sample_times(), command_log.data().T.copy()
-    desired = loop.trajectory.poses_at(times)
+    return SimulationLog(scenario, loop, times, actual, loop.trajectory.poses_at(times), estimate,
+                         command_log.sample_times(), command_log.data().T.copy(), float(context.get_time()),
+                         wall_time, reasons[0] if reasons else "")
 
-    result_metrics = {
-        "method": scenario.method,
-        "trajectory": scenario.trajectory.name,
-        "seed": scenario.random_seed,
-        **metrics.tracking_metrics(times, actual, desired, command_times, command[:, 1], loop.trajectory.length),
-        "length_m": loop.trajectory.length,
-        "sim_time_s": float(context.get_time()),
-        "wall_time_s": wall_time,
-        "failed": bool(reasons),
-        "failure_reason": reasons[0] if reasons else "",
-    }
-    if loop.slam is not None and loop.slam.estimates:
-        result_metrics.update(slam_metrics(loop.slam, times, actual, loop.trajectory.length))
-    if isinstance(loop.controller, TrajectoryServoController):
-        result_metrics["servo_gain"] = loop.controller.gain
-        result_metrics.update(servo_metrics(loop.controller.steps, scenario.servo.min_features, times, actual))
-        replenishments = len(loop.supervisor.replenishments)
-        result_metrics.update({"pools": len(loop.supervisor.pools), "replenishments": replenishments,
-                               "replenishments_per_m": replenishments / loop.trajectory.length,
-                               # TS queries the pose only to replenish.
-                               "pose_queries_per_m": replenishments / loop.trajectory.length})
-    else:
-        # Pose-based control queries its pose source at the source's rate.
-        rate = {"po": scenario.ground_truth.rate_hz, "ro": scenario.odometry.rate_hz,
-                "slam": scenario.camera.rate_hz}[scenario.method]
-        result_metrics["pose_queries_per_m"] = rate * float(context.get_time()) / loop.trajectory.length
-    if loop.frame_tracker is not None:
-        result_metrics.update(loop.frame_tracker.metrics())
-    rendered = render_seconds(loop)
-    if rendered:
-        result_metrics["render_ms_median"] = 1e3 * float(np.median(rendered))
-        result_metrics["frames"] = len(rendered)
-        result_metrics["render_s_total"] = float(np.sum(rendered))
 
-    extras = {}
-    if isinstance(loop.controller, TrajectoryServoController):
-        extras["servo_steps"] = list(loop.controller.steps)
-        extras["replenishments"] = list(loop.supervisor.replenishments)
-        # Where the robot was at each replenishment (N x 2), for the plot and the replay.
-        marks = [r.time for r in loop.supervisor.replenishments]
-        extras["replenishment_xy"] = np.column_stack([np.interp(marks, times, actual[:, i]) for i in range(2)])
+@dataclass
+class RunResult:
+    """The main job's result: the simulation's log, its metrics, and the replay's HTML (None without one)."""
+
+    log: SimulationLog
+    metrics: dict
+    replay_html: str | None = None
+
+    # The log's signals, read as the result's.
+    times = property(lambda self: self.log.times)
+    actual = property(lambda self: self.log.actual)
+    desired = property(lambda self: self.log.desired)
+    estimate = property(lambda self: self.log.estimate)
+    trajectory = property(lambda self: self.log.trajectory)
+
+
+def run(scenario: Scenario, replay=None, progress=True, on_advance=None):
+    """Simulates the scenario, measures it, and (with `outputs.replay`) makes the Meshcat replay."""
+    from ts_drake.measure import measure
+
+    replay = scenario.outputs.replay if replay is None else replay
+    meshcat = Meshcat(MeshcatParams(host="localhost", show_stats_plot=False)) if replay else None
+    log = simulate(scenario, meshcat, progress, on_advance)
     html = None
     if meshcat is not None:
-        from ts_drake.report.replay import finish_replay
-        estimated = estimate if scenario.method != "po" else None
-        cloud = loop.slam.map_points_in_world() if loop.slam is not None else None
-        pools = pools_in_world(loop, scenario, float(context.get_time()))
-        html = finish_replay(meshcat, loop.meshcat_visualizer, loop.trajectory, actual, estimated, cloud, pools,
-                             extras.get("replenishment_xy", ()))
-    return RunResult(result_metrics, times, actual, desired, estimate, command_times, command, loop.trajectory, html,
-                     extras)
+        from ts_drake.report.replay import make_replay
 
-
-def render_seconds(loop):
-    """Wall seconds of each camera frame's rendering, from whichever system evaluates the images."""
-    for system in (loop.frame_grabber, loop.slam, loop.frame_tracker):
-        if system is not None and getattr(system, "render_seconds", None):
-            return system.render_seconds
-    return []
-
-
-def pools_in_world(loop, scenario, end_time):
-    """[(start s, end s, pool points in the world N x 3)] of the feature pools used, for the replay."""
-    if loop.supervisor is None:
-        return []
-    from ts_drake.sensors.camera import left_camera_pose, robot_pose_transform
-
-    X_RC = left_camera_pose(scenario.camera)
-    pools = loop.supervisor.pools
-    starts = [p.time for p in pools]
-    ends = starts[1:] + [end_time]
-    return [(t0, t1, (robot_pose_transform(p.pose) @ X_RC).multiply(p.p_C.T).T)
-            for t0, t1, p in zip(starts, ends, pools)]
+        html = make_replay(meshcat, log)
+    return RunResult(log, measure(log), html)

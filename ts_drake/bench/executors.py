@@ -1,6 +1,6 @@
-"""Where the trials run: local worker processes, or Ray tasks.
+"""Where the trials run: local worker processes, or Ray tasks; `run_trials` for scripts.
 
-Both call `on_end(trial, status, value)` once per trial as it ends, in the
+Both executors call `on_end(trial, status, value)` once per trial as it ends, in the
 driver's process: value is the worker's result for "done", else the reason.
 Both stop when `stop` (a threading.Event, set by the driver's SIGINT/SIGTERM
 handler) is set: they check it between polls, so a signal never lands in the
@@ -13,10 +13,12 @@ import pickle
 import signal
 import subprocess
 import sys
+import tempfile
+import threading
 from dataclasses import asdict
 from pathlib import Path
 
-from ts_drake.bench.store import CRASHED, DONE, INTERRUPTED
+from ts_drake.bench.store import CRASHED, DONE, INTERRUPTED, BenchError
 from ts_drake.child_process import die_with_parent
 
 POLL_S = 0.2
@@ -27,8 +29,9 @@ def _last_line(log: Path):
     return lines[-1].strip()[:300] if lines else "no output"
 
 
-def run_local(trials, jobs, work_dir: Path, on_end, stop):
-    """Runs each trial as `python -m ts_drake.bench.worker`, `jobs` at a time.
+def run_local(trials, jobs, work_dir: Path, on_end, stop, stem=lambda trial: trial.key):
+    """Runs each trial as `python -m ts_drake.bench.worker`, `jobs` at a time; its result and log go to
+    `work_dir`, named by `stem(trial)`.
 
     When `stop` is set the running workers are killed and recorded as interrupted, the
     others stay unrecorded, and KeyboardInterrupt is raised.
@@ -39,9 +42,9 @@ def run_local(trials, jobs, work_dir: Path, on_end, stop):
         while pending or running:
             while pending and len(running) < jobs:
                 trial = pending.pop(0)
-                result = work_dir / f"{trial.key}.pkl"
+                result = work_dir / f"{stem(trial)}.pkl"
                 result.unlink(missing_ok=True)
-                log = open(work_dir / f"{trial.key}.log", "w")
+                log = open(work_dir / f"{stem(trial)}.log", "w")
                 proc = subprocess.Popen([sys.executable, "-m", "ts_drake.bench.worker", json.dumps(asdict(trial)),
                                          str(result)], stdout=log, stderr=subprocess.STDOUT, env=env,
                                         preexec_fn=die_with_parent(signal.SIGKILL, ignore_sigint=True))
@@ -79,8 +82,6 @@ def run_ray(trials, jobs, address, on_end, stop):
     try:
         import ray
     except ImportError:
-        from ts_drake.bench.store import BenchError
-
         raise BenchError("--executor ray needs Ray: pip install 'ts-drake[ray]'") from None
 
     from ts_drake.bench.worker import execute
@@ -116,3 +117,32 @@ def run_ray(trials, jobs, address, on_end, stop):
     finally:
         if started_here:
             ray.shutdown()
+
+
+def run_trials(trials, jobs=2, progress=True):
+    """Runs the trials in local worker processes, `jobs` at a time with a progress bar; returns their
+    metrics rows in the order asked, or raises BenchError naming the trials that crashed."""
+    from tqdm import tqdm
+
+    rows, crashed = {}, []
+    bar = tqdm(total=len(trials), unit="trial", disable=not progress)
+
+    def on_end(trial, status, value):
+        if status == DONE:
+            rows[trial] = value["row"]
+        else:
+            crashed.append(f"{trial.key}: {value}")
+        bar.update()
+
+    with tempfile.TemporaryDirectory(prefix="ts-drake-trials-") as work_dir:
+        try:
+            # Scripts may run one template, method and seed under several scenario texts: name by position.
+            stems = {}
+            for i, trial in enumerate(trials):
+                stems.setdefault(trial, f"{i:05d}-{trial.key}")
+            run_local(trials, jobs, Path(work_dir), on_end, threading.Event(), stems.__getitem__)
+        finally:
+            bar.close()
+    if crashed:
+        raise BenchError(f"{len(crashed)} trial(s) crashed: " + "; ".join(crashed))
+    return [rows[t] for t in trials]

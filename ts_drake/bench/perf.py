@@ -11,6 +11,7 @@ and the rest of the diagram (the wall time of a 0.5 s chunk minus those, per fra
 """
 
 import ctypes
+import dataclasses
 import os
 import time
 from dataclasses import dataclass
@@ -83,10 +84,11 @@ def _binned(times, seconds, edges):
 def profilable_scenario(scenario_file, scenario_text=""):
     """The scenario, if it runs the SLAM on rendered images (what the benchmark times); else BenchError."""
     from ts_drake.bench.store import BenchError
+    from ts_drake.methods import METHODS
     from ts_drake.scenario import load_scenario, needs_images
 
     scenario = load_scenario(scenario_file, scenario_text)
-    if not needs_images(scenario) or scenario.method not in ("slam", "ts", "ts_po"):
+    if not needs_images(scenario) or not METHODS[scenario.method].runs_slam:
         raise BenchError(f"bench-perf: {scenario_file} must run the SLAM on images (method slam, ts or ts_po "
                          f"with tracker features), not method {scenario.method}")
     return scenario
@@ -94,7 +96,7 @@ def profilable_scenario(scenario_file, scenario_text=""):
 
 def profile(scenario_file, scenario_text="", name=""):
     """Runs the scenario in this process and times it (call in a fresh process: see measure())."""
-    from ts_drake.simulation import render_seconds, run
+    from ts_drake.simulation import run
 
     scenario = profilable_scenario(scenario_file, scenario_text)
     samples, handles = [(0.0, time.perf_counter(), resident_mb(), heap_in_use_mb())], {}
@@ -105,12 +107,13 @@ def profile(scenario_file, scenario_text="", name=""):
 
     result = run(scenario, replay=False, progress=True, on_advance=on_advance)
     loop = handles["loop"]
+    steps = loop.controller.steps if loop.method.controller == "servo" else []
     ends, walls, rss, heap = (np.array(x) for x in zip(*samples))
     walls[0] = walls[-1] - result.metrics["wall_time_s"]  # the simulation's start, after the diagram was built
     edges = ends.copy()
     edges[-1] += 1e-9
     rate = scenario.camera.rate_hz
-    rendered = render_seconds(loop)
+    rendered = loop.camera_consumer.render_seconds
     frame_times = np.arange(len(rendered)) / rate
     frames = np.histogram(frame_times, bins=edges)[0]
     slam = loop.slam.frame_records
@@ -120,10 +123,10 @@ def profile(scenario_file, scenario_text="", name=""):
         "slam_frontend": np.array([r.timings.get("detection", 0.0) + r.timings.get("stereo", 0.0) for r in slam]),
         "slam_tracking": np.array([r.timings.get("tracking", 0.0) for r in slam]),
         "slam_backend": np.array([r.timings.get("backend", 0.0) for r in slam]),
-        "ts_law": np.array([s.seconds for s in getattr(loop.controller, "steps", [])]),
+        "ts_law": np.array([s.seconds for s in steps]),
     }
     times = {"render": frame_times, "slam_frontend": slam_t, "slam_tracking": slam_t, "slam_backend": slam_t,
-             "ts_law": [s.time for s in getattr(loop.controller, "steps", [])]}
+             "ts_law": [s.time for s in steps]}
     chunk_stage = {k: _binned(times[k], per_frame[k], edges) for k in per_frame}
     chunk_wall = np.diff(walls)
     chunk_stage["rest"] = chunk_wall - sum(chunk_stage.values())
@@ -197,27 +200,26 @@ def law_ms(counts=(50, 100, 200, 300), repeats=2000):
     The features are exact projections of wall points seen along STT, with the desired set
     from the pose 0.2 s earlier, so ids, pixels and depths are those of a control step.
     """
-    from ts_drake.diagram import make_trajectory
+    from ts_drake import noise
     from ts_drake.features.ground_truth import visible_features, wall_points
     from ts_drake.scenario import load_scenario
-    from ts_drake.sensors.camera import intrinsic_matrix, left_camera_pose
-    from ts_drake.servo.law import trajectory_servoing_law
+    from ts_drake.servo.law import ServoLaw, trajectory_servoing_law
+    from ts_drake.trajectory.desired import make_trajectory
 
     scenario = load_scenario(None, "{trajectory: {name: STT}}")
-    g = make_trajectory(scenario)
+    g = make_trajectory(scenario.trajectory)
     points = wall_points(20000, seed=0)
-    K, X_RC = intrinsic_matrix(scenario.camera), left_camera_pose(scenario.camera)
+    law = ServoLaw.for_camera(scenario.camera, 7.0)
     tracked = visible_features(points, g.pose(5.0), scenario.camera)
     desired = visible_features(points, g.pose(4.8), scenario.camera)
     out = {}
     for n in counts:
-        keep = np.sort(np.random.default_rng(n).choice(len(tracked), size=min(n, len(tracked)), replace=False))
-        ids, uv, depth = tracked.ids[keep], tracked.uv[keep], tracked.depth[keep]
+        keep = np.sort(noise.generator(n).choice(len(tracked), size=min(n, len(tracked)), replace=False))
+        subset = dataclasses.replace(tracked, ids=tracked.ids[keep], uv=tracked.uv[keep], depth=tracked.depth[keep])
         seconds = []
         for _ in range(repeats):
             start = time.perf_counter()
-            command = trajectory_servoing_law(ids, uv, depth, desired.ids, desired.uv, desired.depth, 0.3, 0.1, K,
-                                              X_RC, 7.0)
+            command = trajectory_servoing_law(subset, desired, (0.3, 0.1), law)
             seconds.append(time.perf_counter() - start)
         ms = 1e3 * np.array(seconds)
         out[command.matched] = (float(np.median(ms)), float(np.percentile(ms, 90)))

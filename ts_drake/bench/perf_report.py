@@ -1,6 +1,6 @@
 """`ts-drake bench-perf`: runs the two profiled runs and writes perf.md, perf.json and perf.png.
 
-The targets are issue 6's: the diagram's own overhead at most 10 % beyond render + SLAM
+The targets it prints beside its figures: the diagram's own overhead at most 10 % beyond render + SLAM
 per frame, per-frame cost and memory flat along 100 m (last 10 % over first 10 % <= 1.2),
 the TS law <= 0.2 ms per step with 200 features, and the paper protocol within 1.15x of
 its render + SLAM time divided by the cores.
@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ts_drake.bench.perf import STAGES, growth, law_ms, measure, profilable_scenario, stage_medians_ms
-from ts_drake.bench.report import provenance
+from ts_drake.bench.provenance import provenance
 from ts_drake.bench.store import BenchError, read_csv, write_atomic
 
 STAGE_LABELS = {"render": "render (stereo pair)", "slam_frontend": "SLAM front end (ORB + stereo)",

@@ -8,7 +8,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ts_drake.bench.report import METRICS, completed, methods_of, select, suites_of, values  # noqa: E402
+from ts_drake.bench.rows import METRICS, completed, methods_of, select, suites_of, values  # noqa: E402
 from ts_drake.bench.stats import mean_ci  # noqa: E402
 
 

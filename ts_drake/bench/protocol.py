@@ -4,8 +4,8 @@ Trial k of every method on a template uses random seed k (a ts_drake.trials.Tria
 with seed k), so methods are compared on the same plant noise and sensor noise draws.
 """
 
+from ts_drake.bench.trials import Trial
 from ts_drake.trajectory.templates import TEMPLATES
-from ts_drake.trials import Trial
 
 # The paper's methods per suite (Tables I and II; VS+ only on the short paths, TS+PO only on the long).
 SUITE_METHODS = {"short": ("po", "slam", "ts", "vs_plus"), "long": ("po", "slam", "ts", "ts_po")}

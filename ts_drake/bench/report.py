@@ -5,77 +5,16 @@ cover only its run up to the failure); failures are counted beside them, and the
 servo distance, which says how far a method got, uses every trial.
 """
 
-import os
-import platform
-import subprocess
-from pathlib import Path
-
 import numpy as np
 
+from ts_drake.bench.plots import ci_charts, path_overlays
 from ts_drake.bench.protocol import PAPER, PAPER_ACS, PAPER_POSE_QUERIES_PER_M, PAPER_VS_PLUS_DISTANCE_M
+from ts_drake.bench.provenance import provenance
+from ts_drake.bench.rows import METRICS, completed, methods_of, select, suites_of, values
 from ts_drake.bench.stats import mean_ci, welch
 from ts_drake.bench.store import read_csv, write_atomic
 
-ROOT = Path(__file__).resolve().parents[2]
 PAPER_LABEL = "paper"  # column prefix of the paper's own numbers (Feng et al. 2022, simulation, 5 trials)
-
-
-def commit():
-    """The checkout's commit, with '-dirty' when it has uncommitted changes; 'unknown' outside git."""
-    try:
-        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True,
-                              check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
-                               capture_output=True, text=True).stdout.strip()
-        return head + ("-dirty" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-
-
-def machine():
-    cpu = platform.processor() or platform.machine()
-    try:
-        cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    from importlib.metadata import version
-
-    return (f"{platform.node()}: {cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-            f"drake {version('drake')}")
-
-
-def provenance(command_line):
-    """The three header lines every report file carries."""
-    return [f"command: `{command_line}`", f"commit: {commit()}", f"machine: {machine()}"]
-
-
-def suites_of(rows):
-    """{suite: its templates present in the rows, in the paper's order}, short first."""
-    from ts_drake.bench.protocol import templates_of
-
-    present = {r["trajectory"] for r in rows}
-    suites = {s: [n for n in templates_of(s) if n in present] for s in ("short", "long")}
-    return {s: names for s, names in suites.items() if names}
-
-
-def methods_of(rows):
-    from ts_drake.scenario import METHODS
-
-    present = {r["method"] for r in rows}
-    return [m for m in METHODS if m in present]
-
-
-def completed(rows):
-    return [r for r in rows if r["status"] == "done" and not r["failed"]]
-
-
-def select(rows, method=None, templates=None):
-    return [r for r in rows if (method is None or r["method"] == method)
-            and (templates is None or r["trajectory"] in templates)]
-
-
-def values(rows, key):
-    return [r[key] for r in rows if r.get(key) is not None]
 
 
 def _mean(rows, key):
@@ -170,8 +109,6 @@ def summary_md(rows, header):
     return "\n".join(lines)
 
 
-METRICS = (("ale_cm", "ALE cm"), ("te_cm", "TE cm"))
-
 
 def stats_md(rows, header):
     lines = ["# Bench statistics", "", *[f"- {h}" for h in header], "",
@@ -211,8 +148,6 @@ def stats_md(rows, header):
 
 def write_report(store, command_line):
     """Writes summary.md, stats.md and the plots from DIR/results.csv; returns the files written."""
-    from ts_drake.bench.plots import ci_charts, path_overlays
-
     rows = read_csv(store.dir / "results.csv")
     header = provenance(command_line)
     files = [store.dir / "summary.md", store.dir / "stats.md"]

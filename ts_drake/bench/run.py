@@ -14,7 +14,8 @@ from ts_drake.bench.store import DONE, BenchError, ResultStore
 
 
 def _check(args):
-    from ts_drake.scenario import METHODS, layer_text, load_scenario
+    from ts_drake.methods import METHODS
+    from ts_drake.scenario import layer_text, load_scenario
     from ts_drake.trajectory.templates import TEMPLATES
 
     for m in args.methods or ():
@@ -34,19 +35,19 @@ def _check(args):
 
 def _durations(trials):
     """Each trial's simulated duration [s], the progress bar's unit of work."""
-    from ts_drake.diagram import make_trajectory
-    from ts_drake.trials import trial_scenario
+    from ts_drake.bench.trials import trial_scenario
+    from ts_drake.trajectory.desired import make_trajectory
 
     cache = {}
     for t in trials:
         if (t.trajectory, t.scenario_text) not in cache:
-            cache[t.trajectory, t.scenario_text] = make_trajectory(trial_scenario(t)).duration
+            cache[t.trajectory, t.scenario_text] = make_trajectory(trial_scenario(t).trajectory).duration
     return {t.key: cache[t.trajectory, t.scenario_text] for t in trials}
 
 
 def bench(args, command_line):
     """Runs what is missing in args.out and writes its report; returns the number of trials not done."""
-    from ts_drake.bench.report import commit, provenance
+    from ts_drake.bench.provenance import commit, provenance
 
     _check(args)
     header, checkout = provenance(command_line), commit()

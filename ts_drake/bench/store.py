@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ts_drake.trials import Trial
+from ts_drake.bench.trials import Trial
 
 # Record statuses: "done" ran to its end or to a failure the simulation detected (a result);
 # "crashed" and "interrupted" are kept with their reason, and --resume runs them again.
@@ -87,9 +87,11 @@ class ResultStore:
             buffer = io.BytesIO()
             np.savez_compressed(buffer, **path)
             write_atomic(self.paths_dir / f"{trial.key}.npz", buffer.getvalue())
-        # Trial k runs with seed k: the row names both.
-        base = {"trajectory": trial.trajectory, "method": trial.method, "trial": trial.seed, "seed": trial.seed}
-        record = {"trial": asdict(trial), "status": status, "row": {**row, **base, "status": status}}
+        # The labels are those of the run's own metrics (what actually ran), the trial's when it has none
+        # (a crash); trial k is meant to run with seed k.
+        labels = {"trajectory": trial.trajectory, "method": trial.method, "seed": trial.seed}
+        record = {"trial": asdict(trial), "status": status,
+                  "row": {**labels, **row, "trial": trial.seed, "status": status}}
         write_atomic(self.trials_dir / f"{trial.key}.json", json.dumps(record, indent=1) + "\n")
 
     def failed_row(self, trial: Trial, status: str, reason: str):

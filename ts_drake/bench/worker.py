@@ -12,15 +12,15 @@ import sys
 import numpy as np
 
 from ts_drake.bench.store import write_atomic
-from ts_drake.trials import Trial
+from ts_drake.bench.trials import Trial
 
 PATH_PERIOD_S = 0.1  # the driven path is kept at 10 Hz for the overlay plots
 
 
 def execute(trial: Trial):
     """Runs the trial; returns {"row": metrics, "path": {"t", "actual", "desired"}}."""
+    from ts_drake.bench.trials import trial_scenario
     from ts_drake.simulation import run
-    from ts_drake.trials import trial_scenario
 
     scenario = trial_scenario(trial)
     result = run(scenario, progress=False)

@@ -26,24 +26,39 @@ def pose_tracking_law(pose, desired_pose, desired_twist, config: PoseControllerC
 
 
 class PoseTrackingController(LeafSystem):
-    """Samples its pose input and the desired trajectory at `rate_hz` and holds the command.
+    """Samples its pose input and the desired trajectory at `rate_hz` and holds the command (eq. 14).
 
-    Inputs: `pose` (the pose source: ground truth, odometry or SLAM),
-    `desired_pose`, `desired_twist`. Output: `command` (v, w).
+    .. pydrake_system::
+
+        name: PoseTrackingController
+        input_ports:
+        - pose
+        - desired_pose
+        - desired_twist
+        output_ports:
+        - command
+
+    `pose` comes from the method's pose source (ground truth, odometry or
+    SLAM); `command` is (v, w).
     """
 
     def __init__(self, config: PoseControllerConfig, rate_hz: float, initial_command=(0.0, 0.0), offset=0.0):
         super().__init__()
         self._config = config
+        self._rate_hz = rate_hz
         self.pose_input = self.DeclareVectorInputPort("pose", 3)
         self.desired_pose_input = self.DeclareVectorInputPort("desired_pose", 3)
         self.desired_twist_input = self.DeclareVectorInputPort("desired_twist", 2)
-        state = self.DeclareDiscreteState(BasicVector(np.asarray(initial_command, float)))
+        self._command = self.DeclareDiscreteState(BasicVector(np.asarray(initial_command, float)))
         # `offset` lets it act when its pose source publishes (SLAM: one latency after each image).
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate_hz, offset, self._update)
-        self.command_output = self.DeclareStateOutputPort("command", state)
+        self.command_output = self.DeclareStateOutputPort("command", self._command)
+
+    def metrics(self, log):
+        # Pose-based control queries its pose source at the source's rate.
+        return {"pose_queries_per_m": self._rate_hz * log.sim_time_s / log.trajectory.length}
 
     def _update(self, context, discrete_state):
         command = pose_tracking_law(self.pose_input.Eval(context), self.desired_pose_input.Eval(context),
                                     self.desired_twist_input.Eval(context), self._config)
-        discrete_state.set_value(0, command)
+        discrete_state.set_value(self._command, command)

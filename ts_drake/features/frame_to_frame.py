@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ts_drake.slam.estimator import gray_image
+from ts_drake.slam.camera_model import gray_image
 from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
 from ts_drake.slam.tracking import estimate_pose, feature_tree, match_by_projection
 

@@ -2,17 +2,29 @@
 
 import numpy as np
 
-from ts_drake.features.feature_set import FeatureSet, Published
+from ts_drake.feature_set import FeatureSet, Published
 from ts_drake.features.frame_to_frame import FrameToFrameTracker, FrameTrackerConfig
-from ts_drake.features.image_source import ImageFeatureSource
 from ts_drake.sensors.camera import CameraConfig
-from ts_drake.slam.system import stereo_rig
+from ts_drake.sensors.image_source import ImageFeatureSource
+from ts_drake.slam.camera_model import stereo_rig
 
 
 class FrameTrackerSystem(ImageFeatureSource):
-    """Inputs: `left_image` and `right_image` (stereo) or `depth_image` (rgbd).
-    Outputs: `features` (FeatureSet; p_M is the camera frame, there is no map) and
-    `pose_estimate`, which is the start pose throughout: the tracker estimates no pose.
+    """The VS+ tracker as an image feature source.
+
+    .. pydrake_system::
+
+        name: FrameTrackerSystem
+        input_ports:
+        - left_image
+        - right_image (stereo)
+        - depth_image (rgbd)
+        output_ports:
+        - pose_estimate
+        - features
+
+    In `features` p_M is the camera frame (there is no map); `pose_estimate`
+    is the start pose throughout: the tracker estimates no pose.
     """
 
     def __init__(self, camera: CameraConfig, config: FrameTrackerConfig, start_pose, seed):
@@ -31,10 +43,11 @@ class FrameTrackerSystem(ImageFeatureSource):
                               tracked.depth, tracked.p_C, tracked.p_C)
         return Published(frame.time, latest.pose, features)
 
-    def metrics(self):
+    def metrics(self, log):
         lifetimes = self.tracker.track_frames
         return {
             "feature_lifetime_frames": float(lifetimes.mean()) if len(lifetimes) else 0.0,
             "tracker_ms_median": 1e3 * float(np.median(self.seconds)) if self.seconds else 0.0,
             "tracker_s_total": float(sum(self.seconds)),
+            **super().metrics(log),
         }

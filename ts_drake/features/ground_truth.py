@@ -8,7 +8,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from ts_drake.features.feature_set import FeatureSet, empty_features
+from ts_drake import noise
+from ts_drake.feature_set import FeatureSet, empty_features
 from ts_drake.sensors.camera import CameraConfig, left_camera_pose, project_points, robot_pose_transform
 from ts_drake.world.layout import distance_to_walls, walls
 
@@ -16,7 +17,7 @@ from ts_drake.world.layout import distance_to_walls, walls
 def wall_points(count, seed, wall_list=None):
     """`count` random points on the exposed faces of the walls (both sides), uniform by area: N x 3, seeded."""
     wall_list = wall_list or walls()
-    rng = np.random.default_rng([seed, 0x6A11])
+    rng = noise.generator(seed, noise.WALL_POINTS)
     points = _face_points(2 * count, rng, wall_list)
     exposed = distance_to_walls(points[:, :2], wall_list) > 1e-3 - 1e-6  # not in or at a wall they meet
     return points[exposed][:count]
@@ -40,7 +41,8 @@ def _face_points(count, rng, wall_list):
 
 def _orientation(p, q, r):
     """Sign of the turn p -> q -> r for broadcast arrays of 2D points."""
-    return np.sign((q[..., 0] - p[..., 0]) * (r[..., 1] - p[..., 1]) - (q[..., 1] - p[..., 1]) * (r[..., 0] - p[..., 0]))
+    return np.sign((q[..., 0] - p[..., 0]) * (r[..., 1] - p[..., 1])
+                   - (q[..., 1] - p[..., 1]) * (r[..., 0] - p[..., 0]))
 
 
 def occluded(eye_xy, points_xy, wall_list=None):
@@ -50,7 +52,7 @@ def occluded(eye_xy, points_xy, wall_list=None):
     a, b = ends[None, :, :2], ends[None, :, 2:]
     p = np.broadcast_to(np.asarray(eye_xy, float), (len(points_xy), 1, 2))
     q = np.asarray(points_xy, float)[:, None, :]
-    crosses = ((_orientation(a, b, p) * _orientation(a, b, q) < 0) & (_orientation(p, q, a) * _orientation(p, q, b) < 0))
+    crosses = (_orientation(a, b, p) * _orientation(a, b, q) < 0) & (_orientation(p, q, a) * _orientation(p, q, b) < 0)
     return crosses.any(axis=1)
 
 
@@ -67,7 +69,16 @@ def visible_features(points_W, pose, camera: CameraConfig, frame=0, time=0.0):
 
 
 class GroundTruthFeatureSensor(LeafSystem):
-    """Input: `true_pose` (x, y, theta). Output: `features`, the exact FeatureSet of `points_W` at that pose."""
+    """The exact FeatureSet of the world points `points_W` seen from the true pose (no rendering).
+
+    .. pydrake_system::
+
+        name: GroundTruthFeatureSensor
+        input_ports:
+        - true_pose
+        output_ports:
+        - features
+    """
 
     def __init__(self, camera: CameraConfig, points_W):
         super().__init__()

@@ -41,10 +41,20 @@ def body_twist(left_speed, right_speed, wheel_separation):
 class UnicyclePlant(LeafSystem):
     """Discrete Hilare kinematics: x' = v cos th, y' = v sin th, th' = w.
 
+    .. pydrake_system::
+
+        name: UnicyclePlant
+        input_ports:
+        - command
+        output_ports:
+        - pose
+        - twist
+        - wheel_rates
+
     State: (x, y, theta, wheel rate left, wheel rate right, slip left, slip right).
-    Input `command`: commanded (v, w). Outputs: `pose` (x, y, theta) with theta
-    unwrapped, `twist` (the true body (v, w) over the ground), and
-    `wheel_rates` (what ideal encoders read: the rim rates, blind to slip).
+    `command` is the commanded (v, w); `pose` is (x, y, theta) with theta
+    unwrapped, `twist` the true body (v, w) over the ground, and `wheel_rates`
+    what ideal encoders read: the rim rates, blind to slip.
     """
 
     def __init__(self, config: PlantConfig, seed: int, initial_pose, initial_twist=(0.0, 0.0)):
@@ -58,12 +68,13 @@ class UnicyclePlant(LeafSystem):
         self._state = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicDiscreteUpdateEvent(config.time_step, 0.0, self._update)
         self.pose_output = self.DeclareVectorOutputPort(
-            "pose", 3, lambda context, out: out.SetFromVector(context.get_discrete_state(0).value()[:3]),
+            "pose", 3, lambda context, out: out.SetFromVector(context.get_discrete_state(self._state).value()[:3]),
             prerequisites_of_calc={self.xd_ticket()})
         self.twist_output = self.DeclareVectorOutputPort(
             "twist", 2, self._calc_twist, prerequisites_of_calc={self.xd_ticket()})
         self.wheel_rates_output = self.DeclareVectorOutputPort(
-            "wheel_rates", 2, lambda context, out: out.SetFromVector(context.get_discrete_state(0).value()[3:5]),
+            "wheel_rates", 2,
+            lambda context, out: out.SetFromVector(context.get_discrete_state(self._state).value()[3:5]),
             prerequisites_of_calc={self.xd_ticket()})
 
     def _ground_twist(self, state):
@@ -72,12 +83,12 @@ class UnicyclePlant(LeafSystem):
         return body_twist(speeds[0], speeds[1], c.wheel_separation)
 
     def _calc_twist(self, context, out):
-        out.SetFromVector(self._ground_twist(context.get_discrete_state(0).value()))
+        out.SetFromVector(self._ground_twist(context.get_discrete_state(self._state).value()))
 
     def _update(self, context, discrete_state):
         c = self._config
         dt = c.time_step
-        state = context.get_discrete_state(0).value().copy()
+        state = context.get_discrete_state(self._state).value().copy()
         v_cmd, w_cmd = self.command_input.Eval(context)
         k = int(round(context.get_time() / dt))
         # Slip evolves as an exact discretisation of an Ornstein-Uhlenbeck process.
@@ -89,4 +100,4 @@ class UnicyclePlant(LeafSystem):
         state[3:5] = target + (state[3:5] - target) * math.exp(-dt / c.velocity_time_constant)
         v1, w1 = self._ground_twist(state)
         state[:3] = integrate_unicycle(state[:3], 0.5 * (v0 + v1), 0.5 * (w0 + w1), dt)
-        discrete_state.set_value(0, state)
+        discrete_state.set_value(self._state, state)

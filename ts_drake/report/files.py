@@ -59,7 +59,7 @@ def write_run_outputs(out_dir, result, scenario_yaml, plots=True):
         if plots:
             from ts_drake.report.plots import plot_tracking
             plot_tracking(result, staging / "tracking.png")
-            if "servo_steps" in result.extras:
+            if result.log.loop.method.controller == "servo":
                 from ts_drake.report.servo_plots import plot_features
                 plot_features(result, staging / "features.png")
         if result.replay_html is not None:

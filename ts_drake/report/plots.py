@@ -6,6 +6,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ts_drake.report.replay import replenishment_positions, shows_estimate  # noqa: E402
 from ts_drake.se2 import lateral_offsets  # noqa: E402
 from ts_drake.world.layout import walls  # noqa: E402
 
@@ -21,12 +22,13 @@ def plot_tracking(result, path):
         top.plot([w.x0, w.x1], [w.y0, w.y1], color="0.3", lw=4, solid_capstyle="butt")
     top.plot(desired[:, 0], desired[:, 1], "g-", lw=2, label="desired g*(t)")
     top.plot(actual[:, 0], actual[:, 1], "r--", lw=1.5, label="driven")
-    if m["method"] != "po" and result.estimate is not None:
+    if shows_estimate(result.log.loop.method) and result.estimate is not None:
         top.plot(result.estimate[:, 0], result.estimate[:, 1], "b:", lw=1.2, label=f"{m['method']} estimate")
     top.plot(*desired[0, :2], "ko", ms=6)
-    marks = [r.time for r in result.extras.get("replenishments", [])]
+    supervisor = result.log.loop.supervisor
+    marks = [r.time for r in supervisor.replenishments] if supervisor is not None else []
     if marks:
-        xy = result.extras["replenishment_xy"]
+        xy = replenishment_positions(result.log)
         top.plot(xy[:, 0], xy[:, 1], "c^", ms=6, mec="k", mew=0.5, label=f"replenishment ({len(marks)})")
     top.set_xlim(lo[0], hi[0])
     top.set_ylim(lo[1], hi[1])

@@ -6,6 +6,8 @@ from pydrake.geometry import Rgba, Sphere
 from pydrake.math import RigidTransform
 from pydrake.perception import PointCloud
 
+from ts_drake.sensors.camera import left_camera_pose, robot_pose_transform
+
 DESIRED_COLOUR = Rgba(0.1, 0.8, 0.1, 1.0)
 ACTUAL_COLOUR = Rgba(0.9, 0.1, 0.1, 1.0)
 ESTIMATE_COLOUR = Rgba(0.1, 0.3, 1.0, 1.0)
@@ -26,6 +28,39 @@ def _point_cloud(points_W):
     cloud = PointCloud(len(points_W))
     cloud.mutable_xyzs()[:] = np.asarray(points_W, np.float32).T
     return cloud
+
+
+def shows_estimate(method):
+    """Whether the method's pose estimate is drawn (not ground truth's, which lies on the driven path)."""
+    return method.pose_source != "ground_truth"
+
+
+def pools_in_world(log):
+    """[(start s, end s, pool points in the world N x 3)] of the feature pools used, for the replay."""
+    supervisor = log.loop.supervisor
+    if supervisor is None:
+        return []
+    X_RC = left_camera_pose(log.scenario.camera)
+    pools = supervisor.pools
+    starts = [p.time for p in pools]
+    ends = starts[1:] + [log.sim_time_s]
+    return [(t0, t1, (robot_pose_transform(p.pose) @ X_RC).multiply(p.p_C.T).T)
+            for t0, t1, p in zip(starts, ends, pools)]
+
+
+def replenishment_positions(log):
+    """Where the robot was at each replenishment (N x 2)."""
+    supervisor = log.loop.supervisor
+    return log.positions_at([r.time for r in supervisor.replenishments] if supervisor is not None else [])
+
+
+def make_replay(meshcat, log):
+    """The replay of a simulation recorded into `meshcat`, as self-contained HTML."""
+    loop = log.loop
+    cloud = loop.slam.map_points_in_world() if loop.slam is not None else None
+    estimate = log.estimate if shows_estimate(loop.method) else None
+    return finish_replay(meshcat, loop.meshcat_visualizer, log.trajectory, log.actual, estimate, cloud,
+                         pools_in_world(log), replenishment_positions(log))
 
 
 def finish_replay(meshcat, visualizer, trajectory, actual_poses, estimate_poses=None, map_points_W=None,

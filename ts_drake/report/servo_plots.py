@@ -19,11 +19,11 @@ def feature_paths(steps, count=25):
 
 
 def plot_features(result, path, width=640, height=480):
-    steps = result.extras["servo_steps"]
+    steps = result.log.loop.controller.steps
     m = result.metrics
     fig, (image, counts) = plt.subplots(1, 2, figsize=(13, 4.8), gridspec_kw={"width_ratios": [1.25, 1]})
     colours = plt.cm.tab20(np.linspace(0, 1, 20))
-    for k, (fid, (_, uv, uv_d)) in enumerate(feature_paths(steps).items()):
+    for k, (_, uv, uv_d) in enumerate(feature_paths(steps).values()):
         c = colours[k % 20]
         image.plot(uv_d[:, 0], uv_d[:, 1], "--", color=c, lw=1.0)
         image.plot(uv[:, 0], uv[:, 1], "-", color=c, lw=1.4)

@@ -3,9 +3,19 @@
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.geometry import (ClippingRange, ColorRenderCamera, DepthRange, DepthRenderCamera, LightParameter,
-                              MakeRenderEngineGl, MakeRenderEngineVtk, RenderCameraCore, RenderEngineGlParams,
-                              RenderEngineVtkParams, Rgba)
+from pydrake.geometry import (
+    ClippingRange,
+    ColorRenderCamera,
+    DepthRange,
+    DepthRenderCamera,
+    LightParameter,
+    MakeRenderEngineGl,
+    MakeRenderEngineVtk,
+    RenderCameraCore,
+    RenderEngineGlParams,
+    RenderEngineVtkParams,
+    Rgba,
+)
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.sensors import CameraInfo, RgbdSensor
 

@@ -8,6 +8,9 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageDepth32F, ImageRgba8U
 
+from ts_drake import noise
+
+
 @dataclass(frozen=True)
 class CameraFrame:
     """One synchronised capture. Arrays are read-only; `index` -1 means no frame yet."""
@@ -22,7 +25,9 @@ class CameraFrame:
         # Immutable: Drake copies abstract state on every update, and images are large.
         return self
 
+
 EMPTY_FRAME = CameraFrame(-1, -np.inf, np.zeros((0, 0, 3), np.uint8))
+
 
 def add_pixel_noise(image, sigma, rng):
     """Adds Gaussian noise of `sigma` grey levels, clipped to uint8."""
@@ -31,9 +36,11 @@ def add_pixel_noise(image, sigma, rng):
     noisy = image.astype(np.float32) + rng.normal(0.0, sigma, image.shape).astype(np.float32)
     return np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
 
+
 def _readonly(array):
     array.setflags(write=False)
     return array
+
 
 def declare_image_inputs(system, mode):
     """Declares `left_image` and `right_image` (stereo) or `depth_image` (rgbd) on `system`."""
@@ -42,10 +49,11 @@ def declare_image_inputs(system, mode):
         return left, system.DeclareAbstractInputPort("right_image", AbstractValue.Make(ImageRgba8U())), None
     return left, None, system.DeclareAbstractInputPort("depth_image", AbstractValue.Make(ImageDepth32F()))
 
+
 def capture_frame(context, left_input, right_input, depth_input, rate_hz, pixel_noise_std, seed):
     """Evaluates the image inputs once (this renders them) into a CameraFrame; returns (frame, seconds)."""
     k = int(round(context.get_time() * rate_hz))
-    rng = np.random.default_rng([seed, 0xCA3E, k])
+    rng = noise.generator(seed, noise.PIXEL_NOISE, k)
     start = time.perf_counter()
     left = np.array(left_input.Eval(context).data[:, :, :3])
     right = depth = None
@@ -60,12 +68,30 @@ def capture_frame(context, left_input, right_input, depth_input, rate_hz, pixel_
     frame = CameraFrame(k, context.get_time(), left, right, None if depth is None else _readonly(depth))
     return frame, seconds
 
+def render_metrics(render_seconds):
+    """The render figures of metrics.json from the wall seconds of each frame's image evaluation."""
+    if not render_seconds:
+        return {}
+    return {"render_ms_median": 1e3 * float(np.median(render_seconds)), "frames": len(render_seconds),
+            "render_s_total": float(np.sum(render_seconds))}
+
+
 class CameraFrameGrabber(LeafSystem):
     """At `rate_hz`, evaluates the image inputs (which renders them) and stores a CameraFrame.
 
-    Inputs: `left_image` (RGBA8), and `right_image` (stereo) or `depth_image`
-    (rgbd). Output: `frame`, the latest CameraFrame. `render_seconds` records the
-    wall time of each capture (rendering happens inside the evaluation).
+    .. pydrake_system::
+
+        name: CameraFrameGrabber
+        input_ports:
+        - left_image
+        - right_image (stereo)
+        - depth_image (rgbd)
+        output_ports:
+        - frame
+
+    The images are RGBA8 (depth: 32F); `frame` is the latest CameraFrame.
+    `render_seconds` records the wall time of each capture (rendering happens
+    inside the evaluation), for metrics (not state).
     """
 
     def __init__(self, rate_hz, mode, pixel_noise_std, seed):
@@ -76,12 +102,15 @@ class CameraFrameGrabber(LeafSystem):
         self._seed = seed
         self.render_seconds = []
         self.left_input, self.right_input, self.depth_input = declare_image_inputs(self, mode)
-        index = self.DeclareAbstractState(AbstractValue.Make(EMPTY_FRAME))
+        self._frame = self.DeclareAbstractState(AbstractValue.Make(EMPTY_FRAME))
         self.DeclarePeriodicUnrestrictedUpdateEvent(1.0 / rate_hz, 0.0, self._capture)
-        self.frame_output = self.DeclareStateOutputPort("frame", index)
+        self.frame_output = self.DeclareStateOutputPort("frame", self._frame)
+
+    def metrics(self, log):
+        return render_metrics(self.render_seconds)
 
     def _capture(self, context, state):
         frame, seconds = capture_frame(context, self.left_input, self.right_input, self.depth_input, self._rate_hz,
                                        self._pixel_noise_std, self._seed)
         self.render_seconds.append(seconds)
-        state.get_mutable_abstract_state(0).set_value(frame)
+        state.get_mutable_abstract_state(self._frame).set_value(frame)

@@ -3,7 +3,7 @@
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 from ts_drake.noise import SeededNoise
 from ts_drake.plant.unicycle import body_twist
@@ -33,7 +33,16 @@ class OdometryConfig:
 
 
 class GroundTruthPoseSensor(LeafSystem):
-    """Samples the true pose at `rate_hz` with additive Gaussian noise; holds it between samples."""
+    """Samples the true pose at `rate_hz` with additive Gaussian noise; holds it between samples.
+
+    .. pydrake_system::
+
+        name: GroundTruthPoseSensor
+        input_ports:
+        - true_pose
+        output_ports:
+        - pose
+    """
 
     def __init__(self, config: GroundTruthPoseConfig, seed: int):
         super().__init__()
@@ -41,14 +50,14 @@ class GroundTruthPoseSensor(LeafSystem):
         self._noise = SeededNoise(seed, "pose_sensor", 3)
         self._sigma = np.array([config.position_noise_m, config.position_noise_m, config.yaw_noise_rad])
         self.true_pose_input = self.DeclareVectorInputPort("true_pose", 3)
-        state = self.DeclareDiscreteState(3)
+        self._pose = self.DeclareDiscreteState(3)
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / config.rate_hz, 0.0, self._update)
-        self.pose_output = self.DeclareStateOutputPort("pose", state)
+        self.pose_output = self.DeclareStateOutputPort("pose", self._pose)
 
     def _update(self, context, discrete_state):
         k = int(round(context.get_time() * self._config.rate_hz))
-        discrete_state.set_value(0, self.true_pose_input.Eval(context) + self._sigma * self._noise.at(k))
+        discrete_state.set_value(self._pose, self.true_pose_input.Eval(context) + self._sigma * self._noise.at(k))
 
 
 class WheelOdometry(LeafSystem):
@@ -57,6 +66,17 @@ class WheelOdometry(LeafSystem):
     It integrates (v, w) from the `wheel_rates` input with the geometry it
     believes in; wheel slip and the calibration errors make it drift, as a real
     robot's odometry does. It starts at the true initial pose.
+
+    .. pydrake_system::
+
+        name: WheelOdometry
+        input_ports:
+        - wheel_rates
+        - true_pose
+        output_ports:
+        - pose
+
+    `true_pose` is read once, at initialisation.
     """
 
     def __init__(self, config: OdometryConfig, wheel_separation, wheel_radius, seed: int):
@@ -68,16 +88,16 @@ class WheelOdometry(LeafSystem):
         self._separation = wheel_separation * (1.0 + config.wheel_separation_error * calibration[2])
         self.wheel_rates_input = self.DeclareVectorInputPort("wheel_rates", 2)
         self.true_pose_input = self.DeclareVectorInputPort("true_pose", 3)
-        state = self.DeclareDiscreteState(3)
+        self._pose = self.DeclareDiscreteState(3)
         self.DeclareInitializationDiscreteUpdateEvent(
-            lambda context, xd: xd.set_value(0, self.true_pose_input.Eval(context)))
+            lambda context, xd: xd.set_value(self._pose, self.true_pose_input.Eval(context)))
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / config.rate_hz, 0.0, self._update)
-        self.pose_output = self.DeclareStateOutputPort("pose", state)
+        self.pose_output = self.DeclareStateOutputPort("pose", self._pose)
 
     def _update(self, context, discrete_state):
         k = int(round(context.get_time() * self._config.rate_hz))
         rates = self.wheel_rates_input.Eval(context) + self._config.encoder_noise * self._noise.at(k)
         speeds = self._radii * rates
         v, w = body_twist(speeds[0], speeds[1], self._separation)
-        pose = context.get_discrete_state(0).value()
-        discrete_state.set_value(0, integrate_unicycle(pose, v, w, 1.0 / self._config.rate_hz))
+        pose = context.get_discrete_state(self._pose).value()
+        discrete_state.set_value(self._pose, integrate_unicycle(pose, v, w, 1.0 / self._config.rate_hz))

@@ -8,10 +8,10 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from ts_drake.features.feature_set import empty_features
-from ts_drake.sensors.camera import CameraConfig, intrinsic_matrix, left_camera_pose
+from ts_drake.feature_set import empty_features
 from ts_drake.servo.generator import NO_DESIRED_FEATURES
-from ts_drake.servo.law import trajectory_servoing_law
+from ts_drake.servo.law import ServoLaw, trajectory_servoing_law
+from ts_drake.servo.metrics import servo_metrics
 from ts_drake.trajectory.templates import TEMPLATES
 
 
@@ -52,40 +52,49 @@ class ServoStep:
     ids: np.ndarray  # matched feature ids (int32)
     uv: np.ndarray  # their tracked pixels (N x 2, float32)
     uv_desired: np.ndarray  # their desired pixels (N x 2, float32)
-    w: float
 
 
 class TrajectoryServoController(LeafSystem):
-    """Inputs: `features` S (FeatureSet), `desired_features` S* (DesiredFeatures), `desired_twist` (v*, w*).
-    Outputs: `command` (v, w) and `servo_status` (matched features, time of the last step that servoed).
+    """The TS law (eq. 13) at `rate_hz`, offset to when the feature source publishes.
 
-    Acts at `rate_hz`, offset to when the feature source publishes. `steps`
-    records every step (diagnostics, not state).
+    .. pydrake_system::
+
+        name: TrajectoryServoController
+        input_ports:
+        - features
+        - desired_features
+        - desired_twist
+        output_ports:
+        - command
+        - servo_status
+
+    `features` is S (FeatureSet), `desired_features` S* (DesiredFeatures) and
+    `desired_twist` (v*, w*); `command` is the held (v, w) and `servo_status`
+    (matched features, time of the last step that servoed). `steps` records
+    every step (diagnostics, not state).
     """
 
-    def __init__(self, config: ServoConfig, gain, camera: CameraConfig, rate_hz, offset=0.0,
-                 initial_command=(0.0, 0.0)):
+    def __init__(self, law: ServoLaw, rate_hz, offset=0.0, initial_command=(0.0, 0.0)):
         super().__init__()
-        self._config, self._gain = config, gain
-        self._K, self._X_RC = intrinsic_matrix(camera), left_camera_pose(camera)
+        self.law = law
         self.steps = []
         self.features_input = self.DeclareAbstractInputPort("features", AbstractValue.Make(empty_features()))
         self.desired_features_input = self.DeclareAbstractInputPort(
             "desired_features", AbstractValue.Make(NO_DESIRED_FEATURES))
         self.desired_twist_input = self.DeclareVectorInputPort("desired_twist", 2)
-        command = self.DeclareDiscreteState(BasicVector(np.asarray(initial_command, float)))
+        self._command = self.DeclareDiscreteState(BasicVector(np.asarray(initial_command, float)))
         self._status = self.DeclareDiscreteState(BasicVector([0.0, 0.0]))
         self.DeclareInitializationUnrestrictedUpdateEvent(self._reset)
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate_hz, offset, self._update)
-        self.command_output = self.DeclareStateOutputPort("command", command)
+        self.command_output = self.DeclareStateOutputPort("command", self._command)
         self.status_output = self.DeclareStateOutputPort("servo_status", self._status)
-
-    @property
-    def gain(self):
-        return self._gain
 
     def last_servo_time(self, context):
         return context.get_discrete_state(self._status).get_value()[1]
+
+    def metrics(self, log):
+        return {"servo_gain": self.law.gain,
+                **servo_metrics(self.steps, self.law.min_features, log.times, log.actual)}
 
     def _reset(self, context, state):
         self.steps.clear()
@@ -93,19 +102,15 @@ class TrajectoryServoController(LeafSystem):
     def _update(self, context, discrete_state):
         tracked = self.features_input.Eval(context)
         desired = self.desired_features_input.Eval(context)
-        v_d, w_d = self.desired_twist_input.Eval(context)
         start = time.perf_counter()
-        command = trajectory_servoing_law(tracked.ids, tracked.uv, tracked.depth, desired.ids, desired.uv,
-                                          desired.depth, v_d, w_d, self._K, self._X_RC, self._gain,
-                                          self._config.feedforward, self._config.min_features)
+        command = trajectory_servoing_law(tracked, desired, self.desired_twist_input.Eval(context), self.law)
         seconds = time.perf_counter() - start
         t = context.get_time()
+        rows, rows_desired = command.match.tracked, command.match.desired
         # Compact copies (int32 ids, float32 pixels): a step a frame adds up along a long run.
         self.steps.append(ServoStep(t, desired.pool, command.matched, command.fallback, seconds,
-                                    tracked.ids[command.tracked_index].astype(np.int32),
-                                    tracked.uv[command.tracked_index].astype(np.float32),
-                                    desired.uv[command.desired_index].astype(np.float32), command.w))
-        discrete_state.set_value(0, [command.v, command.w])
+                                    tracked.ids[rows].astype(np.int32), tracked.uv[rows].astype(np.float32),
+                                    desired.uv[rows_desired].astype(np.float32)))
+        discrete_state.set_value(self._command, [command.v, command.w])
         last = self.last_servo_time(context)
-        discrete_state.set_value(1, [command.matched, last if command.fallback else t])
-
+        discrete_state.set_value(self._status, [command.matched, last if command.fallback else t])

@@ -13,7 +13,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from ts_drake.features.feature_set import FeatureSet
+from ts_drake.feature_set import FeatureSet
 from ts_drake.sensors.camera import CameraConfig, left_camera_pose
 from ts_drake.servo.feature_trajectory import desired_features
 
@@ -61,8 +61,19 @@ def desired_feature_set(pool: FeaturePool, trajectory, t, X_RC, camera: CameraCo
 
 
 class FeatureTrajectoryGenerator(LeafSystem):
-    """Input: `pool` (FeaturePool). Output: `desired_features` (DesiredFeatures) S*(t) of the pool at the
-    simulation time, along the desired trajectory. Stateless: the pool comes from the supervisor."""
+    """S*(t) of the current pool at the simulation time, along the desired trajectory (eq. 6).
+
+    .. pydrake_system::
+
+        name: FeatureTrajectoryGenerator
+        input_ports:
+        - pool
+        output_ports:
+        - desired_features
+
+    `pool` is a FeaturePool, `desired_features` DesiredFeatures. Stateless:
+    the pool comes from the supervisor.
+    """
 
     def __init__(self, trajectory, camera: CameraConfig):
         super().__init__()

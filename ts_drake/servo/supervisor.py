@@ -1,6 +1,6 @@
 """ReplenishmentSupervisor: the outer loop that keeps trajectory servoing supplied with features (eq. 16).
 
-On each published feature set it counts nF = |ids(S) ∩ ids(S*)|, the tracked
+On each published feature set (the rule is the plain function `decide`) it counts nF = |ids(S) ∩ ids(S*)|, the tracked
 features that the current pool still predicts. The first published set becomes
 the first pool. When nF <= tau, or when the segment has lasted its horizon, the
 segment ends: the supervisor queries the pose believed at the current image
@@ -23,14 +23,15 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from ts_drake.features.feature_set import empty_features
+from ts_drake.feature_set import empty_features
 from ts_drake.servo.generator import NO_DESIRED_FEATURES, NO_POOL, pool_from
+from ts_drake.servo.matching import match
 
 
 @dataclass
 class ReplenishmentConfig:
-    # Replenish at all; false: the first pool serves the whole run (the issue-4 TS, and VS+, which
-    # has no pose to replenish with).
+    # Replenish at all; false: the first pool serves the whole run (as for VS+, which has no pose
+    # to replenish with).
     enabled: bool = True
     # tau: a segment ends when the tracked features its pool predicts fall to this count (paper: 10).
     threshold: int = 10
@@ -46,13 +47,51 @@ class Replenishment:
     pose: np.ndarray  # the pose queried for the new pool
 
 
-class ReplenishmentSupervisor(LeafSystem):
-    """Inputs: `features` (FeatureSet S), `pose` (the pose believed at those features' image) and
-    `desired_features` (S* of the current pool, from the generator). Output: `pool` (FeaturePool).
+@dataclass(frozen=True)
+class Decision:
+    """What the supervisor does with one published feature set."""
 
-    Acts at `rate_hz`, offset to when the feature source publishes. `pools`,
-    `replenishments` and `checks` (time, nF) record what it did (diagnostics,
-    not state).
+    action: str  # "wait": nothing usable published; "first": take the first pool; "keep"; "replenish"
+    matched: int | None = None  # nF = |ids(S) ∩ ids(S*)|, when the pool was checked
+    reason: str = ""  # of a replenishment: "threshold" (nF <= tau) or "horizon" (the segment's time is up)
+
+
+def decide(features, pool, desired, config: ReplenishmentConfig):
+    """The outer loop's rule (eq. 16) for the feature set S (`features`), the current `pool` and its S*
+    (`desired`). A replenishment needs more than tau features in S; without them it is tried again on the
+    next image."""
+    if features.frame < 0 or not features.tracking or len(features) == 0:
+        return Decision("wait")
+    if pool.index < 0:
+        return Decision("first")
+    if not config.enabled:
+        return Decision("keep")
+    matched = len(match(features, desired))
+    tau, horizon = config.threshold, config.horizon_s
+    short = matched <= tau
+    expired = horizon is not None and features.time - pool.time >= horizon - 1e-9
+    if (short or expired) and len(features) > tau:
+        return Decision("replenish", matched, "threshold" if short else "horizon")
+    return Decision("keep", matched)
+
+
+class ReplenishmentSupervisor(LeafSystem):
+    """Applies `decide` on each published feature set, at `rate_hz` offset to when the source publishes.
+
+    .. pydrake_system::
+
+        name: ReplenishmentSupervisor
+        input_ports:
+        - features
+        - pose
+        - desired_features
+        output_ports:
+        - pool
+
+    `features` is S (FeatureSet), `pose` the pose believed at those features'
+    image, `desired_features` S* of the current pool (from the generator);
+    `pool` is the current FeaturePool. `pools`, `replenishments` and `checks`
+    (time, nF) record what it did (diagnostics, not state).
     """
 
     def __init__(self, config: ReplenishmentConfig, rate_hz, offset=0.0):
@@ -71,34 +110,33 @@ class ReplenishmentSupervisor(LeafSystem):
     def pool(self, context):
         return context.get_abstract_state(self._pool).get_value()
 
+    def metrics(self, log):
+        count, length = len(self.replenishments), log.trajectory.length
+        # Trajectory servoing queries the pose only to replenish.
+        return {"pools": len(self.pools), "replenishments": count, "replenishments_per_m": count / length,
+                "pose_queries_per_m": count / length}
+
     def _reset(self, context, state):
         self.pools.clear()
         self.replenishments.clear()
         self.checks.clear()
-        state.get_mutable_abstract_state(0).set_value(NO_POOL)
+        state.get_mutable_abstract_state(self._pool).set_value(NO_POOL)
 
     def _take(self, state, features, pose, index):
         pool = pool_from(features, pose, index)
         self.pools.append(pool)
-        state.get_mutable_abstract_state(0).set_value(pool)
+        state.get_mutable_abstract_state(self._pool).set_value(pool)
 
     def _update(self, context, state):
         features = self.features_input.Eval(context)
-        if features.frame < 0 or not features.tracking or len(features) == 0:
-            return  # nothing published yet, or the source is lost: keep the pool
         pool = self.pool(context)
-        if pool.index < 0:
-            self._take(state, features, self.pose_input.Eval(context), 0)
-            return
-        if not self._config.enabled:
-            return
+        decision = decide(features, pool, self.desired_features_input.Eval(context), self._config)
         t = context.get_time()
-        matched = len(np.intersect1d(features.ids, self.desired_features_input.Eval(context).ids))
-        self.checks.append((t, matched))
-        horizon = self._config.horizon_s
-        expired = horizon is not None and features.time - pool.time >= horizon - 1e-9
-        if (matched <= self._config.threshold or expired) and len(features) > self._config.threshold:
+        if decision.matched is not None:
+            self.checks.append((t, decision.matched))
+        if decision.action == "first":
+            self._take(state, features, self.pose_input.Eval(context), 0)
+        elif decision.action == "replenish":
             pose = self.pose_input.Eval(context).copy()
-            self.replenishments.append(Replenishment(t, matched, "threshold" if matched <= self._config.threshold
-                                                     else "horizon", pose))
+            self.replenishments.append(Replenishment(t, decision.matched, decision.reason, pose))
             self._take(state, features, pose, pool.index + 1)

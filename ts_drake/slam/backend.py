@@ -4,8 +4,9 @@ The graph holds the window's keyframe poses X(k) and the map points L(j) they
 observe, joined by stereo reprojection factors with a Huber loss; the oldest
 keyframe of the window, and the older keyframes that also observe its points,
 are held by tight priors (stereo fixes the scale, so one pose fixes the gauge;
-the older ones keep the window consistent with the rest of the map). Levenberg-Marquardt solves it; afterwards, observations
-whose stereo reprojection error exceeds the 95 % chi-square bound are dropped.
+the older ones keep the window consistent with the rest of the map).
+Levenberg-Marquardt solves it; afterwards, observations whose stereo
+reprojection error exceeds the 95 % chi-square bound are dropped.
 """
 
 from dataclasses import dataclass

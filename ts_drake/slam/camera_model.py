@@ -1,8 +1,12 @@
-"""The rectified stereo rig seen by the SLAM estimator (OpenCV pixel convention)."""
+"""The rectified stereo rig seen by the SLAM estimator (OpenCV pixel convention), made from the
+scenario's camera, and the grey images it takes."""
 
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
+
+from ts_drake.sensors.camera import CameraConfig, camera_info
 
 
 @dataclass(frozen=True)
@@ -45,3 +49,25 @@ class StereoRig:
 
     def in_image(self, u, v, margin=0.0):
         return (u >= margin) & (u < self.width - margin) & (v >= margin) & (v < self.height - margin)
+
+
+def stereo_rig(camera: CameraConfig):
+    """The estimator's camera model of the scenario's camera."""
+    info = camera_info(camera)
+    return StereoRig.from_drake(info.focal_x(), info.focal_y(), info.center_x(), info.center_y(), camera.baseline,
+                                camera.width, camera.height)
+
+
+def gray_image(image, name, rig):
+    if image is None:
+        raise ValueError(f"{name} image is missing")
+    image = np.asarray(image)
+    if image.dtype != np.uint8:
+        raise ValueError(f"{name} image has type {image.dtype}, expected uint8")
+    if image.ndim == 3 and image.shape[2] in (3, 4):
+        image = cv2.cvtColor(image[..., :3], cv2.COLOR_RGB2GRAY)
+    if image.ndim != 2:
+        raise ValueError(f"{name} image has shape {image.shape}, expected H x W or H x W x 3")
+    if image.shape != (rig.height, rig.width):
+        raise ValueError(f"{name} image is {image.shape[1]}x{image.shape[0]}, expected {rig.width}x{rig.height}")
+    return image

@@ -17,11 +17,19 @@ import gtsam
 import numpy as np
 
 from ts_drake.slam.backend import CHI2_STEREO_95, BackEndConfig, local_bundle_adjustment
-from ts_drake.slam.camera_model import StereoRig
+from ts_drake.slam.camera_model import StereoRig, gray_image
 from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
 from ts_drake.slam.map import Keyframe, SlamMap
-from ts_drake.slam.tracking import (estimate_pose, feature_tree, from_rvec_tvec, invert, match_by_projection,
-                                    project_into, refine_pose_stereo, transform)
+from ts_drake.slam.tracking import (
+    estimate_pose,
+    feature_tree,
+    from_rvec_tvec,
+    invert,
+    match_by_projection,
+    project_into,
+    refine_pose_stereo,
+    transform,
+)
 
 
 @dataclass
@@ -78,21 +86,6 @@ class SlamResult:
 
     def __deepcopy__(self, memo):
         return self  # immutable; Drake copies abstract state on every update
-
-
-def gray_image(image, name, rig):
-    if image is None:
-        raise ValueError(f"{name} image is missing")
-    image = np.asarray(image)
-    if image.dtype != np.uint8:
-        raise ValueError(f"{name} image has type {image.dtype}, expected uint8")
-    if image.ndim == 3 and image.shape[2] in (3, 4):
-        image = cv2.cvtColor(image[..., :3], cv2.COLOR_RGB2GRAY)
-    if image.ndim != 2:
-        raise ValueError(f"{name} image has shape {image.shape}, expected H x W or H x W x 3")
-    if image.shape != (rig.height, rig.width):
-        raise ValueError(f"{name} image is {image.shape[1]}x{image.shape[0]}, expected {rig.width}x{rig.height}")
-    return image
 
 
 class StereoSlam:
@@ -185,7 +178,6 @@ class StereoSlam:
         points.visible[points.alive_ids[visible]] += 1
         points.found[pids] += 1
         points.tracked_frames[pids] += 1
-        points.last_seen[pids] = frame
 
         if self._needs_keyframe(frame, len(pids)):
             tb = time.perf_counter()
@@ -290,7 +282,7 @@ class StereoSlam:
         n_new = max(n_close, self.config.keyframe_target_points - len(tracked_fi))
         new_fi = np.sort(candidates[:n_new])
         p_C = self.rig.backproject(features.uv[new_fi, 0], features.uv[new_fi, 1], features.depth[new_fi])
-        new_ids = points.add(transform(T, p_C), features.descriptors[new_fi], frame, index)
+        new_ids = points.add(transform(T, p_C), features.descriptors[new_fi], index)
         fi = np.concatenate([tracked_fi, new_fi]).astype(int)
         ids = np.concatenate([tracked_ids, new_ids]).astype(int)
         slam_map.add_keyframe(Keyframe(index, frame, T.copy(), ids, features.uv[fi, 0].copy(),

@@ -30,9 +30,7 @@ class MapPoints:
         self.position = np.zeros((capacity, 3))  # in the map frame
         self.descriptor = np.zeros((capacity, 32), np.uint8)
         self.alive = np.zeros(capacity, bool)
-        self.first_frame = np.zeros(capacity, np.int64)
         self.first_keyframe = np.zeros(capacity, np.int64)
-        self.last_seen = np.zeros(capacity, np.int64)  # last frame it was tracked in
         self.visible = np.zeros(capacity, np.int64)  # frames it was predicted in view
         self.found = np.zeros(capacity, np.int64)  # frames it was tracked in
         self.observations = np.zeros(capacity, np.int64)  # keyframes observing it
@@ -43,14 +41,14 @@ class MapPoints:
         if needed <= capacity:
             return
         new = max(needed, 2 * capacity)
-        for name in ("position", "descriptor", "alive", "first_frame", "first_keyframe", "last_seen", "visible",
-                     "found", "observations", "tracked_frames"):
+        for name in ("position", "descriptor", "alive", "first_keyframe", "visible", "found", "observations",
+                     "tracked_frames"):
             old = getattr(self, name)
             grown = np.zeros((new, *old.shape[1:]), old.dtype)
             grown[:capacity] = old
             setattr(self, name, grown)
 
-    def add(self, positions, descriptors, frame, keyframe):
+    def add(self, positions, descriptors, keyframe):
         """Creates points; returns their ids."""
         n = len(positions)
         self._grow(self.count + n)
@@ -58,9 +56,7 @@ class MapPoints:
         self.position[ids] = positions
         self.descriptor[ids] = descriptors
         self.alive[ids] = True
-        self.first_frame[ids] = frame
         self.first_keyframe[ids] = keyframe
-        self.last_seen[ids] = frame
         self.visible[ids] = 1
         self.found[ids] = 1
         self.observations[ids] = 1

@@ -11,10 +11,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
-from ts_drake.features.feature_set import FeatureSet, Published
-from ts_drake.features.image_source import ImageFeatureSource
-from ts_drake.sensors.camera import CameraConfig, camera_info, left_camera_pose, robot_pose_transform
-from ts_drake.slam.camera_model import StereoRig
+from ts_drake.feature_set import FeatureSet, Published
+from ts_drake.sensors.camera import CameraConfig, left_camera_pose, robot_pose_transform
+from ts_drake.sensors.image_source import ImageFeatureSource
+from ts_drake.slam.camera_model import stereo_rig
 from ts_drake.slam.estimator import SlamConfig, StereoSlam
 
 
@@ -44,16 +44,19 @@ def planar(X):
     return np.array([X.translation()[0], X.translation()[1], np.arctan2(R[1, 0], R[0, 0])])
 
 
-def stereo_rig(camera: CameraConfig):
-    """The estimator's camera model of the scenario's camera."""
-    info = camera_info(camera)
-    return StereoRig.from_drake(info.focal_x(), info.focal_y(), info.center_x(), info.center_y(), camera.baseline,
-                                camera.width, camera.height)
-
-
 class SlamEstimatorSystem(ImageFeatureSource):
-    """Inputs: `left_image` and `right_image` (stereo) or `depth_image` (rgbd).
-    Outputs: `pose_estimate` (x, y, theta) of the robot in the world and `features` (FeatureSet).
+    """The stereo (or RGB-D) SLAM as an image feature source: tracked map points and the pose estimate.
+
+    .. pydrake_system::
+
+        name: SlamEstimatorSystem
+        input_ports:
+        - left_image
+        - right_image (stereo)
+        - depth_image (rgbd)
+        output_ports:
+        - pose_estimate
+        - features
 
     The map frame M is the left camera at the first tracked image; its place in
     the world is fixed from the robot's start pose (the robot knows where it
@@ -74,6 +77,10 @@ class SlamEstimatorSystem(ImageFeatureSource):
             return np.zeros((0, 3))
         points = self.estimator.map.points
         return self._X_WM.multiply(points.position[points.alive_ids].T).T
+
+    def metrics(self, log):
+        slam = slam_metrics(self, log.times, log.actual, log.trajectory.length) if self.estimates else {}
+        return {**slam, **super().metrics(log)}
 
     def reset_source(self):
         self.estimator.reset()

@@ -1,11 +1,33 @@
-"""The desired trajectory g*(t), v*(t), w*(t) in the world frame."""
+"""The desired trajectory g*(t), v*(t), w*(t) in the world frame, from a scenario's `trajectory` section."""
+
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.trajectories import PiecewisePolynomial
 
 from ts_drake import se2
-from ts_drake.trajectory.near_identity import simulate_near_identity
+from ts_drake.trajectory.near_identity import NearIdentityConfig, simulate_near_identity
 from ts_drake.trajectory.spline import HermitePath
+from ts_drake.trajectory.templates import TEMPLATES
+
+
+@dataclass
+class TrajectoryConfig:
+    # Template name (SS, SWT, SST, STS, STT, LRU, LLU, LST, LZZ), or "custom" to use `waypoints`.
+    name: str = "SS"
+    # Custom path: [[x m, y m, yaw deg], ...] in the start frame; only with name "custom".
+    waypoints: list[list[float]] = field(default_factory=list)
+    # Pose of the start frame in the world [x m, y m, yaw deg]; empty: the template's default
+    # (custom paths: the SS start, in the corridor).
+    start_pose: list[float] = field(default_factory=list)
+    # Speed of the carrot along the path [m/s] (paper: 0.3).
+    speed: float = 0.3
+    # Sample period of the generated g*(t), v*(t), w*(t) [s]. The paper samples at 0.1 s;
+    # 0.01 s keeps the interpolated pose and twist consistent (S*(t) from g*(t) and eq. 12
+    # integrated with (v*, w*) then agree to well under 0.1 px).
+    sample_period: float = 0.01
+    # The near-identity tracker that makes the path a feasible trajectory.
+    near_identity: NearIdentityConfig = field(default_factory=NearIdentityConfig)
 
 
 class DesiredTrajectory:
@@ -69,3 +91,11 @@ def make_desired_trajectory(waypoints_deg, start_pose_deg, speed, near_identity,
     world[:, 2] = poses[:, 2] + origin[2]
     path_world = path.points @ rotation.T + origin[:2]
     return DesiredTrajectory(times, world, v, w, path_world)
+
+
+def make_trajectory(config: TrajectoryConfig):
+    """The desired trajectory g*(t), v*(t), w*(t) in the world of a scenario's `trajectory` section."""
+    template = TEMPLATES.get(config.name, TEMPLATES["SS"])
+    waypoints = config.waypoints if config.name == "custom" else template.waypoints
+    start = config.start_pose or template.start_pose
+    return make_desired_trajectory(waypoints, start, config.speed, config.near_identity, config.sample_period)

@@ -6,7 +6,15 @@ from ts_drake.trajectory.desired import DesiredTrajectory
 
 
 class TrajectorySource(LeafSystem):
-    """Outputs `desired_pose` g*(t) = (x, y, theta) and `desired_twist` (v*(t), w*(t))."""
+    """The desired trajectory at the simulation time: g*(t) = (x, y, theta) and (v*(t), w*(t)).
+
+    .. pydrake_system::
+
+        name: TrajectorySource
+        output_ports:
+        - desired_pose
+        - desired_twist
+    """
 
     def __init__(self, trajectory: DesiredTrajectory):
         super().__init__()

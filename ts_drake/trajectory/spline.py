@@ -36,11 +36,3 @@ class HermitePath:
         s = np.clip(s, 0.0, self.length)
         return np.stack([np.interp(s, self.arc_length, self.points[:, 0]),
                          np.interp(s, self.arc_length, self.points[:, 1])], axis=-1)
-
-    def distance_to(self, xy):
-        """Distance from each point (N x 2) to the nearest sample of the path."""
-        xy = np.atleast_2d(xy)
-        out = np.empty(len(xy))
-        for i, p in enumerate(xy):
-            out[i] = np.sqrt(np.min(np.sum((self.points - p) ** 2, axis=1)))
-        return out

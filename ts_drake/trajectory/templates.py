@@ -1,7 +1,7 @@
 """The paper's nine template paths, as waypoints in each template's start frame.
 
 Waypoints are (x m, y m, yaw deg) with x forward and y left of the start pose,
-shaped after the paper's Figs. 5 and 9 (../shared/reference/); where the
+shaped after the paper's Figs. 5 and 9 (docs/method.md); where the
 authors' files give waypoints (SS, STS, STT) those are used. Each template has a
 default start pose in the `corridors` world (x m, y m, yaw deg) at which the
 whole path keeps at least 0.5 m from every wall.

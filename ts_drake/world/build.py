@@ -10,6 +10,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from ts_drake import noise
 from ts_drake.world import layout, textures
 
 PANEL_SIZE = 2.5  # metres of wall or floor covered by one texture
@@ -92,7 +93,7 @@ def write_world(folder, seed=0):
     """Generates the `corridors` world into `folder`; returns the SDF path."""
     folder = Path(folder)
     (folder / "textures").mkdir(parents=True, exist_ok=True)
-    rng = np.random.default_rng([3, seed])
+    rng = noise.generator(noise.WORLD_LAYOUT, seed)
     materials = []
     for prefix, count, make in (("wall", WALL_TEXTURES, textures.wall_texture),
                                 ("floor", FLOOR_TEXTURES, textures.floor_texture),

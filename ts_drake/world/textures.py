@@ -10,6 +10,8 @@ that the lit images are neither black nor saturated.
 import cv2
 import numpy as np
 
+from ts_drake import noise
+
 _FONTS = (
     cv2.FONT_HERSHEY_SIMPLEX,
     cv2.FONT_HERSHEY_DUPLEX,
@@ -182,13 +184,13 @@ WALL_PATTERNS = (poster_wall, brick_wall, mosaic_wall, graffiti_wall)
 
 def wall_texture(seed, size=512):
     """The seed-th wall texture (RGB, uint8)."""
-    rng = np.random.default_rng([7, seed])
+    rng = noise.generator(noise.WALL_TEXTURE, seed)
     return WALL_PATTERNS[seed % len(WALL_PATTERNS)](rng, size)
 
 
 def floor_texture(seed, size=512):
-    return floor_tiles(np.random.default_rng([11, seed]), size)
+    return floor_tiles(noise.generator(noise.FLOOR_TEXTURE, seed), size)
 
 
 def ceiling_texture(seed, size=512):
-    return ceiling_tiles(np.random.default_rng([13, seed]), size)
+    return ceiling_tiles(noise.generator(noise.CEILING_TEXTURE, seed), size)

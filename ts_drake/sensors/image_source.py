@@ -13,16 +13,29 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from ts_drake.features.feature_set import Published, empty_features
+from ts_drake.feature_set import Published, empty_features
 from ts_drake.sensors.camera import CameraConfig
-from ts_drake.sensors.frame_grabber import capture_frame, declare_image_inputs
+from ts_drake.sensors.frame_grabber import capture_frame, declare_image_inputs, render_metrics
 
 
 class ImageFeatureSource(LeafSystem):
-    """Inputs: `left_image` and `right_image` (stereo) or `depth_image` (rgbd).
-    Outputs: `pose_estimate` (x, y, theta) of the robot in the world and `features` (FeatureSet).
+    """Base of the systems that turn camera images into tracked features, published one latency later.
 
-    Subclasses implement `reset_source()` and `process(frame, latest) -> Published`.
+    .. pydrake_system::
+
+        name: ImageFeatureSource
+        input_ports:
+        - left_image
+        - right_image (stereo)
+        - depth_image (rgbd)
+        output_ports:
+        - pose_estimate
+        - features
+
+    `pose_estimate` is the robot's (x, y, theta) in the world as the source
+    believes it, `features` the FeatureSet of the image. Subclasses implement
+    `reset_source()` and `process(frame, latest) -> Published`; their
+    `metrics(log)` includes the render figures of `render_metrics`.
     """
 
     def __init__(self, camera: CameraConfig, latency, start_pose, seed):
@@ -46,6 +59,9 @@ class ImageFeatureSource(LeafSystem):
     def latency(self):
         return self._latency
 
+    def metrics(self, log):
+        return render_metrics(self.render_seconds)
+
     def _initial(self):
         return Published(-np.inf, self._start.copy(), empty_features())
 
@@ -56,14 +72,14 @@ class ImageFeatureSource(LeafSystem):
     def _reset(self, context, state):
         self.reset_source()
         self.render_seconds.clear()
-        state.get_mutable_abstract_state(0).set_value((self._initial(), self._initial()))
+        state.get_mutable_abstract_state(self._state).set_value((self._initial(), self._initial()))
 
     def _sample(self, context, state):
         frame, seconds = capture_frame(context, self.left_input, self.right_input, self.depth_input,
                                        self._camera.rate_hz, self._camera.pixel_noise_std, self._seed)
         self.render_seconds.append(seconds)
         _, latest = context.get_abstract_state(self._state).get_value()
-        state.get_mutable_abstract_state(0).set_value((self._published(context), self.process(frame, latest)))
+        state.get_mutable_abstract_state(self._state).set_value((self._published(context), self.process(frame, latest)))
 
     def reset_source(self):
         raise NotImplementedError

@@ -1,10 +1,9 @@
-"""Many closed-loop runs, each in its own worker process.
+"""A trial: one closed-loop run of a method on a template with one seed, and its scenario.
 
-Drake's Python systems are never freed in-process, so every trial gets a fresh
-process (`maxtasksperchild=1`); results come back in the order asked.
+Trials run in worker processes (ts_drake.bench.executors): the bench, and
+the scripts through `executors.run_trials`.
 """
 
-import multiprocessing
 from dataclasses import dataclass
 
 
@@ -32,20 +31,3 @@ def trial_scenario(trial: Trial):
         if text:
             scenario = layer_text(scenario, text)
     return scenario
-
-
-def run_trial(trial: Trial):
-    """Metrics of one trial."""
-    from ts_drake.simulation import run
-
-    return run(trial_scenario(trial), progress=False).metrics
-
-
-def run_trials(trials, jobs=2, progress=True, ordered=True):
-    """Runs the trials `jobs` at a time with a progress bar; yields their metrics, in the order asked
-    or (`ordered` False) as they finish."""
-    from tqdm import tqdm
-
-    with multiprocessing.get_context("spawn").Pool(jobs, maxtasksperchild=1) as pool:
-        results = (pool.imap if ordered else pool.imap_unordered)(run_trial, trials)
-        yield from tqdm(results, total=len(trials), unit="trial", disable=not progress)

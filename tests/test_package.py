@@ -1,0 +1,147 @@
+"""The package's shape: imports point one way, every LeafSystem documents its ports, ruff is clean,
+and nothing refers to files outside the repository."""
+
+import ast
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = ROOT / "ts_drake"
+
+
+def module_name(path):
+    parts = path.relative_to(ROOT).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+MODULES = {module_name(p): p for p in PACKAGE.rglob("*.py")}
+
+
+def imported_modules(path):
+    """The package's modules that `path` imports, at any depth (function-level imports included)."""
+    package = module_name(path) if path.name == "__init__.py" else module_name(path).rpartition(".")[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1] + [base]).strip(".")
+            # `from package import module` imports the module; `from module import name` the module.
+            names = [f"{base}.{alias.name}" if f"{base}.{alias.name}" in MODULES else base for alias in node.names]
+        else:
+            continue
+        found |= {n for n in names if n in MODULES}
+    return found
+
+
+def graph(key=lambda module: module):
+    edges = {}
+    for name, path in MODULES.items():
+        for target in imported_modules(path):
+            a, b = key(name), key(target)
+            if a != b and not b == "ts_drake":  # the package root only names folders
+                edges.setdefault(a, set()).add(b)
+    return edges
+
+
+def cycles(edges):
+    """The strongly connected components with more than one node (Tarjan)."""
+    index, low, stack, on_stack, out, counter = {}, {}, [], set(), [], [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on_stack.add(v)
+        for w in edges.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                out.append(sorted(component))
+
+    for v in sorted(edges):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_the_cycle_finder_finds_a_cycle():
+    assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert cycles({"a": {"b"}, "b": {"c"}}) == []
+
+
+def test_relative_and_package_imports_are_resolved():
+    assert "ts_drake.noise" in imported_modules(PACKAGE / "sensors" / "frame_grabber.py")
+    assert {"ts_drake.methods", "ts_drake.servo.law"} <= imported_modules(PACKAGE / "diagram.py")
+
+
+def test_no_module_imports_itself_back():
+    assert cycles(graph()) == []
+
+
+def test_subpackages_import_each_other_one_way():
+    # Each folder (slam, features, servo, bench, ...) and each top-level module is one node.
+    def subpackage(module):
+        return ".".join(module.split(".")[:2])
+
+    assert cycles(graph(subpackage)) == []
+
+
+def leaf_systems():
+    """(module, class name, docstring) of every class that derives from a LeafSystem in the package."""
+    classes = {}
+    for name, path in MODULES.items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ClassDef):
+                bases = [b.id if isinstance(b, ast.Name) else getattr(b, "attr", "") for b in node.bases]
+                classes[node.name] = (name, bases, ast.get_docstring(node) or "")
+    systems, frontier = set(), {"LeafSystem"}
+    while frontier:
+        frontier = {c for c, (_, bases, _) in classes.items() if set(bases) & (frontier | systems)} - systems
+        systems |= frontier
+    return [(classes[c][0], c, classes[c][2]) for c in sorted(systems)]
+
+
+def test_every_leaf_system_documents_its_ports_as_drake_does():
+    systems = leaf_systems()
+    assert len(systems) >= 12
+    for module, name, doc in systems:
+        assert ".. pydrake_system::" in doc and f"name: {name}" in doc, f"{module}.{name}"
+        assert "output_ports:" in doc, f"{module}.{name}"
+
+
+@pytest.mark.skipif(shutil.which("ruff", path=str(Path(sys.executable).parent)) is None and
+                    shutil.which("ruff") is None, reason="ruff is installed by the test extra")
+def test_ruff_is_clean():
+    ruff = shutil.which("ruff", path=str(Path(sys.executable).parent)) or shutil.which("ruff")
+    done = subprocess.run([ruff, "check", "--output-format", "concise", str(ROOT)], capture_output=True, text=True,
+                          cwd=ROOT)
+    assert done.returncode == 0, done.stdout[-3000:]
+
+
+def test_nothing_refers_to_files_outside_the_repository():
+    tracked = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True).stdout.split()
+    if not tracked:
+        pytest.skip("not a git checkout")
+    outside = "../" + "shared"  # spelled in two parts so that this file does not match itself
+    for name in tracked:
+        path = ROOT / name
+        if path.suffix in (".py", ".md", ".yaml", ".toml", ".sh", ".sdf", ".txt", "") and path.is_file():
+            assert outside not in path.read_text(errors="ignore"), name

@@ -1,0 +1,63 @@
+"""The tracking methods as data: one record per method, read by the diagram builder and the metrics.
+
+A method is a controller fed by a pose source (pose-based tracking, eq. 14) or
+by a feature source (trajectory servoing, eq. 13), plus, for servoing, the pose
+that a replenishment queries. Adding a method is one record (`register`) and,
+if it needs them, the systems that provide its pose (`diagram.POSE_SOURCES`)
+or its control loop (`diagram.CONTROL_LOOPS`); docs/extending.md has a worked
+example.
+"""
+
+from dataclasses import dataclass
+
+FEATURE_SOURCES = ("slam", "frame_tracker")
+
+
+@dataclass(frozen=True)
+class Method:
+    name: str
+    # One line: what the method is.
+    summary: str
+    # A key of diagram.CONTROL_LOOPS: "pose", PoseTrackingController (eq. 14) on `pose_source`;
+    # "servo", TrajectoryServoController (eq. 13) on the features of `feature_source`.
+    controller: str
+    # Whether it consumes camera images (servo methods need none with `servo.features: ground_truth`).
+    needs_images: bool
+    # Pose-based: the pose fed back, a key of diagram.POSE_SOURCES ("ground_truth", "odometry", "slam").
+    pose_source: str | None = None
+    # Servo: where S(t) comes from, "slam" (map points with persistent ids) or "frame_tracker" (no map).
+    feature_source: str | None = None
+    # Servo: the pose a replenishment queries, "slam" or "ground_truth"; None: it never replenishes
+    # (its first pool is taken with the feature source's own pose).
+    replenish_from: str | None = None
+
+    @property
+    def runs_slam(self):
+        return "slam" in (self.pose_source, self.feature_source, self.replenish_from)
+
+
+METHODS: dict[str, Method] = {}
+
+
+def register(method: Method):
+    """Adds (or replaces) a method; its name becomes a valid `method` of a scenario."""
+    if method.controller == "pose" and method.pose_source is None:
+        raise ValueError(f"method {method.name}: a pose-based method needs a pose_source")
+    if method.controller == "servo" and method.feature_source not in FEATURE_SOURCES:
+        raise ValueError(f"method {method.name}: feature_source must be one of {', '.join(FEATURE_SOURCES)}")
+    METHODS[method.name] = method
+    return method
+
+
+for _method in (
+    Method("po", "pose-based tracking on the ground-truth pose", "pose", False, pose_source="ground_truth"),
+    Method("ro", "pose-based tracking on wheel odometry", "pose", False, pose_source="odometry"),
+    Method("slam", "pose-based tracking on the stereo SLAM estimate", "pose", True, pose_source="slam"),
+    Method("ts", "trajectory servoing on the SLAM's tracked map points, replenished from the SLAM pose", "servo",
+           True, feature_source="slam", replenish_from="slam"),
+    Method("ts_po", "trajectory servoing on the SLAM's tracked map points, replenished from ground truth",
+           "servo", True, feature_source="slam", replenish_from="ground_truth"),
+    Method("vs_plus", "the TS law on a map-less frame-to-frame tracker, never replenished", "servo", True,
+           feature_source="frame_tracker"),
+):
+    register(_method)
