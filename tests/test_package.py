@@ -2,7 +2,6 @@
 and nothing refers to files outside the repository."""
 
 import ast
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -127,13 +126,11 @@ def test_every_leaf_system_documents_its_ports_as_drake_does():
         assert "output_ports:" in doc, f"{module}.{name}"
 
 
-@pytest.mark.skipif(shutil.which("ruff", path=str(Path(sys.executable).parent)) is None and
-                    shutil.which("ruff") is None, reason="ruff is installed by the test extra")
 def test_ruff_is_clean():
-    ruff = shutil.which("ruff", path=str(Path(sys.executable).parent)) or shutil.which("ruff")
-    done = subprocess.run([ruff, "check", "--output-format", "concise", str(ROOT)], capture_output=True, text=True,
-                          cwd=ROOT)
-    assert done.returncode == 0, done.stdout[-3000:]
+    # ruff is a pinned test dependency (pyproject.toml), configured there.
+    done = subprocess.run([sys.executable, "-m", "ruff", "check", "--output-format", "concise", str(ROOT)],
+                          capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-1000:]
 
 
 def test_nothing_refers_to_files_outside_the_repository():
