@@ -1,1 +1,2 @@
-"""Sensors: ground-truth pose, wheel odometry, the stereo/RGB-D cameras and their frame grabber."""
+"""Sensors: ground-truth pose, wheel odometry, the stereo/RGB-D cameras, their frame grabber, and the base
+of the systems that turn camera images into features (image_source.py)."""
