@@ -146,7 +146,7 @@ def test_resume_after_a_killed_run_finishes_the_rest_and_loses_nothing(tmp_path)
 def test_bad_arguments_give_one_line_errors(tmp_path):
     for args, message in ((["--methods", "pose"], "--methods: unknown method 'pose' (accepted: po, ro, slam"),
                           (["--templates", "XX"], "--templates: unknown template 'XX'"),
-                          (["--trials", "2", "--first-trial", "2"], "--first-trial in 0..1"),
+                          (["--trials", "2", "--first-trial", "2"], "--first-trial must be in 0..1"),
                           (["--scenario-text", "{camera: {widht: 3}}"], "widht")):
         done = bench(*args, "--out", str(tmp_path / "bad"), check=False)
         assert done.returncode == 2 and message in done.stderr, done.stderr

@@ -17,7 +17,11 @@ from pathlib import Path
 from ts_drake import DIAGRAMS_DIR
 
 DEFAULT_SCENARIO = DIAGRAMS_DIR / "default.yaml"
+# Exit statuses: 0 done (a run that reached the end of its trajectory; a bench whose trials all ran),
+# 1 a bench with trials that crashed or were interrupted, 2 bad input (nothing was run or written),
+# 3 a run that completed as FAILED (its outputs are written), 130 interrupted.
 EXIT_USAGE = 2
+EXIT_RUN_FAILED = 3
 
 
 class CliError(Exception):
@@ -34,17 +38,25 @@ def _default_out(scenario):
     return Path("out") / f"{scenario.trajectory.name}_{scenario.method}_seed{scenario.random_seed}"
 
 
+def _out_path(text, what="--out"):
+    """A non-empty output path (an empty one would mean the current folder)."""
+    if not text or not text.strip():
+        raise CliError(f"{what} must name a folder, got an empty path")
+    return Path(text)
+
+
 def cmd_run(args):
     from pydrake.common.yaml import yaml_dump_typed
 
     from ts_drake.report.files import check_writable, write_run_outputs
     from ts_drake.simulation import run
 
+    out_dir = _out_path(args.out) if args.out is not None else None
     scenario = _load(args)
-    out_dir = Path(args.out) if args.out else _default_out(scenario)
+    out_dir = out_dir or _default_out(scenario)
     check_writable(out_dir)
     result = run(scenario, progress=not args.quiet)
-    write_run_outputs(out_dir, result, yaml_dump_typed(scenario), plots=scenario.outputs.plots)
+    written = write_run_outputs(out_dir, result, yaml_dump_typed(scenario), plots=scenario.outputs.plots)
     m = result.metrics
     status = f"FAILED ({m['failure_reason']})" if m["failed"] else "ok"
     servo = (f"servoed {m['servo_distance_m']:.1f} m, nF min {m['nf_min']}, {m['replenishments']} "
@@ -52,10 +64,10 @@ def cmd_run(args):
     print(f"{m['method']} on {m['trajectory']} (seed {m['seed']}): ALE {m['ale_cm']:.2f} cm, "
           f"TE {m['te_cm']:.2f} cm, ACS {m['acs']:.3f}, ANCE {m['ance']:.4f}, {servo}"
           f"{m['length_m']:.1f} m in {m['sim_time_s']:.1f} sim s / {m['wall_time_s']:.1f} wall s: {status}")
-    print(f"wrote {out_dir}/: " + ", ".join(sorted(p.name for p in out_dir.iterdir() if not p.name.startswith("."))))
+    print(f"wrote {out_dir}/: " + ", ".join(sorted(written)))
     if args.json:
         print(json.dumps(m))
-    return 0
+    return EXIT_RUN_FAILED if m["failed"] else 0
 
 
 def cmd_diagram(args):
@@ -65,7 +77,7 @@ def cmd_diagram(args):
     dot = shutil.which("dot")
     if dot is None:
         raise CliError("graphviz 'dot' not found (install the Debian package graphviz)")
-    out = Path(args.out)
+    out = _out_path(args.out)
     if not out.parent.is_dir():
         raise CliError(f"output folder {out.parent} does not exist")
     loop = build_loop(scenario)
@@ -90,62 +102,85 @@ def _command_line():
 def cmd_bench(args):
     from ts_drake.bench.run import bench
 
+    args.out = _out_path(args.out)
     return 1 if bench(args, _command_line()) else 0
 
 
 def cmd_bench_perf(args):
     from ts_drake.bench.perf_report import bench_perf
 
+    _out_path(args.out)
     return bench_perf(args, _command_line())
 
 
+class _ShowDefaults(argparse.HelpFormatter):
+    """Help that ends each option with its default, unless the help already says it or there is none."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if "default" in text or any(action.default is x for x in (None, False, argparse.SUPPRESS)) \
+                or action.default == "":
+            return text
+        return f"{text} (default: {action.default})".strip()
+
+
 def _parser():
-    parser = argparse.ArgumentParser(prog="ts-drake", description="Trajectory servoing in a Drake diagram.")
+    parser = argparse.ArgumentParser(prog="ts-drake", description="Trajectory servoing in a Drake diagram.",
+                                     epilog="Exit status: 0 done; 1 a bench with crashed or interrupted trials; "
+                                            "2 bad input; 3 a run that completed as FAILED; 130 interrupted.")
     sub = parser.add_subparsers(dest="command", required=True)
+    formatter = _ShowDefaults
 
     def scenario_args(p):
-        p.add_argument("scenario", nargs="?", default=str(DEFAULT_SCENARIO),
-                       help=f"scenario YAML file (default: {DEFAULT_SCENARIO.relative_to(DIAGRAMS_DIR.parent)})")
+        p.add_argument("scenario", nargs="?", default=str(DEFAULT_SCENARIO.relative_to(Path.cwd()))
+                       if DEFAULT_SCENARIO.is_relative_to(Path.cwd()) else str(DEFAULT_SCENARIO),
+                       help="scenario YAML file")
         p.add_argument("--scenario-text", default="", help="YAML text layered over the file, e.g. '{method: ro}'")
 
-    run = sub.add_parser("run", help="run one closed-loop simulation and write its outputs")
+    run = sub.add_parser("run", formatter_class=formatter, help="run one closed-loop simulation and write its outputs",
+                         description="Runs one closed-loop simulation and writes its outputs. The default scenario "
+                                     "renders the stereo pair at 640 x 480, 30 Hz, for the 70 s of LRU: about 3 "
+                                     "minutes on 2 cores. Exit status 3: the run completed as FAILED.")
     scenario_args(run)
     run.add_argument("--seed", type=int, help="override random_seed")
-    run.add_argument("--out", help="output folder (default: out/<trajectory>_<method>_seed<N>)")
+    run.add_argument("--out", help="output folder; by default out/<trajectory>_<method>_seed<N>")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument("--json", action="store_true", help="also print metrics.json on one line")
     run.set_defaults(func=cmd_run)
 
-    diagram = sub.add_parser("diagram", help="draw the system diagram with Graphviz")
+    diagram = sub.add_parser("diagram", formatter_class=formatter, help="draw the system diagram with Graphviz")
     scenario_args(diagram)
     diagram.add_argument("--out", required=True, help="output file (.svg, .png or .pdf)")
     diagram.set_defaults(func=cmd_diagram)
 
     from ts_drake.bench.protocol import SUITES
 
-    bench = sub.add_parser("bench", help="run the paper's protocol as independent trials and write its report")
-    bench.add_argument("--suite", choices=SUITES, default="short", help="templates to run (default: short)")
+    bench = sub.add_parser("bench", formatter_class=formatter,
+                           help="run the paper's protocol as independent trials and write its report")
+    bench.add_argument("--suite", choices=SUITES, default="short", help="templates to run")
     bench.add_argument("--methods", nargs="+", help="methods (default: the paper's for each suite: short po slam "
                                                    "ts vs_plus, long po slam ts ts_po)")
     bench.add_argument("--templates", nargs="+", help="only these templates of the suite")
     bench.add_argument("--trials", type=int, default=5, help="trials per template and method; trial k uses seed k")
     bench.add_argument("--first-trial", type=int, default=0, help="run trials first..N-1 only (to split a protocol)")
     bench.add_argument("--jobs", type=int, help="trials at a time (default: 2 local, the cluster's CPUs on Ray)")
-    bench.add_argument("--executor", choices=("local", "ray"), default="local")
+    bench.add_argument("--executor", choices=("local", "ray"), default="local",
+                       help="local worker processes, or Ray tasks")
     bench.add_argument("--ray-address", help="Ray cluster address (default: start a local Ray instance)")
     bench.add_argument("--scenario-text", default="", help="YAML layered over every trial's scenario")
-    bench.add_argument("--out", type=Path, default=Path("out") / "bench", help="results folder (default: out/bench)")
+    bench.add_argument("--out", default=str(Path("out") / "bench"), help="results folder")
     bench.add_argument("--resume", action="store_true", help="keep the folder's finished trials and run the rest")
     bench.set_defaults(func=cmd_bench)
 
-    perf = sub.add_parser("bench-perf", help="per-frame time by stage, real-time factor, growth along 100 m")
+    perf = sub.add_parser("bench-perf", formatter_class=formatter,
+                          help="per-frame time by stage, real-time factor, growth along 100 m")
     perf.add_argument("--main", default=str(DEFAULT_SCENARIO), help="scenario of the per-stage run")
     perf.add_argument("--long", default=str(DIAGRAMS_DIR / "ts_loop_100m.yaml"), help="scenario of the growth run")
     perf.add_argument("--skip-long", action="store_true", help="no growth run")
     perf.add_argument("--scenario-text", default="", help="YAML layered over both scenarios")
     perf.add_argument("--law-repeats", type=int, default=2000, help="TS law steps timed per feature count")
     perf.add_argument("--bench-dir", nargs="+", help="bench results folders whose wall time to report")
-    perf.add_argument("--out", default=str(Path("out") / "perf"), help="output folder (default: out/perf)")
+    perf.add_argument("--out", default=str(Path("out") / "perf"), help="output folder")
     perf.set_defaults(func=cmd_bench_perf)
     return parser
 

@@ -18,7 +18,7 @@ class SeededNoise:
     """Standard-normal samples of dimension `dim`, addressed by index k >= 0."""
 
     def __init__(self, seed, stream, dim):
-        self._key = (int(seed) & 0xFFFFFFFF, zlib.crc32(stream.encode()))
+        self._key = (int(seed), zlib.crc32(stream.encode()))  # scenario seeds are below 2**31
         self._dim = dim
         self._blocks = {}
 

@@ -7,13 +7,14 @@ with override text, as in Drake's hardware_sim. Every field has a comment;
 
 import dataclasses
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import yaml
+import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 
-from ts_drake import MODELS_DIR
+from ts_drake import MODELS_DIR, yaml_schema
 from ts_drake.control.pose_controller import PoseControllerConfig
 from ts_drake.features.frame_to_frame import FrameTrackerConfig
 from ts_drake.methods import METHODS
@@ -21,11 +22,13 @@ from ts_drake.plant.unicycle import PlantConfig
 from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig
 from ts_drake.sensors.pose_sources import GroundTruthPoseConfig, OdometryConfig
 from ts_drake.sensors.x_display import NO_DISPLAY, x_display_available
-from ts_drake.servo.controller import ServoConfig
+from ts_drake.servo.controller import ServoConfig, servo_gain
 from ts_drake.servo.supervisor import ReplenishmentConfig
 from ts_drake.slam.system import SlamSystemConfig
-from ts_drake.trajectory.desired import TrajectoryConfig
+from ts_drake.trajectory.desired import TrajectoryConfig, make_trajectory, path_length
 from ts_drake.trajectory.templates import TEMPLATES
+from ts_drake.world.floor_plan import WorldError, floor_plan
+from ts_drake.yaml_schema import show
 
 
 class ScenarioError(ValueError):
@@ -36,10 +39,13 @@ class ScenarioError(ValueError):
 class FailureConfig:
     # A run stops as failed when the robot is farther than this from g*(t) [m] ...
     max_position_error_m: float = 2.0
-    # ... or when its centre comes closer than this to a wall [m] (Kobuki radius: 0.175) ...
+    # ... or when its centre comes closer than this to a wall of the world [m] (Kobuki radius: 0.175) ...
     min_wall_distance_m: float = 0.2
-    # ... or, trajectory servoing, when too few features have been matched for this long [s].
+    # ... or, trajectory servoing, when too few features have been matched for this long [s] ...
     max_servo_loss_s: float = 1.0
+    # ... or, with a SLAM, when it has had no tracked pose for this long [s]: not initialised since the
+    # start, or lost since its last tracked image.
+    max_slam_lost_s: float = 2.0
 
 
 @dataclass
@@ -61,9 +67,11 @@ class Scenario:
     # tracked map points, replenished from the SLAM pose), "ts_po" (the same, replenished from ground
     # truth) or "vs_plus" (the TS law on a map-less frame-to-frame tracker, never replenished).
     method: str = "po"
-    # Seed of every random source in the diagram (plant slip, sensor noise, pixel noise).
+    # Seed of every random source in the diagram (plant slip, sensor noise, pixel noise, RANSAC),
+    # 0 .. 2**31 - 1 (OpenCV takes it as a C int).
     random_seed: int = 0
-    # World model: a folder name under models/world/ or a path to an SDF file.
+    # World model: a folder name under models/world/ or a path to an SDF file; its boxes and OBJ
+    # meshes are the walls of the failure monitor and bound where the desired path may go.
     world: str = "corridors"
     # The desired trajectory.
     trajectory: TrajectoryConfig = field(default_factory=TrajectoryConfig)
@@ -91,64 +99,76 @@ class Scenario:
     outputs: OutputConfig = field(default_factory=OutputConfig)
 
 
-def _check_keys(data, schema, where):
-    """Rejects keys that are not fields, naming the accepted ones."""
-    if data is None:
-        return
-    if not isinstance(data, dict):
-        raise ScenarioError(f"{where or 'scenario'}: expected a mapping of fields, got {type(data).__name__}")
-    fields = {f.name: f for f in dataclasses.fields(schema)}
-    for key, value in data.items():
-        name = f"{where}.{key}" if where else str(key)
-        if key not in fields:
-            raise ScenarioError(f"unknown scenario field '{name}' (accepted: {', '.join(fields)})")
-        factory = fields[key].default_factory
-        if isinstance(factory, type) and dataclasses.is_dataclass(factory):
-            _check_keys(value, factory, name)
-
-
-def _parse_yaml(text, source):
+def _layer(scenario, text, source, provenance):
+    """`scenario` with the YAML layer `text` over it (not yet validated); records in `provenance` which
+    fields the layer sets."""
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        raise ScenarioError(f"{source}: malformed YAML{at}") from None
-    _check_keys(data, Scenario, "")
-    return data
-
-
-def _layer(scenario, text, source):
-    """`scenario` with the YAML `text` layered over it (not yet validated)."""
-    if _parse_yaml(text, source) is None:
+        document = yaml_schema.parse(text)
+        fields = yaml_schema.check(document, Scenario)
+    except yaml_schema.SchemaError as e:
+        raise ScenarioError(f"{source}: {e}") from None
+    if document is None:
         return scenario
+    for name in fields:
+        provenance[name] = source
     try:
         return yaml_load_typed(schema=Scenario, data=text, defaults=scenario)
     except (RuntimeError, TypeError, ValueError) as e:
-        raise ScenarioError(f"{source}: {str(e).splitlines()[0]}") from None
+        raise ScenarioError(f"{source}: {str(e).strip().splitlines()[0][:200]}") from None
+
+
+def _read_file(filename):
+    """The text of a scenario file, which must exist, be UTF-8 and set at least one field."""
+    path = Path(filename)
+    name = yaml_schema.show(str(filename))
+    if path.is_dir():
+        raise ScenarioError(f"scenario file {name} is a folder, not a YAML file")
+    if not path.is_file():
+        raise ScenarioError(f"scenario file not found: {name}")
+    try:
+        text = yaml_schema.decode(path.read_bytes())
+        empty = yaml_schema.parse(text) is None
+    except yaml_schema.SchemaError as e:
+        raise ScenarioError(f"{path}: {e}") from None
+    except OSError as e:
+        raise ScenarioError(f"scenario file {name} cannot be read ({e.strerror})") from None
+    if empty:
+        raise ScenarioError(f"{path}: the scenario file sets no field (an empty file is refused rather than "
+                            "read as the defaults)")
+    return text
+
+
+def _validated(scenario, provenance):
+    """validate(), with the layer that set the faulty field named in the message."""
+    try:
+        validate(scenario)
+    except ScenarioError as e:
+        message = str(e)
+        owners = [name for name in provenance if re.search(rf"(?<![\w.]){re.escape(name)}(?![\w.])", message)]
+        if owners:
+            name = max(owners, key=len)
+            raise ScenarioError(f"{message} (set in {provenance[name]})") from None
+        raise
+    return scenario
 
 
 def layer_text(scenario, scenario_text, source="--scenario-text"):
     """The scenario with YAML override text layered over it, validated."""
-    scenario = _layer(scenario, scenario_text, source)
-    validate(scenario)
-    return scenario
+    provenance = {}
+    return _validated(_layer(scenario, scenario_text, source, provenance), provenance)
 
 
 def load_scenario(filename=None, scenario_text="", seed=None):
     """Scenario defaults, then the file, then the override text, then the seed."""
-    scenario = Scenario()
+    scenario, provenance = Scenario(), {}
     if filename is not None:
-        path = Path(filename)
-        if not path.is_file():
-            raise ScenarioError(f"scenario file not found: {filename}")
-        scenario = _layer(scenario, path.read_text(), str(path))
+        scenario = _layer(scenario, _read_file(filename), str(filename), provenance)
     if scenario_text:
-        scenario = _layer(scenario, scenario_text, "--scenario-text")
+        scenario = _layer(scenario, scenario_text, "--scenario-text", provenance)
     if seed is not None:
         scenario.random_seed = seed
-    validate(scenario)
-    return scenario
+        provenance["random_seed"] = "--seed"
+    return _validated(scenario, provenance)
 
 
 def world_sdf(scenario):
@@ -157,6 +177,12 @@ def world_sdf(scenario):
     if path.suffix == ".sdf":
         return path
     return MODELS_DIR / "world" / scenario.world / "world.sdf"
+
+
+def is_corridors(scenario):
+    """Whether the scenario's world is the generated `corridors` building (whose floor plan is
+    ts_drake/world/layout.py)."""
+    return world_sdf(scenario).resolve() == (MODELS_DIR / "world" / "corridors" / "world.sdf").resolve()
 
 
 def needs_images(scenario):
@@ -171,6 +197,13 @@ def uses_camera(scenario):
     return scenario.camera.enabled == "on" or (scenario.camera.enabled == "auto" and needs_images(scenario))
 
 
+MAX_SEED = 2**31 - 1  # OpenCV's RANSAC takes the seed as a C int
+MAX_RATE_HZ = 1000.0  # any rate above this is no sensor or controller a ground robot has
+MAX_DURATION_S = 3600.0  # the longest desired trajectory a scenario may ask for
+MIN_IMAGE = (64, 48)  # smaller images hold too few pixels for the ORB front end
+END_TOLERANCE_M = 0.2  # how far short of its last waypoint a desired trajectory may end
+
+
 def _require(ok, message):
     if not ok:
         raise ScenarioError(message)
@@ -178,30 +211,60 @@ def _require(ok, message):
 
 def _positive(value, name, unit=""):
     _require(isinstance(value, (int, float)) and math.isfinite(value) and value > 0,
-             f"{name} must be a positive number{unit}, got {value!r}")
+             f"{name} must be a positive number{unit}, got {show(value)}")
 
 
 def _non_negative(value, name):
     _require(isinstance(value, (int, float)) and math.isfinite(value) and value >= 0,
-             f"{name} must be >= 0, got {value!r}")
+             f"{name} must be >= 0, got {show(value)}")
+
+
+def _rate(value, name):
+    _positive(value, name, " [Hz]")
+    _require(value <= MAX_RATE_HZ, f"{name} must be at most {MAX_RATE_HZ:g} Hz, got {show(value)}")
+
+
+def _finite_numbers(config, where=""):
+    """Every number of the tree is finite (NaN and inf make no pose, rate or gain)."""
+    for f in dataclasses.fields(config):
+        value, name = getattr(config, f.name), f"{where}{f.name}"
+        if dataclasses.is_dataclass(value):
+            _finite_numbers(value, f"{name}.")
+            continue
+        items = value if isinstance(value, list) else [value]
+        flat = [(f"{name}[{i}]" if isinstance(value, list) else name, x) for i, x in enumerate(items)]
+        flat = [(n, x) for n, row in flat for x in (row if isinstance(row, list) else [row])]
+        for n, x in flat:
+            _require(not isinstance(x, float) or math.isfinite(x), f"{n} must be a finite number, got {show(x)}")
 
 
 def _check_pose_list(values, name, allow_empty):
     if allow_empty and len(values) == 0:
         return
     _require(len(values) == 3 and all(isinstance(v, (int, float)) and math.isfinite(v) for v in values),
-             f"{name} must be [x, y, yaw_deg] (three finite numbers), got {values!r}")
+             f"{name} must be [x, y, yaw_deg] (three finite numbers), got {show(values)}")
 
 
-def validate(s: Scenario):
-    _require(isinstance(s.random_seed, int) and s.random_seed >= 0,
-             f"random_seed must be a non-negative integer, got {s.random_seed!r}")
-    _require(s.method in METHODS, f"unknown method '{s.method}' (accepted: {', '.join(METHODS)})")
-    _require(world_sdf(s).is_file(), f"world '{s.world}' not found (expected {world_sdf(s)})")
+def _check_world(s):
+    _require(0 < len(s.world.encode()) < 4096 and "\0" not in s.world
+             and all(len(part.encode()) <= 255 for part in Path(s.world).parts),
+             f"world must be a folder name under models/world/ or an SDF path, got {show(s.world)}")
+    sdf = world_sdf(s)
+    try:
+        found = sdf.is_file()
+    except OSError:
+        found = False
+    _require(found, f"world {show(s.world)} not found (expected {show(str(sdf), 120)})")
+    try:
+        return floor_plan(sdf)
+    except WorldError as e:
+        raise ScenarioError(str(e)) from None
 
+
+def _check_trajectory(s, plan):
     t = s.trajectory
     names = (*TEMPLATES, "custom")
-    _require(t.name in names, f"unknown trajectory.name '{t.name}' (accepted: {', '.join(names)})")
+    _require(t.name in names, f"unknown trajectory.name {show(t.name)} (accepted: {', '.join(names)})")
     if t.name == "custom":
         _require(len(t.waypoints) >= 2, "trajectory.waypoints needs at least two [x, y, yaw_deg] rows for a "
                  "custom trajectory")
@@ -212,70 +275,127 @@ def validate(s: Scenario):
             _require(gap > 1e-3, f"trajectory.waypoints[{i}] repeats the position of the waypoint before it")
     else:
         _require(not t.waypoints, f"trajectory.waypoints is only used with trajectory.name 'custom' "
-                 f"(got name '{t.name}')")
+                 f"(got name {show(t.name)})")
     _check_pose_list(t.start_pose, "trajectory.start_pose", allow_empty=True)
     _positive(t.speed, "trajectory.speed", " [m/s]")
     _positive(t.sample_period, "trajectory.sample_period", " [s]")
     for f in dataclasses.fields(t.near_identity):
         _positive(getattr(t.near_identity, f.name), f"trajectory.near_identity.{f.name}")
+    _require(t.speed <= t.near_identity.v_max, f"trajectory.speed must not exceed trajectory.near_identity.v_max "
+             f"({t.near_identity.v_max:g} m/s): the tracker could not keep up with the path, got {show(t.speed)}")
+    length = path_length(t)
+    _require(length / t.speed <= MAX_DURATION_S, f"trajectory.speed {t.speed:g} m/s makes the {length:.1f} m path "
+             f"last {length / t.speed:.0f} s (at most {MAX_DURATION_S:.0f} s)")
+    _require(t.sample_period <= 0.1, f"trajectory.sample_period must be at most 0.1 s, got {show(t.sample_period)}")
+    g = make_trajectory(t)
+    short = float(np.linalg.norm(g.poses[-1, :2] - g.path[-1]))
+    _require(short <= END_TOLERANCE_M, f"trajectory: the desired trajectory ends {short:.2f} m short of its last "
+             "waypoint (trajectory.speed or the near_identity saturations leave the tracker behind its carrot)")
+    outside = ~plan.inside(g.poses[:, :2])
+    if outside.any():
+        x, y = g.poses[np.argmax(outside), :2]
+        _require(False, f"trajectory: the desired path leaves world {show(s.world)} at ({x:.1f}, {y:.1f}) m "
+                 f"(its geometry spans x {plan.lower[0]:.1f}..{plan.upper[0]:.1f}, y {plan.lower[1]:.1f}.."
+                 f"{plan.upper[1]:.1f} m): set trajectory.start_pose")
+
+
+def _check_camera(s):
+    c = s.camera
+    method = METHODS[s.method]
+    _require(c.mode in ("stereo", "rgbd"), f"camera.mode must be one of stereo, rgbd, got {show(c.mode)}")
+    _require(c.enabled in ("auto", "on", "off"), f"camera.enabled must be one of auto, on, off, got {show(c.enabled)}")
+    _require(c.renderer in RENDER_ENGINES,
+             f"camera.renderer must be one of {', '.join(RENDER_ENGINES)}, got {show(c.renderer)}")
+    _require(c.renderer != "gl" or not uses_camera(s) or x_display_available(), NO_DISPLAY)
+    _require(not (c.enabled == "off" and needs_images(s)),
+             f"camera.enabled is 'off' but method {show(s.method)} needs the camera images")
+    _rate(c.rate_hz, "camera.rate_hz")
+    for name, least in zip(("width", "height"), MIN_IMAGE):
+        value = getattr(c, name)
+        _require(isinstance(value, int) and value >= least,
+                 f"camera.{name} must be an integer of at least {least} px, got {show(value)}")
+    _require(0 < c.hfov_deg < 180, f"camera.hfov_deg must be in (0, 180), got {show(c.hfov_deg)}")
+    _require(len(c.principal_point) in (0, 2), "camera.principal_point must be [] or [cx, cy]")
+    if c.principal_point:
+        cx, cy = c.principal_point
+        _require(0 < cx < c.width and 0 < cy < c.height, f"camera.principal_point must lie inside the "
+                 f"{c.width} x {c.height} image (0 < cx < {c.width}, 0 < cy < {c.height}), "
+                 f"got {show(c.principal_point)}")
+    _positive(c.baseline, "camera.baseline", " [m]")
+    _require(len(c.mount_xyz) == 3, "camera.mount_xyz must be [x, y, z]")
+    _require(len(c.mount_rpy_deg) == 3, "camera.mount_rpy_deg must be [roll, pitch, yaw]")
+    _positive(c.near, "camera.near", " [m]")
+    _require(c.far > c.near, f"camera.far must exceed camera.near ({c.near}), got {show(c.far)}")
+    _non_negative(c.pixel_noise_std, "camera.pixel_noise_std")
+    period = 1.0 / c.rate_hz
+    for name, latency, used in (("slam.latency", s.slam.latency, method.runs_slam),
+                                ("frame_tracker.latency", s.frame_tracker.latency,
+                                 method.feature_source == "frame_tracker" and s.servo.features == "tracker")):
+        if used and uses_camera(s):
+            _require(0 <= latency < period, f"{name} must be in [0, {period:.4f}) s, below the frame period of "
+                     f"camera.rate_hz {c.rate_hz:g} Hz, got {show(latency)}: lower {name} or camera.rate_hz")
+
+
+def _check_servo(s):
+    v, c, method = s.servo, s.camera, METHODS[s.method]
+    if v.gain is not None:
+        _positive(v.gain, "servo.gain", " [1/s]")
+    gain = servo_gain(v, s.trajectory.name, path_length(s.trajectory))
+    # The law runs once per feature set, at the camera rate.
+    _require(method.controller != "servo" or gain <= c.rate_hz, f"servo.gain must be at most camera.rate_hz "
+             f"({c.rate_hz:g}): with gain x frame period above 1 the discrete law overshoots at every step, "
+             f"got {show(gain)}")
+    _require(isinstance(v.min_features, int) and v.min_features >= 1,
+             f"servo.min_features must be a positive integer, got {show(v.min_features)}")
+    _require(v.features in ("tracker", "ground_truth"),
+             f"servo.features must be one of tracker, ground_truth, got {show(v.features)}")
+    _require(isinstance(v.ground_truth_points, int) and v.ground_truth_points > 0,
+             f"servo.ground_truth_points must be a positive integer, got {show(v.ground_truth_points)}")
+    _require(v.features != "ground_truth" or method.controller != "servo" or is_corridors(s),
+             f"servo.features 'ground_truth' samples the walls of the corridors world only, not of world "
+             f"{show(s.world)}: use servo.features 'tracker'")
+    r = s.replenishment
+    _require(isinstance(r.threshold, int) and r.threshold >= 0,
+             f"replenishment.threshold must be a non-negative integer, got {show(r.threshold)}")
+    most = v.ground_truth_points if v.features == "ground_truth" else s.slam.estimator.frontend.n_features
+    _require(r.threshold < most, f"replenishment.threshold must be below the most features a frame can have "
+             f"({most}), got {show(r.threshold)}")
+    if r.horizon_s is not None:
+        _positive(r.horizon_s, "replenishment.horizon_s", " [s]")
+
+
+def validate(s: Scenario):
+    _require(isinstance(s.random_seed, int) and 0 <= s.random_seed <= MAX_SEED,
+             f"random_seed must be an integer in [0, {MAX_SEED}] (OpenCV takes the seed as a C int), "
+             f"got {show(s.random_seed)}")
+    _require(s.method in METHODS, f"unknown method {show(s.method)} (accepted: {', '.join(METHODS)})")
+    _finite_numbers(s)
+    plan = _check_world(s)
 
     p = s.plant
     for name in ("time_step", "velocity_time_constant", "wheel_separation", "wheel_radius",
                  "slip_correlation_time"):
         _positive(getattr(p, name), f"plant.{name}")
+    _require(1e-4 <= p.time_step <= 0.05, f"plant.time_step must be in [0.0001, 0.05] s, got {show(p.time_step)}")
     _non_negative(p.slip_std, "plant.slip_std")
+    _check_trajectory(s, plan)
+    _check_camera(s)
 
-    c = s.camera
-    _require(c.mode in ("stereo", "rgbd"), f"camera.mode must be one of stereo, rgbd, got '{c.mode}'")
-    _require(c.enabled in ("auto", "on", "off"), f"camera.enabled must be one of auto, on, off, got '{c.enabled}'")
-    _require(c.renderer in RENDER_ENGINES,
-             f"camera.renderer must be one of {', '.join(RENDER_ENGINES)}, got '{c.renderer}'")
-    _require(c.renderer != "gl" or not uses_camera(s) or x_display_available(), NO_DISPLAY)
-    _require(not (c.enabled == "off" and needs_images(s)),
-             f"camera.enabled is 'off' but method '{s.method}' needs the camera images")
-    _positive(c.rate_hz, "camera.rate_hz", " [Hz]")
-    for name in ("width", "height"):
-        value = getattr(c, name)
-        _require(isinstance(value, int) and value > 0, f"camera.{name} must be a positive integer, got {value!r}")
-    _require(0 < c.hfov_deg < 180, f"camera.hfov_deg must be in (0, 180), got {c.hfov_deg!r}")
-    _require(len(c.principal_point) in (0, 2), "camera.principal_point must be [] or [cx, cy]")
-    _positive(c.baseline, "camera.baseline", " [m]")
-    _require(len(c.mount_xyz) == 3, "camera.mount_xyz must be [x, y, z]")
-    _require(len(c.mount_rpy_deg) == 3, "camera.mount_rpy_deg must be [roll, pitch, yaw]")
-    _positive(c.near, "camera.near", " [m]")
-    _require(c.far > c.near, f"camera.far must exceed camera.near ({c.near}), got {c.far!r}")
-    _non_negative(c.pixel_noise_std, "camera.pixel_noise_std")
-
-    _positive(s.ground_truth.rate_hz, "ground_truth.rate_hz", " [Hz]")
+    _rate(s.ground_truth.rate_hz, "ground_truth.rate_hz")
     _non_negative(s.ground_truth.position_noise_m, "ground_truth.position_noise_m")
     _non_negative(s.ground_truth.yaw_noise_rad, "ground_truth.yaw_noise_rad")
-    _positive(s.odometry.rate_hz, "odometry.rate_hz", " [Hz]")
+    _rate(s.odometry.rate_hz, "odometry.rate_hz")
     for name in ("encoder_noise", "wheel_radius_error", "wheel_separation_error"):
         _non_negative(getattr(s.odometry, name), f"odometry.{name}")
-    _require(0 <= s.slam.latency < 1.0 / c.rate_hz,
-             f"slam.latency must be in [0, {1.0 / c.rate_hz:.4f}) s (below the frame period), got {s.slam.latency!r}")
-    v = s.servo
-    if v.gain is not None:
-        _positive(v.gain, "servo.gain", " [1/s]")
-    _require(isinstance(v.min_features, int) and v.min_features >= 1,
-             f"servo.min_features must be a positive integer, got {v.min_features!r}")
-    _require(v.features in ("tracker", "ground_truth"),
-             f"servo.features must be one of tracker, ground_truth, got '{v.features}'")
-    _require(isinstance(v.ground_truth_points, int) and v.ground_truth_points > 0,
-             f"servo.ground_truth_points must be a positive integer, got {v.ground_truth_points!r}")
-    r = s.replenishment
-    _require(isinstance(r.threshold, int) and r.threshold >= 0,
-             f"replenishment.threshold must be a non-negative integer, got {r.threshold!r}")
-    if r.horizon_s is not None:
-        _positive(r.horizon_s, "replenishment.horizon_s", " [s]")
+    _check_servo(s)
     f = s.frame_tracker
     _positive(f.search_radius_px, "frame_tracker.search_radius_px", " [px]")
     _positive(f.inlier_threshold_px, "frame_tracker.inlier_threshold_px", " [px]")
-    _require(0 <= f.latency < 1.0 / c.rate_hz,
-             f"frame_tracker.latency must be in [0, {1.0 / c.rate_hz:.4f}) s (below the frame period), "
-             f"got {f.latency!r}")
     _positive(s.failure.max_servo_loss_s, "failure.max_servo_loss_s", " [s]")
+    _positive(s.failure.max_slam_lost_s, "failure.max_slam_lost_s", " [s]")
     _positive(s.failure.max_position_error_m, "failure.max_position_error_m", " [m]")
     _non_negative(s.failure.min_wall_distance_m, "failure.min_wall_distance_m")
-    _positive(s.outputs.replay_rate_hz, "outputs.replay_rate_hz", " [Hz]")
+    _rate(s.outputs.replay_rate_hz, "outputs.replay_rate_hz")
     _positive(s.outputs.log_period, "outputs.log_period", " [s]")
+    _require(s.outputs.log_period >= 1e-3, f"outputs.log_period must be at least 0.001 s, got "
+             f"{show(s.outputs.log_period)}")

@@ -13,8 +13,8 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
 from ts_drake.diagram import Loop, build_loop
-from ts_drake.scenario import Scenario
-from ts_drake.world.layout import distance_to_walls
+from ts_drake.scenario import Scenario, world_sdf
+from ts_drake.world.floor_plan import floor_plan
 
 ADVANCE_S = 0.5  # simulated seconds between progress updates (and `on_advance` calls)
 
@@ -47,9 +47,10 @@ class SimulationLog:
 def _failure_monitor(loop, scenario, reasons):
     plant_context = None
     max_error, min_wall = scenario.failure.max_position_error_m, scenario.failure.min_wall_distance_m
-    max_loss = scenario.failure.max_servo_loss_s
+    max_loss, max_slam_lost = scenario.failure.max_servo_loss_s, scenario.failure.max_slam_lost_s
     servo = loop.controller if loop.method.controller == "servo" else None
     servo_context = None
+    plan = floor_plan(world_sdf(scenario))
 
     def monitor(root_context):
         nonlocal plant_context, servo_context
@@ -61,8 +62,11 @@ def _failure_monitor(loop, scenario, reasons):
         error = np.linalg.norm(pose[:2] - loop.trajectory.pose(t)[:2])
         if error > max_error:
             reasons.append(f"position error {error:.2f} m exceeded {max_error} m at t = {t:.2f} s")
-        elif distance_to_walls(pose[None, :2])[0] < min_wall:
+        elif plan.distance(pose[None, :2])[0] < min_wall:
             reasons.append(f"hit a wall at t = {t:.2f} s")
+        elif loop.slam is not None and loop.slam.seconds_without_pose(t) > max_slam_lost:
+            reasons.append(f"the SLAM had no tracked pose for {max_slam_lost} s at t = {t:.2f} s ("
+                           + ("it never initialised its map" if not loop.slam.initialised else "lost") + ")")
         elif servo is not None and t - servo.last_servo_time(servo_context) > max_loss:
             reasons.append(f"lost the features: fewer than {scenario.servo.min_features} matched for "
                            f"{max_loss} s at t = {t:.2f} s")

@@ -11,6 +11,7 @@ import json
 import os
 import pickle
 import signal
+import socket
 import subprocess
 import sys
 import tempfile
@@ -73,24 +74,48 @@ def run_local(trials, jobs, work_dir: Path, on_end, stop, stem=lambda trial: tri
         raise
 
 
+RAY_CONNECT_TIMEOUT_S = 10.0
+
+
+def check_ray_address(address):
+    """BenchError unless Ray is installed and `address` (None: a local instance; "auto"; or HOST:PORT of a
+    cluster's head) can be reached, within RAY_CONNECT_TIMEOUT_S."""
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        raise BenchError("--executor ray needs Ray: pip install 'ts-drake[ray]'") from None
+    if address in (None, "auto", "local"):
+        return
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    if not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise BenchError(f"--ray-address must be HOST:PORT (or auto), got {address[:80]!r}")
+    try:
+        socket.create_connection((host, int(port)), timeout=RAY_CONNECT_TIMEOUT_S).close()
+    except OSError as e:
+        raise BenchError(f"--ray-address {address}: no Ray cluster answers there "
+                         f"({e.strerror or type(e).__name__})") from None
+
+
 def run_ray(trials, jobs, address, on_end, stop):
     """Runs each trial as a Ray task on the cluster at `address` (None: a local Ray instance).
 
     Each task gets a fresh worker process (max_calls=1), for the same reason as the local
     workers; `jobs` caps the tasks in flight (None: as many as the cluster has CPUs).
     """
-    try:
-        import ray
-    except ImportError:
-        raise BenchError("--executor ray needs Ray: pip install 'ts-drake[ray]'") from None
+    check_ray_address(address)
+    import ray
 
     from ts_drake.bench.worker import execute
 
     started_here = not ray.is_initialized()
     if started_here:
         root = str(Path(__file__).resolve().parents[2])
-        ray.init(address=address, include_dashboard=False, log_to_driver=False,
-                 runtime_env={"env_vars": {"PYTHONPATH": root}})
+        try:
+            ray.init(address=address, include_dashboard=False, log_to_driver=False,
+                     runtime_env={"env_vars": {"PYTHONPATH": root}})
+        except Exception as e:  # Ray raises many kinds (ConnectionError, RuntimeError, ValueError, ...)
+            reason = str(e).strip().splitlines()[0][:200] if str(e).strip() else type(e).__name__
+            raise BenchError(f"--ray-address {address}: Ray could not connect ({reason})") from None
     task = ray.remote(num_cpus=1, max_calls=1)(execute)
     pending, running = list(trials), {}
     limit = jobs or max(1, int(ray.cluster_resources().get("CPU", 1)))

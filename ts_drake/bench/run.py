@@ -8,14 +8,19 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from ts_drake.bench.executors import run_local, run_ray
+from ts_drake.bench.executors import check_ray_address, run_local, run_ray
 from ts_drake.bench.protocol import protocol_trials
 from ts_drake.bench.store import DONE, BenchError, ResultStore
 
+# Fields every trial sets from its own labels; --scenario-text may not set them.
+BENCH_FIELDS = {"method": "--methods", "random_seed": "--trials and --first-trial", "trajectory.name": "--templates"}
+
 
 def _check(args):
+    from ts_drake import yaml_schema
+    from ts_drake.bench.protocol import templates_of
     from ts_drake.methods import METHODS
-    from ts_drake.scenario import layer_text, load_scenario
+    from ts_drake.scenario import Scenario, layer_text, load_scenario
     from ts_drake.trajectory.templates import TEMPLATES
 
     for m in args.methods or ():
@@ -24,25 +29,35 @@ def _check(args):
     for n in args.templates or ():
         if n not in TEMPLATES:
             raise BenchError(f"--templates: unknown template '{n}' (accepted: {', '.join(TEMPLATES)})")
-    if args.trials < 1 or not 0 <= args.first_trial < args.trials:
-        raise BenchError(f"--trials must be >= 1 and --first-trial in 0..{args.trials - 1} "
-                         f"(got {args.trials}, {args.first_trial})")
+        if n not in templates_of(args.suite):
+            raise BenchError(f"--templates: {n} is not in --suite {args.suite} (its templates: "
+                             f"{', '.join(templates_of(args.suite))}; --suite all has every template)")
+    if args.trials < 1:
+        raise BenchError(f"--trials must be at least 1, got {args.trials}")
+    if not 0 <= args.first_trial < args.trials:
+        raise BenchError(f"--first-trial must be in 0..{args.trials - 1} for --trials {args.trials} "
+                         f"(got {args.first_trial})")
     if args.jobs is not None and args.jobs < 1:
         raise BenchError(f"--jobs must be >= 1 (got {args.jobs})")
     if args.scenario_text:
+        try:
+            fields = yaml_schema.check(yaml_schema.parse(args.scenario_text), Scenario)
+        except yaml_schema.SchemaError as e:
+            raise BenchError(f"--scenario-text: {e}") from None
+        for name, option in BENCH_FIELDS.items():
+            if name in fields:
+                raise BenchError(f"--scenario-text may not set {name}: the bench sets it for each trial "
+                                 f"(use {option})")
         layer_text(load_scenario(), args.scenario_text)  # raises ScenarioError with the field named
 
 
 def _durations(trials):
-    """Each trial's simulated duration [s], the progress bar's unit of work."""
+    """Each trial's simulated duration [s], the progress bar's unit of work; making every trial's scenario
+    checks it before anything is written (ScenarioError names the field)."""
     from ts_drake.bench.trials import trial_scenario
     from ts_drake.trajectory.desired import make_trajectory
 
-    cache = {}
-    for t in trials:
-        if (t.trajectory, t.scenario_text) not in cache:
-            cache[t.trajectory, t.scenario_text] = make_trajectory(trial_scenario(t).trajectory).duration
-    return {t.key: cache[t.trajectory, t.scenario_text] for t in trials}
+    return {t.key: make_trajectory(trial_scenario(t).trajectory).duration for t in trials}
 
 
 def bench(args, command_line):
@@ -50,17 +65,21 @@ def bench(args, command_line):
     from ts_drake.bench.provenance import commit, provenance
 
     _check(args)
+    trials = protocol_trials(args.suite, args.methods, args.trials, args.first_trial, args.templates,
+                             args.scenario_text)
+    durations = _durations(trials)
+    if args.executor == "ray":
+        check_ray_address(args.ray_address)
     header, checkout = provenance(command_line), commit()
     store = ResultStore(args.out)
     store.open(args.scenario_text, args.resume)
-    trials = protocol_trials(args.suite, args.methods, args.trials, args.first_trial, args.templates,
-                             args.scenario_text)
     done = store.finished()
+    for path, reason in store.broken:
+        print(f"bench: {path.relative_to(store.dir)} is unreadable ({reason}): its trial runs again", file=sys.stderr)
     todo = [t for t in trials if t.key not in done]
     jobs = args.jobs or (2 if args.executor == "local" else "all")
     print(f"bench: {len(trials)} trials, {len(trials) - len(todo)} already done, {len(todo)} to run "
           f"({args.executor}, {jobs} at a time) -> {store.dir}", file=sys.stderr)
-    durations = _durations(todo)
     bar = tqdm(total=sum(durations.values()), unit="sim s", desc="bench", dynamic_ncols=True,
                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.0f}/{total:.0f} sim s [{elapsed}<{remaining}] "
                           "{postfix}")

@@ -12,9 +12,11 @@ never leaves a half-written record, and records of other trials are never touche
 """
 
 import csv
+import fcntl
 import io
 import json
 import os
+import zipfile
 from dataclasses import asdict
 from pathlib import Path
 
@@ -51,12 +53,22 @@ class ResultStore:
         self.trials_dir, self.paths_dir, self.logs_dir = (self.dir / n for n in ("trials", "paths", "logs"))
 
     def open(self, scenario_text: str, resume: bool):
-        """Prepares the folder; refuses to mix results of another scenario text or to overwrite without --resume."""
+        """Prepares the folder and takes its lock (one driver per folder); refuses to mix results of another
+        scenario text or to overwrite without --resume."""
         manifest = self.dir / "bench.json"
         if self.dir.exists() and not self.dir.is_dir():
             raise BenchError(f"--out {self.dir} is a file, not a folder")
+        try:
+            self.dir.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise BenchError(f"cannot create --out {self.dir} ({e.strerror})") from None
+        self._lock()
         if manifest.exists():
-            held = json.loads(manifest.read_text())["scenario_text"]
+            try:
+                held = json.loads(manifest.read_text())["scenario_text"]
+            except (ValueError, KeyError, TypeError, UnicodeDecodeError) as e:
+                raise BenchError(f"{manifest} is unreadable ({type(e).__name__}): it records the folder's "
+                                 "--scenario-text; restore it, or choose another --out") from None
             if not resume:
                 raise BenchError(f"--out {self.dir} already holds bench results: pass --resume to add to them, "
                                  "or choose another --out")
@@ -64,18 +76,41 @@ class ResultStore:
                 raise BenchError(f"--out {self.dir} holds results for --scenario-text {held!r}, not "
                                  f"{scenario_text!r}: choose another --out")
         try:
-            for d in (self.dir, self.trials_dir, self.paths_dir, self.logs_dir):
+            for d in (self.trials_dir, self.paths_dir, self.logs_dir):
                 d.mkdir(parents=True, exist_ok=True)
         except OSError as e:
             raise BenchError(f"cannot create --out {self.dir} ({e.strerror})") from None
         if not manifest.exists():
             write_atomic(manifest, json.dumps({"scenario_text": scenario_text}) + "\n")
 
+    def _lock(self):
+        """An OS lock on DIR/.lock, held while this process lives; BenchError naming the holder if taken."""
+        path = self.dir / ".lock"
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.read(fd, 32).decode(errors="replace").strip() or "unknown"
+            os.close(fd)
+            raise BenchError(f"--out {self.dir} is in use by another bench driver (pid {holder}): wait for it "
+                             "to end, or choose another --out") from None
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        self._lock_fd = fd  # closed, and so released, when the process ends
+
     def records(self):
-        """{key: record} of every trial recorded in the folder."""
-        out = {}
+        """{key: record} of every readable trial record in the folder; `broken` lists the others as
+        (file, reason): their trials count as not done, and the next run rewrites them."""
+        out, self.broken = {}, []
         for path in sorted(self.trials_dir.glob("*.json")):
-            record = json.loads(path.read_text())
+            try:
+                record = json.loads(path.read_text())
+                if not (isinstance(record, dict) and record.get("status") in (DONE, CRASHED, INTERRUPTED)
+                        and isinstance(record.get("row"), dict)):
+                    raise ValueError("no status and row")
+            except (ValueError, UnicodeDecodeError) as e:
+                self.broken.append((path, str(e).splitlines()[0][:80] or type(e).__name__))
+                continue
             out[path.stem] = record
         return out
 
@@ -100,7 +135,12 @@ class ResultStore:
     def log_run(self, command_line, started, elapsed_s, trials, jobs):
         """Appends this invocation to DIR/runs.json (for the protocol's wall time)."""
         runs_file = self.dir / "runs.json"
-        runs = json.loads(runs_file.read_text()) if runs_file.exists() else []
+        try:
+            runs = json.loads(runs_file.read_text()) if runs_file.exists() else []
+        except (ValueError, UnicodeDecodeError):
+            aside = runs_file.with_name(f"runs.unreadable-{int(started)}.json")
+            os.replace(runs_file, aside)  # kept as it was, beside the new log
+            runs = []
         runs.append({"command": command_line, "started": started, "elapsed_s": elapsed_s, "trials": trials,
                      "jobs": jobs})
         write_atomic(runs_file, json.dumps(runs, indent=1) + "\n")
@@ -110,8 +150,11 @@ class ResultStore:
         file = self.paths_dir / f"{key}.npz"
         if not file.exists():
             return None
-        with np.load(file) as data:
-            return {k: data[k] for k in data.files}
+        try:
+            with np.load(file) as data:
+                return {k: data[k] for k in data.files}
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile):
+            return None  # unreadable: the plots leave this trial's path out
 
     def rows(self):
         """Every recorded trial's row, in protocol order (template, method, trial)."""

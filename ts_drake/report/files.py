@@ -21,6 +21,8 @@ class OutputError(OSError):
 def check_writable(out_dir):
     """Creates `out_dir` if needed and proves it is writable, before any simulation time is spent."""
     out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise OutputError(f"output folder {out_dir} is a file, not a folder")
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=out_dir, prefix=".write-test-"):
@@ -44,8 +46,14 @@ def read_tum(path):
     return data[:, 0], np.column_stack([data[:, 1], data[:, 2], yaw])
 
 
+# Every file a run may write; a new run into a folder removes the ones it does not write again.
+RUN_OUTPUTS = ("metrics.json", "scenario.yaml", "desired.tum", "actual.tum", "estimate.tum", "tracking.png",
+               "features.png", "replay.html")
+
+
 def write_run_outputs(out_dir, result, scenario_yaml, plots=True):
-    """Writes every output of a run into `out_dir`, replacing only the files it writes."""
+    """Writes every output of a run into `out_dir`, which then holds exactly this run's outputs (other
+    files are left alone); returns the names written."""
     out_dir = Path(out_dir)
     staging = Path(tempfile.mkdtemp(prefix=".staging-", dir=out_dir))
     try:
@@ -64,7 +72,11 @@ def write_run_outputs(out_dir, result, scenario_yaml, plots=True):
                 plot_features(result, staging / "features.png")
         if result.replay_html is not None:
             (staging / "replay.html").write_text(result.replay_html)
-        for item in staging.iterdir():
-            os.replace(item, out_dir / item.name)
+        written = sorted(item.name for item in staging.iterdir())
+        for name in written:
+            os.replace(staging / name, out_dir / name)
+        for name in set(RUN_OUTPUTS) - set(written):
+            (out_dir / name).unlink(missing_ok=True)  # an earlier run's, which this one does not replace
     finally:
         shutil.rmtree(staging, ignore_errors=True)
+    return written

@@ -32,14 +32,15 @@ class CameraConfig:
     mode: str = "stereo"
     # Whether the cameras are rendered: "auto" (only for methods that use images), "on" or "off".
     enabled: str = "auto"
-    # Frame rate [Hz] (paper: 30).
+    # Frame rate [Hz] (paper: 30; at most 1000). Methods with a latency need it below 1 / rate.
     rate_hz: float = 30.0
-    # Image size [px] (paper: 640 x 480).
+    # Image size [px] (paper: 640 x 480; at least 64 x 48).
     width: int = 640
     height: int = 480
     # Horizontal field of view [deg]; sets fx = fy = (width / 2) / tan(hfov / 2) (80 deg: 381.362 px at 640).
     hfov_deg: float = 80.0
-    # Principal point [px]; empty means the paper's convention ((width + 1) / 2, (height + 1) / 2).
+    # Principal point [px], inside the image; empty means the paper's convention ((width + 1) / 2,
+    # (height + 1) / 2).
     principal_point: list[float] = field(default_factory=list)
     # Stereo baseline [m] (paper: 0.07); the right camera is this far along the left camera's +x.
     baseline: float = 0.07

@@ -78,6 +78,19 @@ class SlamEstimatorSystem(ImageFeatureSource):
         points = self.estimator.map.points
         return self._X_WM.multiply(points.position[points.alive_ids].T).T
 
+    @property
+    def initialised(self):
+        """Whether the estimator has started its map."""
+        return self.estimator.T_good is not None
+
+    def seconds_without_pose(self, t):
+        """How long before `t` the estimator last tracked an image (since the start, before it initialised);
+        0 while it tracks."""
+        estimator = self.estimator
+        if estimator.T_good is not None and not estimator.lost:
+            return 0.0
+        return t - (estimator.last_good_time if estimator.last_good_time is not None else 0.0)
+
     def metrics(self, log):
         slam = slam_metrics(self, log.times, log.actual, log.trajectory.length) if self.estimates else {}
         return {**slam, **super().metrics(log)}

@@ -1,5 +1,7 @@
 """The desired trajectory g*(t), v*(t), w*(t) in the world frame, from a scenario's `trajectory` section."""
 
+import dataclasses
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -20,7 +22,8 @@ class TrajectoryConfig:
     # Pose of the start frame in the world [x m, y m, yaw deg]; empty: the template's default
     # (custom paths: the SS start, in the corridor).
     start_pose: list[float] = field(default_factory=list)
-    # Speed of the carrot along the path [m/s] (paper: 0.3).
+    # Speed of the carrot along the path [m/s] (paper: 0.3); at most near_identity.v_max, and the
+    # path may last at most an hour.
     speed: float = 0.3
     # Sample period of the generated g*(t), v*(t), w*(t) [s]. The paper samples at 0.1 s;
     # 0.01 s keeps the interpolated pose and twist consistent (S*(t) from g*(t) and eq. 12
@@ -93,9 +96,27 @@ def make_desired_trajectory(waypoints_deg, start_pose_deg, speed, near_identity,
     return DesiredTrajectory(times, world, v, w, path_world)
 
 
-def make_trajectory(config: TrajectoryConfig):
-    """The desired trajectory g*(t), v*(t), w*(t) in the world of a scenario's `trajectory` section."""
+def _waypoints_and_start(config: TrajectoryConfig):
     template = TEMPLATES.get(config.name, TEMPLATES["SS"])
     waypoints = config.waypoints if config.name == "custom" else template.waypoints
-    start = config.start_pose or template.start_pose
-    return make_desired_trajectory(waypoints, start, config.speed, config.near_identity, config.sample_period)
+    return waypoints, config.start_pose or template.start_pose
+
+
+def path_length(config: TrajectoryConfig):
+    """Length of the section's Hermite path [m], without forward-simulating the tracker."""
+    waypoints = np.array(_waypoints_and_start(config)[0], float)
+    waypoints[:, 2] = np.radians(waypoints[:, 2])
+    return HermitePath(waypoints).length
+
+
+@functools.lru_cache(maxsize=32)
+def _desired(waypoints, start, speed, near_identity, sample_period):
+    return make_desired_trajectory(waypoints, start, speed, NearIdentityConfig(*near_identity), sample_period)
+
+
+def make_trajectory(config: TrajectoryConfig):
+    """The desired trajectory g*(t), v*(t), w*(t) in the world of a scenario's `trajectory` section
+    (made once per process for each section: checking a scenario makes it too)."""
+    waypoints, start = _waypoints_and_start(config)
+    return _desired(tuple(map(tuple, waypoints)), tuple(start), config.speed,
+                    dataclasses.astuple(config.near_identity), config.sample_period)
