@@ -161,6 +161,16 @@ def test_a_slam_that_never_builds_a_map_is_a_failed_run_exit_3(tmp_path):
     assert "FAILED" in done.stdout
 
 
+def test_a_slam_lost_in_most_of_its_images_is_a_failed_run(tmp_path):
+    # Heavy pixel noise: the map starts on the first image, then tracking fails image after image.
+    out = tmp_path / "out"
+    done = cli("run", "--quiet", "--scenario-text", "{method: slam, trajectory: {name: SS}, camera: {width: 320, "
+               f"height: 240, pixel_noise_std: 70}}, {NO_OUTPUT}}}", "--out", str(out))
+    assert done.returncode == 3, done.stderr[-2000:]
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["failed"] and "the SLAM was lost in" in m["failure_reason"] and m["map_points"] > 0
+
+
 def test_a_folder_holds_exactly_the_files_of_the_last_run(tmp_path):
     out = tmp_path / "out"
     first = cli("run", "--quiet", "diagrams/po_short.yaml", "--out", str(out))

@@ -17,6 +17,7 @@ from ts_drake.scenario import Scenario, world_sdf
 from ts_drake.world.floor_plan import floor_plan
 
 ADVANCE_S = 0.5  # simulated seconds between progress updates (and `on_advance` calls)
+MIN_IMAGES = 30  # a SLAM lost in more than half of at least this many images fails the run
 
 
 @dataclass
@@ -44,6 +45,18 @@ class SimulationLog:
         return np.column_stack([np.interp(times, self.times, self.actual[:, i]) for i in range(2)])
 
 
+def _slam_failure(slam, t, max_lost_s):
+    """Why the SLAM's pose cannot be trusted at time t, or "": no tracked pose for `max_lost_s` (never
+    initialised, or lost), or lost in more than half of at least MIN_IMAGES images since its map started."""
+    if slam.seconds_without_pose(t) > max_lost_s:
+        why = "lost" if slam.initialised else "it never initialised its map"
+        return f"the SLAM had no tracked pose for {max_lost_s} s at t = {t:.2f} s ({why})"
+    images = len(slam.frame_records)
+    if slam.initialised and images >= MIN_IMAGES and slam.lost_fraction() > 0.5:
+        return f"the SLAM was lost in {slam.lost_images} of its {images} images by t = {t:.2f} s"
+    return ""
+
+
 def _failure_monitor(loop, scenario, reasons):
     plant_context = None
     max_error, min_wall = scenario.failure.max_position_error_m, scenario.failure.min_wall_distance_m
@@ -64,9 +77,8 @@ def _failure_monitor(loop, scenario, reasons):
             reasons.append(f"position error {error:.2f} m exceeded {max_error} m at t = {t:.2f} s")
         elif plan.distance(pose[None, :2])[0] < min_wall:
             reasons.append(f"hit a wall at t = {t:.2f} s")
-        elif loop.slam is not None and loop.slam.seconds_without_pose(t) > max_slam_lost:
-            reasons.append(f"the SLAM had no tracked pose for {max_slam_lost} s at t = {t:.2f} s ("
-                           + ("it never initialised its map" if not loop.slam.initialised else "lost") + ")")
+        elif loop.slam is not None and (slam := _slam_failure(loop.slam, t, max_slam_lost)):
+            reasons.append(slam)
         elif servo is not None and t - servo.last_servo_time(servo_context) > max_loss:
             reasons.append(f"lost the features: fewer than {scenario.servo.min_features} matched for "
                            f"{max_loss} s at t = {t:.2f} s")

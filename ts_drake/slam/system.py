@@ -70,6 +70,7 @@ class SlamEstimatorSystem(ImageFeatureSource):
         self._X_WM = None  # the map frame in the world, fixed when the map starts
         self.frame_records = []  # a SlamFrameRecord of every frame, for metrics and benchmarks (not state)
         self.estimates = []  # (image time, planar pose estimate) of every image
+        self.lost_images = 0  # images reported lost (not state: for the failure monitor and metrics)
 
     def map_points_in_world(self):
         """Positions of the live map points in the world frame (N x 3)."""
@@ -82,6 +83,10 @@ class SlamEstimatorSystem(ImageFeatureSource):
     def initialised(self):
         """Whether the estimator has started its map."""
         return self.estimator.T_good is not None
+
+    def lost_fraction(self):
+        """The fraction of the images so far that the estimator reported lost."""
+        return self.lost_images / max(len(self.frame_records), 1)
 
     def seconds_without_pose(self, t):
         """How long before `t` the estimator last tracked an image (since the start, before it initialised);
@@ -99,10 +104,12 @@ class SlamEstimatorSystem(ImageFeatureSource):
         self.estimator.reset()
         self.frame_records.clear()
         self.estimates.clear()
+        self.lost_images = 0
         self._X_WM = None
 
     def process(self, frame, latest):
         result = self.estimator.process(frame.index, frame.time, frame.left, frame.right, frame.depth)
+        self.lost_images += not result.tracking
         self.frame_records.append(SlamFrameRecord(result.time, result.timings))
         if self._X_WM is None and result.tracking:
             # Anchor the map where the robot believes it is when the map starts.
