@@ -151,24 +151,18 @@ def test_a_run_in_a_world_without_walls_hits_none(tmp_path):
             "samples the walls of the corridors world only")
 
 
-def test_a_slam_that_never_builds_a_map_is_a_failed_run_exit_3(tmp_path):
-    out = tmp_path / "out"
-    done = cli("run", "--quiet", "--scenario-text", "{method: slam, trajectory: {name: SS}, camera: {width: 64, "
-               f"height: 48}}, {NO_OUTPUT}}}", "--out", str(out))
-    assert done.returncode == 3, done.stderr[-2000:]
-    m = json.loads((out / "metrics.json").read_text())
-    assert m["failed"] and "never initialised its map" in m["failure_reason"] and m["sim_time_s"] < 2.5
-    assert "FAILED" in done.stdout
-
-
-def test_a_slam_lost_in_most_of_its_images_is_a_failed_run(tmp_path):
+@pytest.mark.parametrize("camera, reason", [
+    ("width: 64, height: 48", "no tracked pose for 2.0 s at t = 2.00 s (it never initialised its map)"),
     # Heavy pixel noise: the map starts on the first image, then tracking fails image after image.
+    ("width: 320, height: 240, pixel_noise_std: 70", "the SLAM was lost in 29 of its 30 images"),
+])
+def test_a_slam_without_a_trusted_pose_is_a_failed_run_exit_3(tmp_path, camera, reason):
     out = tmp_path / "out"
-    done = cli("run", "--quiet", "--scenario-text", "{method: slam, trajectory: {name: SS}, camera: {width: 320, "
-               f"height: 240, pixel_noise_std: 70}}, {NO_OUTPUT}}}", "--out", str(out))
-    assert done.returncode == 3, done.stderr[-2000:]
+    done = cli("run", "--quiet", "--scenario-text", f"{{method: slam, trajectory: {{name: SS}}, camera: {{{camera}}}, "
+               f"{NO_OUTPUT}}}", "--out", str(out))
+    assert done.returncode == 3 and "FAILED" in done.stdout, done.stderr[-2000:]
     m = json.loads((out / "metrics.json").read_text())
-    assert m["failed"] and "the SLAM was lost in" in m["failure_reason"] and m["map_points"] > 0
+    assert m["failed"] and reason in m["failure_reason"] and m["sim_time_s"] < 2.5
 
 
 def test_a_folder_holds_exactly_the_files_of_the_last_run(tmp_path):
