@@ -236,3 +236,53 @@ def test_bench_perf_refuses_a_scenario_without_images(tmp_path):
                            "--out", str(tmp_path / "perf")], capture_output=True, text=True, cwd=ROOT)
     assert done.returncode == 2 and "must run the SLAM on images" in done.stderr and "Traceback" not in done.stderr
     assert not (tmp_path / "perf").exists()
+
+
+@pytest.fixture
+def two_node_cluster():
+    """A real Ray cluster of two nodes on this machine, one CPU each, stopped afterwards."""
+    import os
+    import socket
+    import tempfile
+
+    ray = str(Path(sys.executable).with_name("ray"))
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    # Token authentication is off, as on a private lab network; each node has its own temp dir (short:
+    # Ray's socket paths must fit in 107 characters).
+    env = {**os.environ, "RAY_AUTH_MODE": "disabled", "RAY_USAGE_STATS_ENABLED": "0"}
+    head, second = tempfile.mkdtemp(prefix="rayh", dir="/tmp"), tempfile.mkdtemp(prefix="rays", dir="/tmp")
+    try:
+        for args in (["--head", "--port", str(port), "--resources", '{"head_node": 1}', "--temp-dir", head,
+                      "--include-dashboard", "false"],
+                     ["--address", f"127.0.0.1:{port}", "--resources", '{"second_node": 1}', "--temp-dir", second]):
+            done = subprocess.run([ray, "start", "--num-cpus", "1", *args], env=env, capture_output=True, text=True,
+                                  timeout=180)
+            assert done.returncode == 0, done.stderr[-2000:]
+        yield f"127.0.0.1:{port}", env
+    finally:
+        subprocess.run([ray, "stop", "--force"], env=env, capture_output=True, timeout=120)
+    alive = subprocess.run(["pgrep", "-f", f"gcs_server.*--gcs_server_port={port}"], capture_output=True, text=True)
+    assert alive.stdout.strip() == "", "the cluster is stopped afterwards"
+
+
+def test_a_two_node_ray_cluster_runs_the_bench_with_the_code_shipped(tiny, tmp_path, two_node_cluster):
+    address, env = two_node_cluster
+    out = tmp_path / "cluster"
+    elsewhere = tmp_path / "elsewhere"  # the driver runs from another folder; the nodes get the code from Ray
+    elsewhere.mkdir()
+    done = subprocess.run([sys.executable, "-m", "ts_drake.cli", "bench", "--suite", "short", "--templates", "SS",
+                           "--methods", "po", "--trials", "2", "--executor", "ray", "--ray-address", address,
+                           "--jobs", "2", "--scenario-text", LOW_RES, "--out", str(out)], cwd=elsewhere, env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    records = [json.loads(p.read_text()) for p in sorted((out / "trials").glob("*.json"))]
+    assert len(records) == 2 and len({r["worker"]["node"] for r in records}) == 2  # one trial on each node
+    for r in records:
+        assert not Path(r["worker"]["code"]).is_relative_to(ROOT)  # the shipped copy, not this checkout
+    local = {r["trial"]: r for r in read_csv(tiny / "results.csv") if r["trajectory"] == "SS" and r["method"] == "po"}
+    for r in read_csv(out / "results.csv"):
+        for key, value in r.items():
+            if not is_timing(key) and key not in ("node", "commit"):
+                assert value == local[r["trial"]][key], key

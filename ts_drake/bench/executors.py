@@ -96,11 +96,24 @@ def check_ray_address(address):
                          f"({e.strerror or type(e).__name__})") from None
 
 
+REPOSITORY = Path(__file__).resolve().parents[2]
+# What the workers need of the repository is the package, models/ and diagrams/; the rest stays here.
+SHIPPED_EXCLUDES = [".venv", ".git", "out", "runs", "build", "docs", "tests", "**/__pycache__", "*.egg-info",
+                    ".pytest_cache", ".ci"]
+
+
+def code_runtime_env():
+    """Ray's runtime environment that ships this checkout to every node (`working_dir`): the nodes need
+    the Python dependencies only, not the code at the same path."""
+    return {"working_dir": str(REPOSITORY), "excludes": SHIPPED_EXCLUDES}
+
+
 def run_ray(trials, jobs, address, on_end, stop):
     """Runs each trial as a Ray task on the cluster at `address` (None: a local Ray instance).
 
     Each task gets a fresh worker process (max_calls=1), for the same reason as the local
-    workers; `jobs` caps the tasks in flight (None: as many as the cluster has CPUs).
+    workers; `jobs` caps the tasks in flight (None: as many as the cluster has CPUs). The code is
+    shipped with the job (code_runtime_env).
     """
     check_ray_address(address)
     import ray
@@ -109,10 +122,8 @@ def run_ray(trials, jobs, address, on_end, stop):
 
     started_here = not ray.is_initialized()
     if started_here:
-        root = str(Path(__file__).resolve().parents[2])
         try:
-            ray.init(address=address, include_dashboard=False, log_to_driver=False,
-                     runtime_env={"env_vars": {"PYTHONPATH": root}})
+            ray.init(address=address, include_dashboard=False, log_to_driver=False, runtime_env=code_runtime_env())
         except Exception as e:  # Ray raises many kinds (ConnectionError, RuntimeError, ValueError, ...)
             reason = str(e).strip().splitlines()[0][:200] if str(e).strip() else type(e).__name__
             raise BenchError(f"--ray-address {address}: Ray could not connect ({reason})") from None

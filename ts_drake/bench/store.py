@@ -117,7 +117,7 @@ class ResultStore:
     def finished(self):
         return {k for k, r in self.records().items() if r["status"] == DONE}
 
-    def record(self, trial: Trial, status: str, row: dict, path: dict | None = None):
+    def record(self, trial: Trial, status: str, row: dict, path: dict | None = None, worker: dict | None = None):
         if path is not None:
             buffer = io.BytesIO()
             np.savez_compressed(buffer, **path)
@@ -127,6 +127,8 @@ class ResultStore:
         labels = {"trajectory": trial.trajectory, "method": trial.method, "seed": trial.seed}
         record = {"trial": asdict(trial), "status": status,
                   "row": {**labels, **row, "trial": trial.seed, "status": status}}
+        if worker is not None:
+            record["worker"] = worker  # where it ran: node id and the code's path there
         write_atomic(self.trials_dir / f"{trial.key}.json", json.dumps(record, indent=1) + "\n")
 
     def failed_row(self, trial: Trial, status: str, reason: str):
@@ -188,7 +190,7 @@ def read_csv(path: Path):
                     row[k] = None
                 elif k == "failed":
                     row[k] = v == "True"
-                elif k in ("trajectory", "method", "status", "failure_reason", "commit"):
+                elif k in ("trajectory", "method", "status", "failure_reason", "commit", "node"):
                     row[k] = v
                 else:
                     try:

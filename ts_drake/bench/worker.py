@@ -7,7 +7,9 @@ only when the trial ends; a crash leaves no file, and the driver records why.
 
 import json
 import pickle
+import platform
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -17,8 +19,22 @@ from ts_drake.bench.trials import Trial
 PATH_PERIOD_S = 0.1  # the driven path is kept at 10 Hz for the overlay plots
 
 
+def where():
+    """{"node": the Ray node id (under Ray) or the host name, "code": the ts_drake package that ran}."""
+    import ts_drake
+
+    node = platform.node()
+    if "ray" in sys.modules:
+        import ray
+
+        if ray.is_initialized():
+            node = ray.get_runtime_context().get_node_id()
+    return {"node": node, "code": str(Path(ts_drake.__file__).resolve().parent)}
+
+
 def execute(trial: Trial):
-    """Runs the trial; returns {"row": metrics, "path": {"t", "actual", "desired"}}."""
+    """Runs the trial; returns {"row": metrics and the node, "path": {"t", "actual", "desired"},
+    "worker": where()}."""
     from ts_drake.bench.trials import trial_scenario
     from ts_drake.simulation import run
 
@@ -26,7 +42,9 @@ def execute(trial: Trial):
     result = run(scenario, progress=False)
     step = max(1, round(PATH_PERIOD_S / scenario.outputs.log_period))
     path = {"t": result.times[::step], "actual": result.actual[::step], "desired": result.desired[::step]}
-    return {"row": result.metrics, "path": {k: np.asarray(v, dtype=np.float32) for k, v in path.items()}}
+    worker = where()
+    return {"row": {**result.metrics, "node": worker["node"]},
+            "path": {k: np.asarray(v, dtype=np.float32) for k, v in path.items()}, "worker": worker}
 
 
 def main(argv):
