@@ -224,6 +224,15 @@ def _rate(value, name):
     _require(value <= MAX_RATE_HZ, f"{name} must be at most {MAX_RATE_HZ:g} Hz, got {show(value)}")
 
 
+def _floats(value, name):
+    """(path, number) of each float in a field's value, through nested lists."""
+    if isinstance(value, list):
+        for i, item in enumerate(value):
+            yield from _floats(item, f"{name}[{i}]")
+    elif isinstance(value, float):
+        yield name, value
+
+
 def _finite_numbers(config, where=""):
     """Every number of the tree is finite (NaN and inf make no pose, rate or gain)."""
     for f in dataclasses.fields(config):
@@ -231,11 +240,8 @@ def _finite_numbers(config, where=""):
         if dataclasses.is_dataclass(value):
             _finite_numbers(value, f"{name}.")
             continue
-        items = value if isinstance(value, list) else [value]
-        flat = [(f"{name}[{i}]" if isinstance(value, list) else name, x) for i, x in enumerate(items)]
-        flat = [(n, x) for n, row in flat for x in (row if isinstance(row, list) else [row])]
-        for n, x in flat:
-            _require(not isinstance(x, float) or math.isfinite(x), f"{n} must be a finite number, got {show(x)}")
+        for path, x in _floats(value, name):
+            _require(math.isfinite(x), f"{path} must be a finite number, got {show(x)}")
 
 
 def _check_pose_list(values, name, allow_empty):
