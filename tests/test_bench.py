@@ -263,8 +263,13 @@ def two_node_cluster():
         yield f"127.0.0.1:{port}", env
     finally:
         subprocess.run([ray, "stop", "--force"], env=env, capture_output=True, timeout=120)
-    alive = subprocess.run(["pgrep", "-f", f"gcs_server.*--gcs_server_port={port}"], capture_output=True, text=True)
-    assert alive.stdout.strip() == "", "the cluster is stopped afterwards"
+    def alive(process):
+        try:
+            return f"--gcs_server_port={port}" in process.read_bytes().decode(errors="replace")
+        except OSError:  # it ended while we looked
+            return False
+
+    assert not any(alive(p) for p in Path("/proc").glob("[0-9]*/cmdline")), "the cluster is stopped afterwards"
 
 
 def test_a_two_node_ray_cluster_runs_the_bench_with_the_code_shipped(tiny, tmp_path, two_node_cluster):
