@@ -2,16 +2,23 @@
 """Render time per camera frame along a template, and the cost of the closed loop with cameras.
 
 Usage: scripts/bench_render.py [--trajectory LRU] [--frames 200] [--width 640 --height 480]
-                               [--renderers vtk gl]
+                               [--renderers vtk gl] [--cost]
 
 Prints medians, for each render engine: a stereo colour pair, and an RGB-D colour + depth
 pair, rendered at poses spread along the template; then a PO run with the cameras on
 (rendered inside the diagram at the camera rate) and its wall time per simulated second.
 Each engine runs in a fresh process (GLX and EGL contexts do not mix in one process).
+
+--cost says where the time of one colour image goes instead: the same views with the room's
+six lights, with one and three of them, with the world's textures cut to 128 x 128 texels,
+with one llvmpipe thread, and at a quarter of the pixels.
 """
 
 import argparse
+import os
+import shutil
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -62,6 +69,56 @@ def bench(args, renderer):
           f"{m['wall_time_s'] / m['sim_time_s']:.2f} wall s per sim s")
 
 
+def left_view_ms(poses, world, config, lights=None, env=None):
+    """Median ms of one left colour image at `poses`, with the first `lights` of the room's (None: all), in
+    a fresh process: `env` is set before the render engine starts."""
+    os.environ.update(env or {})
+    from ts_drake.sensors.camera import make_render_engine, room_lights
+
+    chosen = None if lights is None else room_lights()[:lights]
+    views = CameraViews(world, config, make_render_engine(config.renderer, chosen))
+    views.set_pose(poses[0])
+    views.color()  # the first render loads the textures
+    samples = []
+    for pose in poses:
+        views.set_pose(pose)
+        start = time.perf_counter()
+        views.color()
+        samples.append(time.perf_counter() - start)
+    return median_ms(samples)
+
+
+def with_small_textures(world_sdf, folder, texels=128):
+    """A copy of the world in `folder` whose textures are cut to `texels` x `texels`."""
+    import cv2
+
+    copy = Path(folder) / "world"
+    shutil.copytree(Path(world_sdf).parent, copy)
+    for png in (copy / "textures").glob("*.png"):
+        cv2.imwrite(str(png), cv2.resize(cv2.imread(str(png)), (texels, texels), interpolation=cv2.INTER_AREA))
+    return copy / Path(world_sdf).name
+
+
+def cost(args):
+    scenario = load_scenario(None, f"{{trajectory: {{name: {args.trajectory}}}}}")
+    g = make_trajectory(scenario.trajectory)
+    poses = g.poses_at(np.linspace(0, g.duration, args.frames))
+    world = world_sdf(scenario)
+    full = CameraConfig(width=args.width, height=args.height)
+    quarter = CameraConfig(width=args.width // 2, height=args.height // 2)
+    with tempfile.TemporaryDirectory() as folder:
+        variants = [("six lights (the default)", (world, full)),
+                    ("one light", (world, full, 1)),
+                    ("three lights", (world, full, 3)),
+                    ("textures 128 x 128", (with_small_textures(world, folder), full)),
+                    ("one llvmpipe thread", (world, full, None, {"LP_NUM_THREADS": "1"})),
+                    (f"{quarter.width} x {quarter.height}", (world, quarter))]
+        print(f"one left colour image, {args.width} x {args.height} unless stated, median over {args.frames} "
+              f"views along {args.trajectory}:")
+        for name, variant in variants:
+            print(f"  {name}: {in_fresh_process(left_view_ms, poses, *variant):.1f} ms")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trajectory", default="LRU")
@@ -69,7 +126,11 @@ def main():
     parser.add_argument("--width", type=int, default=640)
     parser.add_argument("--height", type=int, default=480)
     parser.add_argument("--renderers", nargs="+", choices=RENDER_ENGINES, default=["vtk"])
+    parser.add_argument("--cost", action="store_true", help="where one image's render time goes (VTK)")
     args = parser.parse_args()
+    if args.cost:
+        cost(args)
+        return
     for renderer in args.renderers:
         in_fresh_process(bench, args, renderer)
 

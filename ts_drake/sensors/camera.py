@@ -100,17 +100,19 @@ def room_lights(camera_fill=True):
     return lights
 
 
-def make_render_engine(engine="vtk"):
-    """The cameras' render engine ("vtk" or "gl"), lit by room_lights()."""
+def make_render_engine(engine="vtk", lights=None):
+    """The cameras' render engine ("vtk" or "gl"), lit by `lights` (default: room_lights())."""
     if engine not in RENDER_ENGINES:
         raise ValueError(f"camera.renderer must be one of {', '.join(RENDER_ENGINES)}, got '{engine}'")
     if engine == "gl":
         from ts_drake.sensors.x_display import ensure_x_display
 
         ensure_x_display()
-        return MakeRenderEngineGl(RenderEngineGlParams(lights=room_lights(camera_fill=False),
+        return MakeRenderEngineGl(RenderEngineGlParams(lights=room_lights(camera_fill=False) if lights is None
+                                                       else lights,
                                                        default_clear_color=Rgba(0.6, 0.6, 0.6)))
-    return MakeRenderEngineVtk(RenderEngineVtkParams(lights=room_lights(), default_clear_color=[0.6, 0.6, 0.6]))
+    return MakeRenderEngineVtk(RenderEngineVtkParams(lights=room_lights() if lights is None else lights,
+                                                     default_clear_color=[0.6, 0.6, 0.6]))
 
 
 def add_cameras(builder, scene_graph, parent_frame_id, config: CameraConfig):

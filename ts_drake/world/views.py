@@ -13,10 +13,13 @@ from ts_drake.sensors.camera import RENDERER, CameraConfig, add_cameras
 
 
 class CameraViews:
-    def __init__(self, world_sdf, config: CameraConfig | None = None):
+    def __init__(self, world_sdf, config: CameraConfig | None = None, render_engine=None):
+        """`render_engine`, if given, replaces the one the camera config makes (benchmarks of its cost)."""
         self.config = config or CameraConfig()
         builder = DiagramBuilder()
         geometry = add_scene_geometry(builder, world_sdf)
+        if render_engine is not None:
+            geometry.scene_graph.AddRenderer(RENDERER, render_engine)
         self.sensors = add_cameras(builder, geometry.scene_graph, geometry.base_frame_id, self.config)
         self.render_engine_type = geometry.scene_graph.GetRendererTypeName(RENDERER)
         self._pose = builder.AddSystem(ConstantVectorSource(np.zeros(3)))
