@@ -39,6 +39,28 @@ def median_ms(samples):
     return 1e3 * float(np.median(samples))
 
 
+def render_seconds(views, poses, render):
+    """Wall seconds of `render()` at each pose, after one untimed render (the first loads the textures)."""
+    views.set_pose(poses[0])
+    render()
+    samples = []
+    for pose in poses:
+        views.set_pose(pose)
+        start = time.perf_counter()
+        render()
+        samples.append(time.perf_counter() - start)
+    return samples
+
+
+def pair_render(views, mode):
+    """A call that renders one frame of the rig: the stereo colour pair, or RGB-D colour and depth."""
+    def render():
+        views.color()
+        views.color("right") if mode == "stereo" else views.depth()
+
+    return render
+
+
 def bench(args, renderer):
     size = f"width: {args.width}, height: {args.height}, renderer: {renderer}"
     scenario = load_scenario(None, f"{{trajectory: {{name: {args.trajectory}}}, camera: {{{size}}}}}")
@@ -48,15 +70,7 @@ def bench(args, renderer):
     for mode in ("stereo", "rgbd"):
         views = CameraViews(world_sdf(scenario), CameraConfig(mode=mode, width=args.width, height=args.height,
                                                               renderer=renderer))
-        views.set_pose(poses[0])
-        views.color()  # the first render loads the textures
-        samples = []
-        for pose in poses:
-            views.set_pose(pose)
-            start = time.perf_counter()
-            views.color()
-            views.color("right") if mode == "stereo" else views.depth()
-            samples.append(time.perf_counter() - start)
+        samples = render_seconds(views, poses, pair_render(views, mode))
         what = "stereo colour pair" if mode == "stereo" else "RGB-D colour + depth"
         print(f"{renderer}: {what} {args.width}x{args.height}: median {median_ms(samples):.1f} ms/frame "
               f"(p90 {1e3 * np.percentile(samples, 90):.1f} ms) over {len(samples)} frames")
@@ -77,15 +91,7 @@ def left_view_ms(poses, world, config, lights=None, env=None):
 
     chosen = None if lights is None else room_lights()[:lights]
     views = CameraViews(world, config, make_render_engine(config.renderer, chosen))
-    views.set_pose(poses[0])
-    views.color()  # the first render loads the textures
-    samples = []
-    for pose in poses:
-        views.set_pose(pose)
-        start = time.perf_counter()
-        views.color()
-        samples.append(time.perf_counter() - start)
-    return median_ms(samples)
+    return median_ms(render_seconds(views, poses, views.color))
 
 
 def with_small_textures(world_sdf, folder, texels=128):

@@ -38,10 +38,10 @@ def _default_out(scenario):
     return Path("out") / f"{scenario.trajectory.name}_{scenario.method}_seed{scenario.random_seed}"
 
 
-def _out_path(text, what="--out"):
-    """A non-empty output path (an empty one would mean the current folder)."""
+def _out_path(text):
+    """A non-empty --out path (an empty one would mean the current folder)."""
     if not text or not text.strip():
-        raise CliError(f"{what} must name a folder, got an empty path")
+        raise CliError("--out must name a folder, got an empty path")
     return Path(text)
 
 

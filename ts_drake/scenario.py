@@ -303,6 +303,7 @@ def _check_trajectory(s, plan):
         _require(False, f"trajectory: the desired path leaves world {show(s.world)} at ({x:.1f}, {y:.1f}) m "
                  f"(its geometry spans x {plan.lower[0]:.1f}..{plan.upper[0]:.1f}, y {plan.lower[1]:.1f}.."
                  f"{plan.upper[1]:.1f} m): set trajectory.start_pose")
+    return g
 
 
 def _check_camera(s):
@@ -342,11 +343,11 @@ def _check_camera(s):
                      f"camera.rate_hz {c.rate_hz:g} Hz, got {show(latency)}: lower {name} or camera.rate_hz")
 
 
-def _check_servo(s):
+def _check_servo(s, trajectory):
     v, c, method = s.servo, s.camera, METHODS[s.method]
     if v.gain is not None:
         _positive(v.gain, "servo.gain", " [1/s]")
-    gain = servo_gain(v, s.trajectory.name, path_length(s.trajectory))
+    gain = servo_gain(v, s.trajectory.name, trajectory.length)  # the gain the diagram will use
     # The law runs once per feature set, at the camera rate.
     _require(method.controller != "servo" or gain <= c.rate_hz, f"servo.gain must be at most camera.rate_hz "
              f"({c.rate_hz:g}): with gain x frame period above 1 the discrete law overshoots at every step, "
@@ -384,7 +385,7 @@ def validate(s: Scenario):
         _positive(getattr(p, name), f"plant.{name}")
     _require(1e-4 <= p.time_step <= 0.05, f"plant.time_step must be in [0.0001, 0.05] s, got {show(p.time_step)}")
     _non_negative(p.slip_std, "plant.slip_std")
-    _check_trajectory(s, plan)
+    trajectory = _check_trajectory(s, plan)
     _check_camera(s)
 
     _rate(s.ground_truth.rate_hz, "ground_truth.rate_hz")
@@ -393,7 +394,7 @@ def validate(s: Scenario):
     _rate(s.odometry.rate_hz, "odometry.rate_hz")
     for name in ("encoder_noise", "wheel_radius_error", "wheel_separation_error"):
         _non_negative(getattr(s.odometry, name), f"odometry.{name}")
-    _check_servo(s)
+    _check_servo(s, trajectory)
     f = s.frame_tracker
     _positive(f.search_radius_px, "frame_tracker.search_radius_px", " [px]")
     _positive(f.inlier_threshold_px, "frame_tracker.inlier_threshold_px", " [px]")
