@@ -9,9 +9,11 @@ pair, rendered at poses spread along the template; then a PO run with the camera
 (rendered inside the diagram at the camera rate) and its wall time per simulated second.
 Each engine runs in a fresh process (GLX and EGL contexts do not mix in one process).
 
---cost says where the time of one colour image goes instead: the same views with the room's
-six lights, with one and three of them, with the world's textures cut to 128 x 128 texels,
-with one llvmpipe thread, and at a quarter of the pixels.
+--cost says where the time of one colour image goes instead, for each of --renderers: the
+same views with the engine's default lights, with one and three of them, with the world's
+textures cut to 128 x 128 texels or removed, without the walls (the floor and ceiling alone:
+every pixel drawn exactly once), looking at nothing (outside the world: the fixed cost of a
+render), with one llvmpipe thread, and at a quarter of the pixels.
 """
 
 import argparse
@@ -84,45 +86,78 @@ def bench(args, renderer):
 
 
 def left_view_ms(poses, world, config, lights=None, env=None):
-    """Median ms of one left colour image at `poses`, with the first `lights` of the room's (None: all), in
+    """Median ms of one left colour image at `poses`, with the first `lights` of the engine's (None: all), in
     a fresh process: `env` is set before the render engine starts."""
     os.environ.update(env or {})
     from ts_drake.sensors.camera import make_render_engine, room_lights
 
-    chosen = None if lights is None else room_lights()[:lights]
+    chosen = None if lights is None else room_lights(camera_fill=config.renderer == "vtk")[:lights]
     views = CameraViews(world, config, make_render_engine(config.renderer, chosen))
     return median_ms(render_seconds(views, poses, views.color))
+
+
+def world_copy(world_sdf, folder, name):
+    """A copy of the world's folder in `folder`/`name`; returns (its SDF, its folder)."""
+    copy = Path(folder) / name
+    shutil.copytree(Path(world_sdf).parent, copy)
+    return copy / Path(world_sdf).name, copy
 
 
 def with_small_textures(world_sdf, folder, texels=128):
     """A copy of the world in `folder` whose textures are cut to `texels` x `texels`."""
     import cv2
 
-    copy = Path(folder) / "world"
-    shutil.copytree(Path(world_sdf).parent, copy)
+    sdf, copy = world_copy(world_sdf, folder, "small_textures")
     for png in (copy / "textures").glob("*.png"):
         cv2.imwrite(str(png), cv2.resize(cv2.imread(str(png)), (texels, texels), interpolation=cv2.INTER_AREA))
-    return copy / Path(world_sdf).name
+    return sdf
+
+
+def without_textures(world_sdf, folder):
+    """A copy of the world whose materials have no texture maps (white, lit the same)."""
+    sdf, copy = world_copy(world_sdf, folder, "untextured")
+    mtl = copy / "building.mtl"
+    mtl.write_text("".join(line for line in mtl.read_text().splitlines(True) if not line.startswith("map_Kd")))
+    return sdf
+
+
+def without_walls(world_sdf, folder):
+    """A copy of the world with its floor and ceiling only: each pixel is drawn once, with no overdraw."""
+    sdf, copy = world_copy(world_sdf, folder, "no_walls")
+    obj, lines, wall = copy / "building.obj", [], False
+    for line in obj.read_text().splitlines(True):
+        wall = line.split()[1].startswith("wall") if line.startswith("usemtl") else wall
+        if not (wall and line.startswith("f ")):
+            lines.append(line)
+    obj.write_text("".join(lines))
+    return sdf
 
 
 def cost(args):
     scenario = load_scenario(None, f"{{trajectory: {{name: {args.trajectory}}}}}")
     g = make_trajectory(scenario.trajectory)
     poses = g.poses_at(np.linspace(0, g.duration, args.frames))
+    nowhere = poses + [1000.0, 1000.0, 0.0]  # outside the world: nothing within the far clip
     world = world_sdf(scenario)
-    full = CameraConfig(width=args.width, height=args.height)
-    quarter = CameraConfig(width=args.width // 2, height=args.height // 2)
+    print(f"one left colour image, {args.width} x {args.height} unless stated, median over {args.frames} "
+          f"views along {args.trajectory}:")
     with tempfile.TemporaryDirectory() as folder:
-        variants = [("six lights (the default)", (world, full)),
-                    ("one light", (world, full, 1)),
-                    ("three lights", (world, full, 3)),
-                    ("textures 128 x 128", (with_small_textures(world, folder), full)),
-                    ("one llvmpipe thread", (world, full, None, {"LP_NUM_THREADS": "1"})),
-                    (f"{quarter.width} x {quarter.height}", (world, quarter))]
-        print(f"one left colour image, {args.width} x {args.height} unless stated, median over {args.frames} "
-              f"views along {args.trajectory}:")
-        for name, variant in variants:
-            print(f"  {name}: {in_fresh_process(left_view_ms, poses, *variant):.1f} ms")
+        for renderer in args.renderers:
+            full = CameraConfig(width=args.width, height=args.height, renderer=renderer)
+            quarter = CameraConfig(width=args.width // 2, height=args.height // 2, renderer=renderer)
+            variants = [("the default lights", (poses, world, full)),
+                        ("one light", (poses, world, full, 1)),
+                        ("three lights", (poses, world, full, 3)),
+                        ("textures 128 x 128", (poses, with_small_textures(world, folder), full)),
+                        ("no textures", (poses, without_textures(world, folder), full)),
+                        ("no walls (floor and ceiling only)", (poses, without_walls(world, folder), full)),
+                        ("looking at nothing", (nowhere, world, full)),
+                        ("one llvmpipe thread", (poses, world, full, None, {"LP_NUM_THREADS": "1"})),
+                        (f"{quarter.width} x {quarter.height}", (poses, world, quarter))]
+            for name, variant in variants:
+                print(f"  {renderer}, {name}: {in_fresh_process(left_view_ms, *variant):.1f} ms", flush=True)
+            shutil.rmtree(folder, ignore_errors=True)
+            Path(folder).mkdir(exist_ok=True)
 
 
 def main():
@@ -132,7 +167,7 @@ def main():
     parser.add_argument("--width", type=int, default=640)
     parser.add_argument("--height", type=int, default=480)
     parser.add_argument("--renderers", nargs="+", choices=RENDER_ENGINES, default=["vtk"])
-    parser.add_argument("--cost", action="store_true", help="where one image's render time goes (VTK)")
+    parser.add_argument("--cost", action="store_true", help="where one image's render time goes")
     args = parser.parse_args()
     if args.cost:
         cost(args)

@@ -3,7 +3,8 @@
 The targets it prints beside its figures: the diagram's own overhead at most 10 % beyond render + SLAM
 per frame, per-frame cost and memory flat along 100 m (last 10 % over first 10 % <= 1.2),
 the TS law <= 0.2 ms per step with 200 features, and the paper protocol within 1.15x of
-its render + SLAM time divided by the cores.
+its render + SLAM time divided by the cores. Its "Targets" table holds the speed targets of
+the main job and the protocol (TARGETS), each with the figure measured.
 """
 
 import json
@@ -20,6 +21,24 @@ from ts_drake.bench.store import BenchError, read_csv, write_atomic
 STAGE_LABELS = {"render": "render (stereo pair)", "slam_frontend": "SLAM front end (ORB + stereo)",
                 "slam_tracking": "SLAM tracking", "slam_backend": "SLAM back end (median / mean per frame)",
                 "ts_law": "TS law", "rest": "rest of the diagram", "total": "total per frame"}
+
+
+# (figure, comparison, target): the speed asked of the main job and of the protocol on 2 cores.
+TARGETS = (("main job real-time factor", ">=", 1.0), ("render, stereo pair [ms]", "<=", 15.0),
+           ("SLAM per frame: front end + tracking + back end mean [ms]", "<=", 20.0),
+           ("diagram beyond render + SLAM [ms per frame]", "<=", 3.0),
+           ("protocol wall [min]", "<=", 90.0), ("protocol wall / ((render + SLAM) / cores)", "<=", 1.05))
+
+
+def target_lines(figures):
+    """Markdown rows of TARGETS with the measured `figures` (by name; absent ones are skipped)."""
+    lines = ["## Targets", "", "| figure | measured | target | met |", "|---|---|---|---|"]
+    for name, op, target in TARGETS:
+        if name in figures:
+            value = figures[name]
+            met = value >= target if op == ">=" else value <= target
+            lines.append(f"| {name} | {value:.2f} | {op} {target:g} | {'yes' if met else 'no'} |")
+    return lines + [""]
 
 
 def protocol_time(bench_dirs):
@@ -140,6 +159,15 @@ def bench_perf(args, command_line):
                   f"{protocol['render_slam_s'] / protocol['cores'] / 60:.1f} min: ratio {protocol['ratio']:.2f} "
                   "(target <= 1.15)", ""]
         result["protocol"] = protocol
+    figures = {"main job real-time factor": rtf, "render, stereo pair [ms]": stages["render"],
+               "SLAM per frame: front end + tracking + back end mean [ms]":
+                   stages["slam_frontend"] + stages["slam_tracking"] + stages["slam_backend_mean"],
+               "diagram beyond render + SLAM [ms per frame]": stages["rest"]}
+    if protocol is not None:
+        figures["protocol wall [min]"] = protocol["wall_s"] / 60
+        figures["protocol wall / ((render + SLAM) / cores)"] = protocol["ratio"]
+    lines += target_lines(figures)
+    result["targets"] = figures
     text = "\n".join(lines)
     write_atomic(out / "perf.md", text)
     write_atomic(out / "perf.json", json.dumps(result, indent=1, default=float) + "\n")

@@ -62,8 +62,8 @@ def _bucket(keypoints, width, height, config):
     """Indices of the keypoints kept: the strongest per grid cell, then the strongest overall."""
     if not keypoints:
         return np.zeros(0, int)
-    pts = np.array([k.pt for k in keypoints])
-    response = np.array([k.response for k in keypoints])
+    pts = cv2.KeyPoint_convert(keypoints).astype(float)
+    response = np.fromiter((k.response for k in keypoints), float, len(keypoints))
     col = np.minimum((pts[:, 0] * config.grid_cols / width).astype(int), config.grid_cols - 1)
     row = np.minimum((pts[:, 1] * config.grid_rows / height).astype(int), config.grid_rows - 1)
     cell = row * config.grid_cols + col
@@ -95,7 +95,7 @@ class OrbExtractor:
         keypoints, descriptors = orb.compute(gray, [keypoints[i] for i in keep])
         if descriptors is None or not keypoints:
             return np.zeros((0, 2), np.float32), np.zeros(0, int), np.zeros((0, 32), np.uint8)
-        uv = np.array([k.pt for k in keypoints], np.float32)
+        uv = cv2.KeyPoint_convert(keypoints)
         octave = np.array([k.octave for k in keypoints], int)
         return uv, octave, descriptors
 

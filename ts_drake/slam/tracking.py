@@ -1,5 +1,7 @@
 """Tracking: map points found in a frame by projection, and the camera pose from them."""
 
+from itertools import chain
+
 import cv2
 import numpy as np
 from scipy.spatial import cKDTree
@@ -39,11 +41,11 @@ def match_by_projection(feature_tree, features, point_uv, point_descriptors, rad
     if len(point_uv) == 0 or len(features) == 0:
         return np.zeros(0, int), np.zeros(0, int)
     neighbours = feature_tree.query_ball_point(point_uv, radius)
-    counts = np.fromiter((len(n) for n in neighbours), int, len(neighbours))
+    counts = np.fromiter(map(len, neighbours), int, len(neighbours))
     if counts.sum() == 0:
         return np.zeros(0, int), np.zeros(0, int)
     pi = np.repeat(np.arange(len(point_uv)), counts)
-    fi = np.fromiter((f for n in neighbours for f in n), int, counts.sum())
+    fi = np.fromiter(chain.from_iterable(neighbours), int, counts.sum())  # C-speed flattening of the lists
     dist = hamming(point_descriptors[pi], features.descriptors[fi])
     good = dist <= max_hamming
     pi, fi, dist = pi[good], fi[good], dist[good]
