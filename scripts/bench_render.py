@@ -2,7 +2,7 @@
 """Render time per camera frame along a template, and the cost of the closed loop with cameras.
 
 Usage: scripts/bench_render.py [--trajectory LRU] [--frames 200] [--width 640 --height 480]
-                               [--renderers vtk gl] [--cost]
+                               [--renderers vtk gl] [--cost | --fidelity]
 
 Prints medians, for each render engine: a stereo colour pair, and an RGB-D colour + depth
 pair, rendered at poses spread along the template; then a PO run with the cameras on
@@ -14,6 +14,10 @@ same views with the engine's default lights, with one and three of them, with th
 textures cut to 128 x 128 texels or removed, without the walls (the floor and ceiling alone:
 every pixel drawn exactly once), looking at nothing (outside the world: the fixed cost of a
 render), with one llvmpipe thread, and at a quarter of the pixels.
+
+--fidelity checks the images of each of --renderers instead: along every template, a view
+every 0.5 m, both cameras: the fewest and median ORB keypoints (the SLAM's FAST threshold and
+pyramid, uncapped: the front end keeps at most 800) and the darkest and brightest mean grey level.
 """
 
 import argparse
@@ -160,6 +164,40 @@ def cost(args):
             Path(folder).mkdir(exist_ok=True)
 
 
+def fidelity_rows(renderer, spacing=0.5):
+    """Per template: (name, views, fewest and median ORB keypoints, lowest and highest mean grey) of both cameras."""
+    import cv2
+
+    from ts_drake.slam.frontend import FrontEndConfig
+    from ts_drake.trajectory.templates import TEMPLATES
+
+    orb_config = FrontEndConfig()
+    orb = cv2.ORB_create(nfeatures=10**6, scaleFactor=orb_config.scale_factor,
+                         nlevels=orb_config.n_levels, fastThreshold=orb_config.fast_threshold)
+    views = CameraViews(world_sdf(load_scenario(None, "")), CameraConfig(renderer=renderer))
+    rows = []
+    for name in TEMPLATES:
+        g = make_trajectory(load_scenario(None, f"{{trajectory: {{name: {name}}}}}").trajectory)
+        arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(g.poses[:, :2], axis=0), axis=1))])
+        counts, greys = [], []
+        for s in np.arange(0.0, arc[-1], spacing):
+            views.set_pose(g.poses[np.searchsorted(arc, s)])
+            for side in ("left", "right"):
+                grey = cv2.cvtColor(views.color(side), cv2.COLOR_RGB2GRAY)
+                counts.append(len(orb.detect(grey)))
+                greys.append(grey.mean())
+        rows.append((name, len(counts) // 2, min(counts), float(np.median(counts)), min(greys), max(greys)))
+    return rows
+
+
+def fidelity(args):
+    print("| renderer | template | views | fewest ORB keypoints | median | darkest mean grey | brightest |")
+    print("|---|---|---|---|---|---|---|")
+    for renderer in args.renderers:
+        for name, n, fewest, median, dark, bright in in_fresh_process(fidelity_rows, renderer):
+            print(f"| {renderer} | {name} | {n} | {fewest} | {median:.0f} | {dark:.0f} | {bright:.0f} |", flush=True)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trajectory", default="LRU")
@@ -168,9 +206,10 @@ def main():
     parser.add_argument("--height", type=int, default=480)
     parser.add_argument("--renderers", nargs="+", choices=RENDER_ENGINES, default=["vtk"])
     parser.add_argument("--cost", action="store_true", help="where one image's render time goes")
+    parser.add_argument("--fidelity", action="store_true", help="ORB keypoints and brightness along every template")
     args = parser.parse_args()
-    if args.cost:
-        cost(args)
+    if args.cost or args.fidelity:
+        (cost if args.cost else fidelity)(args)
         return
     for renderer in args.renderers:
         in_fresh_process(bench, args, renderer)

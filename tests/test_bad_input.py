@@ -141,6 +141,18 @@ def test_the_floor_plan_is_the_loaded_worlds(tmp_path):
     assert len(empty.segments) == 0 and np.isinf(empty.distance([[0.0, 0.0]])[0])
 
 
+def test_the_wall_clearance_test_answers_as_the_distance_does():
+    # A random walk of 2 cm steps through the corridors, in and out of 0.15 m of the walls:
+    # the cached test and the distance itself agree at every step.
+    plan = floor_plan(ROOT / "models" / "world" / "corridors" / "world.sdf")
+    too_close = plan.closer_than(0.15)
+    rng = np.random.default_rng(1)
+    path = np.cumsum(np.vstack([[[5.0, 1.6]], rng.normal(0.0, 0.02, (3000, 2))]), axis=0)  # 0.3 m from a wall
+    answers = np.array([too_close(p) for p in path])
+    np.testing.assert_array_equal(answers, plan.distance(path) < 0.15)
+    assert answers.any() and not answers.all()
+
+
 def test_a_run_in_a_world_without_walls_hits_none(tmp_path):
     flat = tmp_path / "flat.sdf"
     flat.write_text(FLAT_WORLD)

@@ -302,3 +302,44 @@ def test_bench_perf_targets_table_compares_each_figure_in_its_direction():
     assert rows["render, stereo pair [ms]"].endswith("| yes |")  # <= 15
     assert rows["protocol wall [min]"].endswith("| no |")  # <= 90
     assert not any("SLAM" in name for name in rows)  # figures not measured are left out
+
+
+PARENT_OF_A_FRESH_PROCESS = """
+import os, sys, time
+sys.path.insert(0, {root!r})
+from ts_drake.child_process import in_fresh_process
+
+def sleeper(path):
+    with open(path, "w") as f:
+        f.write(str(os.getpid()))
+    time.sleep(600)
+
+if __name__ == "__main__":
+    in_fresh_process(sleeper, sys.argv[1])
+"""
+
+
+def _running(pid):
+    """Whether pid is a live process (not gone, not a zombie)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split(") ")[1][0] != "Z"
+    except (FileNotFoundError, IndexError):
+        return False
+
+
+def test_a_fresh_process_ends_with_its_parent(tmp_path):
+    # A benchmark killed with SIGKILL must not leave its child simulating on (and skewing the next timing).
+    script, pid_file = tmp_path / "parent.py", tmp_path / "child.pid"
+    script.write_text(PARENT_OF_A_FRESH_PROCESS.format(root=str(ROOT)))
+    parent = subprocess.Popen([sys.executable, str(script), str(pid_file)])
+    deadline = time.monotonic() + 60
+    while not (pid_file.exists() and pid_file.read_text()) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    child = int(pid_file.read_text())
+    assert _running(child)
+    parent.kill()
+    parent.wait()
+    deadline = time.monotonic() + 10
+    while _running(child) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not _running(child)

@@ -81,8 +81,9 @@ def assert_points_render_at_their_projections(side, mount, renderer):
     for i in range(len(points_W)):
         rows, cols = np.nonzero(labels == i + 1)
         assert len(rows) > 20, f"marker {i} not visible"
-        # Drake's pixel (col, row) has its centre at (col + 0.5, row + 0.5).
-        assert abs(cols.mean() + 0.5 - u[i]) < 0.5 and abs(rows.mean() + 0.5 - v[i]) < 0.5
+        # Drake's pixel (col, row) has its centre at (col + 0.5, row + 0.5). The centroid of a
+        # sphere's pixels falls within 0.14 px of its centre's projection with either engine.
+        assert abs(cols.mean() + 0.5 - u[i]) < 0.2 and abs(rows.mean() + 0.5 - v[i]) < 0.2
         # The nearest surface point of the sphere is one radius closer than its centre.
         assert depth[rows, cols].min() == pytest.approx(z[i] - 0.04, abs=0.01)
 
@@ -90,7 +91,7 @@ def assert_points_render_at_their_projections(side, mount, renderer):
 @pytest.mark.parametrize("side", ["left", "right"])
 @pytest.mark.parametrize("mount", MOUNTS)
 def test_world_point_renders_at_its_projection(side, mount):
-    assert_points_render_at_their_projections(side, mount, "vtk")
+    assert_points_render_at_their_projections(side, mount, camera.CameraConfig().renderer)
 
 
 def test_right_camera_disparity():

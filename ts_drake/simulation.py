@@ -63,7 +63,7 @@ def _failure_monitor(loop, scenario, reasons):
     max_loss, max_slam_lost = scenario.failure.max_servo_loss_s, scenario.failure.max_slam_lost_s
     servo = loop.controller if loop.method.controller == "servo" else None
     servo_context = None
-    plan = floor_plan(world_sdf(scenario))
+    near_wall = floor_plan(world_sdf(scenario)).closer_than(min_wall)
 
     def monitor(root_context):
         nonlocal plant_context, servo_context
@@ -75,7 +75,7 @@ def _failure_monitor(loop, scenario, reasons):
         error = np.linalg.norm(pose[:2] - loop.trajectory.pose(t)[:2])
         if error > max_error:
             reasons.append(f"position error {error:.2f} m exceeded {max_error} m at t = {t:.2f} s")
-        elif plan.distance(pose[None, :2])[0] < min_wall:
+        elif near_wall(pose[:2]):
             reasons.append(f"hit a wall at t = {t:.2f} s")
         elif loop.slam is not None and (slam := _slam_failure(loop.slam, t, max_slam_lost)):
             reasons.append(slam)

@@ -54,7 +54,8 @@ class CameraConfig:
     # Standard deviation of additive Gaussian pixel noise [grey levels, 0-255]; 0 disables it.
     pixel_noise_std: float = 0.0
     # Render engine: "vtk" (RenderEngineVtk, headless through EGL; every result in the README) or
-    # "gl" (RenderEngineGl, faster on the CPU; it needs an X display, so a private Xvfb is started
+    # "gl" (RenderEngineGl, 1.6x faster on the CPU, but sharper textures that halve the SLAM's
+    # feature lifetime: docs/performance.md; it needs an X display, so a private Xvfb is started
     # when DISPLAY is unset, and takes at most five lights, so it has no camera fill light).
     renderer: str = "vtk"
 
@@ -101,7 +102,7 @@ def room_lights(camera_fill=True):
 
 
 def make_render_engine(engine="vtk", lights=None):
-    """The cameras' render engine ("vtk" or "gl"), lit by `lights` (default: room_lights())."""
+    """The cameras' render engine ("vtk" or "gl"), lit by `lights` (default: the room's lights)."""
     if engine not in RENDER_ENGINES:
         raise ValueError(f"camera.renderer must be one of {', '.join(RENDER_ENGINES)}, got '{engine}'")
     if engine == "gl":

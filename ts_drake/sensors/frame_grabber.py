@@ -3,6 +3,7 @@
 import time
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
@@ -37,6 +38,11 @@ def add_pixel_noise(image, sigma, rng):
     return np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
 
 
+def rgb(image):
+    """The RGB copy of an ImageRgba8U (OpenCV's copy is 30x faster than numpy's strided one)."""
+    return cv2.cvtColor(image.data, cv2.COLOR_RGBA2RGB)
+
+
 def _readonly(array):
     array.setflags(write=False)
     return array
@@ -55,10 +61,10 @@ def capture_frame(context, left_input, right_input, depth_input, rate_hz, pixel_
     k = int(round(context.get_time() * rate_hz))
     rng = noise.generator(seed, noise.PIXEL_NOISE, k)
     start = time.perf_counter()
-    left = np.array(left_input.Eval(context).data[:, :, :3])
+    left = rgb(left_input.Eval(context))
     right = depth = None
     if right_input is not None:
-        right = np.array(right_input.Eval(context).data[:, :, :3])
+        right = rgb(right_input.Eval(context))
     else:
         depth = np.array(depth_input.Eval(context).data[:, :, 0])
     seconds = time.perf_counter() - start

@@ -39,6 +39,27 @@ class FloorPlan:
         closest = a + t[..., None] * ab
         return np.linalg.norm(p[:, None, :] - closest, axis=2).min(axis=1)
 
+    def closer_than(self, min_distance):
+        """A test `too_close(xy)`: whether the point xy is within `min_distance` of a wall.
+
+        It remembers the last distance it computed: while the point stays within
+        (that distance - min_distance) of where it was computed, no wall can be
+        that close, so the answer is False without measuring again (the failure
+        monitor asks at every simulator step, and the robot moves millimetres
+        between them).
+        """
+        last_xy, last_distance = None, 0.0
+
+        def too_close(xy):
+            nonlocal last_xy, last_distance
+            xy = np.asarray(xy, float)
+            if last_xy is not None and np.hypot(*(xy - last_xy)) < last_distance - min_distance:
+                return False
+            last_xy, last_distance = xy.copy(), float(self.distance(xy[None])[0])
+            return last_distance < min_distance
+
+        return too_close
+
     def inside(self, points_xy):
         """Whether each point lies within the world's extent (True everywhere when it has none)."""
         p = np.atleast_2d(np.asarray(points_xy, float))

@@ -10,6 +10,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from ts_drake.plant.geometry import add_scene_geometry
 from ts_drake.sensors.camera import RENDERER, CameraConfig, add_cameras
+from ts_drake.sensors.frame_grabber import rgb
 
 
 class CameraViews:
@@ -38,7 +39,7 @@ class CameraViews:
     def color(self, side="left"):
         """H x W x 3 RGB uint8 image of `side` at the current pose."""
         sensor, context = self._sensor_context(side)
-        return np.array(sensor.color_image_output_port().Eval(context).data)[..., :3]
+        return rgb(sensor.color_image_output_port().Eval(context))
 
     def depth(self, side="left"):
         """H x W float32 depth [m] (inf beyond the far clip) of `side` at the current pose."""
