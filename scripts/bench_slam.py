@@ -30,8 +30,10 @@ from ts_drake.bench.trials import Trial  # noqa: E402
 from ts_drake.trajectory.templates import LONG  # noqa: E402
 
 COLUMNS = (("trajectory", "template", "{}"), ("seed", "seed", "{}"), ("slam_drift_pct", "drift %", "{:.2f}"),
-           ("slam_ate_cm", "ATE cm", "{:.1f}"), ("feature_lifetime_frames", "lifetime fr", "{:.1f}"),
-           ("tracking_lost", "losses", "{}"), ("slam_ms_median", "SLAM ms", "{:.1f}"),
+           ("slam_ate_cm", "ATE cm", "{:.1f}"), ("slam_max_jump_cm", "max jump cm", "{:.1f}"),
+           ("slam_max_jump_time_s", "at t s", "{:.2f}"), ("feature_lifetime_frames", "lifetime fr", "{:.1f}"),
+           ("tracking_lost", "losses", "{}"), ("relocalisations", "relocalised", "{}"),
+           ("slam_ms_median", "SLAM ms", "{:.1f}"),
            ("slam_detection_ms_median", "detect ms", "{:.1f}"), ("slam_stereo_ms_median", "stereo ms", "{:.1f}"),
            ("slam_tracking_ms_median", "track ms", "{:.1f}"),
            ("slam_backend_ms_per_keyframe", "BA ms/kf", "{:.0f}"), ("keyframes", "kfs", "{}"),

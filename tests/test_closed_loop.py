@@ -48,7 +48,12 @@ def test_ro_odometry_drifts_and_po_sensor_does_not():
     assert ro_error[0] < 1e-9  # odometry starts at the known start pose
     assert ro_error[-1] > 3 * np.median(po_error)  # it drifts ...
     assert ro_error[-len(ro_error) // 4:].mean() > ro_error[: len(ro_error) // 4].mean()  # ... more and more
-    assert np.median(po_error) == pytest.approx(0.01 * np.sqrt(np.pi / 2), rel=0.2)  # 2D norm of 1 cm noise
+    # PO reads the exact pose (as Gazebo's p3d); its only error is the hold between 100 Hz samples.
+    speed = np.linalg.norm(np.diff(po.actual[:, :2], axis=0), axis=1).max() / np.diff(po.times).min()
+    assert po_error.max() <= speed * 0.01 + 1e-9 and np.median(po_error) > 0
+    _, noisy = metrics_of("method: po, trajectory: {name: STT}, ground_truth: {position_noise_m: 0.01}")
+    noisy_error = np.linalg.norm(noisy.estimate[:, :2] - noisy.actual[:, :2], axis=1)
+    assert np.median(noisy_error) == pytest.approx(0.01 * np.sqrt(np.pi / 2), rel=0.2)  # 2D norm of 1 cm noise
 
 
 def test_failure_is_detected_and_reported():

@@ -199,3 +199,15 @@ def test_back_end_lowers_the_error_of_front_end_only_tracking(camera_views, rig,
     ate = {enabled: np.sqrt(np.mean(np.square(e))) for enabled, e in errors.items()}
     assert ate[True] < 0.05
     assert ate[True] < 0.5 * ate[False]
+
+
+def test_largest_jump_is_the_change_of_the_error_between_images():
+    from ts_drake.slam.system import largest_jump
+
+    times = np.arange(10) / 30.0
+    errors = np.tile([0.02, -0.01], (10, 1))  # a constant offset is no jump
+    errors[6:] += [0.3, 0.4]  # the estimate leaps 50 cm away from the truth at image 6
+    errors[8:] -= [0.0, 0.1]
+    jump, when = largest_jump(times, errors)
+    assert jump == pytest.approx(0.5) and when == pytest.approx(times[6])
+    assert largest_jump(times[:1], errors[:1])[0] == 0.0

@@ -1,4 +1,4 @@
-"""Pose sources for pose-based control: noisy ground truth (PO) and wheel odometry (RO)."""
+"""Pose sources for pose-based control: ground truth, exact by default (PO), and wheel odometry (RO)."""
 
 from dataclasses import dataclass
 
@@ -14,10 +14,11 @@ from ts_drake.se2 import integrate_unicycle
 class GroundTruthPoseConfig:
     # Rate of the pose readings [Hz] (the paper's Gazebo p3d plugin: 100 Hz).
     rate_hz: float = 100.0
-    # Standard deviation of the position noise per axis [m] (paper's simulator: 0.01).
-    position_noise_m: float = 0.01
-    # Standard deviation of the heading noise [rad].
-    yaw_noise_rad: float = 0.01
+    # Standard deviation of the position noise per axis [m]. 0, the exact pose, is the paper's PO:
+    # Gazebo's p3d plugin publishes the pose unperturbed (its gaussianNoise goes on the twist only).
+    position_noise_m: float = 0.0
+    # Standard deviation of the heading noise [rad] (0: exact, as p3d).
+    yaw_noise_rad: float = 0.0
 
 
 @dataclass
@@ -33,7 +34,7 @@ class OdometryConfig:
 
 
 class GroundTruthPoseSensor(LeafSystem):
-    """Samples the true pose at `rate_hz` with additive Gaussian noise; holds it between samples.
+    """Samples the true pose at `rate_hz`, with additive Gaussian noise if configured; holds it between samples.
 
     .. pydrake_system::
 

@@ -36,6 +36,7 @@ class SlamFrameRecord(typing.NamedTuple):
 
     time: float
     timings: dict  # seconds per stage, as SlamResult.timings
+    status: str  # as SlamResult.status: "initialised", "ok", "relocalised" or "lost"
 
 
 def planar(X):
@@ -110,7 +111,7 @@ class SlamEstimatorSystem(ImageFeatureSource):
     def process(self, frame, latest):
         result = self.estimator.process(frame.index, frame.time, frame.left, frame.right, frame.depth)
         self.lost_images += not result.tracking
-        self.frame_records.append(SlamFrameRecord(result.time, result.timings))
+        self.frame_records.append(SlamFrameRecord(result.time, result.timings, result.status))
         if self._X_WM is None and result.tracking:
             # Anchor the map where the robot believes it is when the map starts.
             self._X_WM = robot_pose_transform(latest.pose) @ self._X_RC
@@ -125,12 +126,22 @@ class SlamEstimatorSystem(ImageFeatureSource):
         return Published(frame.time, pose, features)
 
 
+def largest_jump(times, position_errors):
+    """(metres, time) of the largest change of the position error vector (N x 2) between consecutive
+    images: how far one estimate moved beyond, or against, the true motion since the last."""
+    if len(times) < 2:
+        return 0.0, float("nan")
+    jumps = np.linalg.norm(np.diff(position_errors, axis=0), axis=1)
+    return float(jumps.max()), float(times[1:][np.argmax(jumps)])
+
+
 def slam_metrics(system: SlamEstimatorSystem, log_times, true_poses, path_length):
     """SLAM quality of a run: ATE and drift against ground truth (no alignment), lifetime, losses, time."""
     times = np.array([t for t, _ in system.estimates])
     estimates = np.array([p for _, p in system.estimates])
     truth = np.column_stack([np.interp(times, log_times, true_poses[:, i]) for i in range(2)])
     errors = np.linalg.norm(estimates[:, :2] - truth, axis=1)
+    max_jump_m, max_jump_time = largest_jump(times, estimates[:, :2] - truth)
     points = system.estimator.map.points
     lifetimes = points.tracked_frames[: points.count]
     timings = [r.timings for r in system.frame_records]
@@ -139,6 +150,9 @@ def slam_metrics(system: SlamEstimatorSystem, log_times, true_poses, path_length
         "slam_drift_pct": 100.0 * float(errors[-1]) / path_length,
         "feature_lifetime_frames": float(lifetimes.mean()) if len(lifetimes) else 0.0,
         "tracking_lost": int(system.estimator.losses),
+        "slam_max_jump_cm": 100.0 * max_jump_m,
+        "slam_max_jump_time_s": max_jump_time,
+        "relocalisations": sum(r.status == "relocalised" for r in system.frame_records),
         "slam_ms_median": 1e3 * float(np.median([t["total"] for t in timings])),
         "slam_s_total": float(np.sum([t["total"] for t in timings])),
         # Medians per stage; the back end runs on keyframes only, so also its mean per frame.
