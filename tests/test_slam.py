@@ -211,3 +211,17 @@ def test_largest_jump_is_the_change_of_the_error_between_images():
     jump, when = largest_jump(times, errors)
     assert jump == pytest.approx(0.5) and when == pytest.approx(times[6])
     assert largest_jump(times[:1], errors[:1])[0] == 0.0
+
+
+def test_a_frame_without_close_map_points_becomes_a_keyframe(rig):
+    # ORB-SLAM2's stereo rule: few tracked points within close_depth_m, many close untracked
+    # features with depth -> a keyframe once keyframe_min_interval frames have passed.
+    slam = StereoSlam(rig)
+    cfg = slam.config
+    slam.last_keyframe_frame, slam.last_keyframe_tracked = 100, 200
+    tracked = 200  # as many as at the last keyframe: the ratio rule alone would wait
+    enough = cfg.keyframe_close_new + 1
+    assert not slam._needs_keyframe(101, tracked, 0, enough)  # too soon
+    assert slam._needs_keyframe(100 + cfg.keyframe_min_interval, tracked, 0, enough)
+    assert not slam._needs_keyframe(100 + cfg.keyframe_min_interval, tracked, cfg.keyframe_close_tracked, enough)
+    assert not slam._needs_keyframe(100 + cfg.keyframe_min_interval, tracked, 0, cfg.keyframe_close_new)

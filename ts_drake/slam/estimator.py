@@ -54,6 +54,13 @@ class SlamConfig:
     keyframe_min_tracked: int = 60
     keyframe_min_interval: int = 3
     keyframe_max_interval: int = 15
+    # ORB-SLAM2's stereo rule: also a keyframe (at most every `keyframe_min_interval` frames) when
+    # fewer than `keyframe_close_tracked` of the tracked points are closer than `close_depth_m`
+    # while more than `keyframe_close_new` untracked features that close have depth. Far points
+    # alone fix the rotation but hardly the translation, so without close points in the map a
+    # keyframe's pose is free to slide in bundle adjustment (LRU after its U-turn: 75 cm).
+    keyframe_close_tracked: int = 100
+    keyframe_close_new: int = 70
     # New map points: every unmatched feature closer than `close_depth_m` [m] (stereo depth
     # farther away is biased by its small disparity: 3.7 px at 7 m with the paper's rig), plus
     # the closest farther ones until the keyframe sees `keyframe_target_points`.
@@ -179,7 +186,9 @@ class StereoSlam:
         points.found[pids] += 1
         points.tracked_frames[pids] += 1
 
-        if self._needs_keyframe(frame, len(pids)):
+        close = np.isfinite(features.depth) & (features.depth < cfg.close_depth_m)
+        close_tracked = int(close[fi].sum())
+        if self._needs_keyframe(frame, len(pids), close_tracked, int(close.sum()) - close_tracked):
             tb = time.perf_counter()
             self._new_keyframe(frame, T, features, fi, pids)
             timings["backend"] = time.perf_counter() - tb
@@ -264,11 +273,13 @@ class StereoSlam:
         return self._track_local_map(from_rvec_tvec(rvec, tvec), features, tree)
 
     # -- mapping --------------------------------------------------------------------------
-    def _needs_keyframe(self, frame, tracked):
+    def _needs_keyframe(self, frame, tracked, close_tracked, close_untracked):
         cfg = self.config
         since = frame - self.last_keyframe_frame
+        needs_close = close_tracked < cfg.keyframe_close_tracked and close_untracked > cfg.keyframe_close_new
         return (since >= cfg.keyframe_max_interval or tracked < cfg.keyframe_min_tracked
-                or (since >= cfg.keyframe_min_interval and tracked < cfg.keyframe_ratio * self.last_keyframe_tracked))
+                or (since >= cfg.keyframe_min_interval
+                    and (tracked < cfg.keyframe_ratio * self.last_keyframe_tracked or needs_close)))
 
     def _new_keyframe(self, frame, T, features, tracked_fi, tracked_ids):
         """Keyframe with the tracked points and new points from unmatched features with depth.
