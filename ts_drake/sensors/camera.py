@@ -54,7 +54,7 @@ class CameraConfig:
     # Standard deviation of additive Gaussian pixel noise [grey levels, 0-255]; 0 disables it.
     pixel_noise_std: float = 0.0
     # Render engine: "vtk" (RenderEngineVtk, headless through EGL; every result in the README) or
-    # "gl" (RenderEngineGl, 1.6x faster on the CPU, but sharper textures that halve the SLAM's
+    # "gl" (RenderEngineGl, 1.9x faster on the CPU, but sharper textures that halve the SLAM's
     # feature lifetime: docs/performance.md; it needs an X display, so a private Xvfb is started
     # when DISPLAY is unset, and takes at most five lights, so it has no camera fill light).
     renderer: str = "vtk"
