@@ -146,22 +146,23 @@ def cost(args):
     print(f"one left colour image, {args.width} x {args.height} unless stated, median over {args.frames} "
           f"views along {args.trajectory}:")
     with tempfile.TemporaryDirectory() as folder:
+        # The changed worlds serve every engine: made once.
+        small, untextured, no_walls = (make(world, folder) for make in (with_small_textures, without_textures,
+                                                                         without_walls))
         for renderer in args.renderers:
             full = CameraConfig(width=args.width, height=args.height, renderer=renderer)
             quarter = CameraConfig(width=args.width // 2, height=args.height // 2, renderer=renderer)
             variants = [("the default lights", (poses, world, full)),
                         ("one light", (poses, world, full, 1)),
                         ("three lights", (poses, world, full, 3)),
-                        ("textures 128 x 128", (poses, with_small_textures(world, folder), full)),
-                        ("no textures", (poses, without_textures(world, folder), full)),
-                        ("no walls (floor and ceiling only)", (poses, without_walls(world, folder), full)),
+                        ("textures 128 x 128", (poses, small, full)),
+                        ("no textures", (poses, untextured, full)),
+                        ("no walls (floor and ceiling only)", (poses, no_walls, full)),
                         ("looking at nothing", (nowhere, world, full)),
                         ("one llvmpipe thread", (poses, world, full, None, {"LP_NUM_THREADS": "1"})),
                         (f"{quarter.width} x {quarter.height}", (poses, world, quarter))]
             for name, variant in variants:
                 print(f"  {renderer}, {name}: {in_fresh_process(left_view_ms, *variant):.1f} ms", flush=True)
-            shutil.rmtree(folder, ignore_errors=True)
-            Path(folder).mkdir(exist_ok=True)
 
 
 def fidelity_rows(renderer, spacing=0.5):
@@ -178,10 +179,9 @@ def fidelity_rows(renderer, spacing=0.5):
     rows = []
     for name in TEMPLATES:
         g = make_trajectory(load_scenario(None, f"{{trajectory: {{name: {name}}}}}").trajectory)
-        arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(g.poses[:, :2], axis=0), axis=1))])
         counts, greys = [], []
-        for s in np.arange(0.0, arc[-1], spacing):
-            views.set_pose(g.poses[np.searchsorted(arc, s)])
+        for pose in g.poses_every(spacing):
+            views.set_pose(pose)
             for side in ("left", "right"):
                 grey = cv2.cvtColor(views.color(side), cv2.COLOR_RGB2GRAY)
                 counts.append(len(orb.detect(grey)))

@@ -1,12 +1,18 @@
 #!/usr/bin/env python3
-"""PO's gains (eq. 14, k_y = k_theta = k) against ALE, TE and ACS, with the wheel slip on and off.
+"""A controller's feedback gain against ALE, TE and ACS, with the wheel slip on and off.
 
-Usage: scripts/sweep_pose_gains.py [--gains 0.5 1 2 4] [--suite short] [--seeds 5] [--jobs 2]
-                                   [--scenario-text YAML] [--out out/sweep_pose_gains]
+Usage: scripts/sweep_gains.py [--method po] [--gains 0.5 1 2 4] [--suite short] [--seeds 5]
+                              [--jobs 2] [--scenario-text YAML] [--out out/sweep_gains]
+                              [--from-csv RESULTS_CSV]
 
-Analysis only: the `po` baseline keeps the paper's k = 1. Every (k, slip, template, seed) is
-one trial in its own worker process; results.csv and table.md (means over templates and seeds)
-go into --out. "slip off" sets plant.slip_std to 0, so the plant does exactly what is commanded.
+The gain k is eq. (14)'s k_y = k_theta for the pose-controlled methods (`po`, `ro`, `slam`) and
+eq. (13)'s lambda for the servo methods (`ts`, `ts_po`, `vs_plus`; with --scenario-text
+"{servo: {features: ground_truth}}" they servo on exact features and need no rendering).
+Analysis only: the baselines keep the paper's gains (k = 1; lambda = 7 short, 5 long). Every
+(k, slip, template, seed) is one trial in its own worker process; results.csv, table.md (means
+over templates and seeds) and ale_vs_gain.png go into --out. "slip off" sets plant.slip_std to 0,
+so the plant does exactly what is commanded. --from-csv remakes table.md and the plot from an
+earlier results.csv.
 """
 
 import argparse
@@ -22,6 +28,7 @@ import numpy as np  # noqa: E402
 from ts_drake.bench.executors import run_trials  # noqa: E402
 from ts_drake.bench.store import BenchError  # noqa: E402
 from ts_drake.bench.trials import Trial  # noqa: E402
+from ts_drake.methods import METHODS  # noqa: E402
 from ts_drake.trajectory.templates import LONG, SHORT  # noqa: E402
 
 FIELDS = ("method", "k", "slip", "trajectory", "seed", "ale_cm", "te_cm", "acs", "length_m", "failed", "failure_reason")
@@ -50,7 +57,7 @@ def main():
     combos = [(k, slip) for k in args.gains for slip in ("on", "off")]
     trials, keys = [], []
     for k, slip in combos:
-        gain = f"pose_controller: {{k_y: {k}, k_theta: {k}}}" if args.method in ("po", "ro", "slam") \
+        gain = f"pose_controller: {{k_y: {k}, k_theta: {k}}}" if METHODS[args.method].controller == "pose" \
             else f"servo: {{gain: {k}}}"
         text = f"{{{gain}{', plant: {slip_std: 0.0}' if slip == 'off' else ''}}}"
         for name in templates:
@@ -73,7 +80,8 @@ def report(args, templates, gains, rows):
     import matplotlib.pyplot as plt
 
     combos = [(k, slip) for k in gains for slip in ("on", "off")]
-    lines = [f"{args.method} on {args.suite} ({', '.join(templates)}), seeds 0-{args.seeds - 1}"
+    seeds = f"seeds 0-{len({int(r['seed']) for r in rows}) - 1}"
+    lines = [f"{args.method} on {args.suite} ({', '.join(templates)}), {seeds}"
              f"{'; ' + args.scenario_text if args.scenario_text else ''}; means.", "",
              "| k | slip | ALE cm | TE cm | ACS | failed |", "|---|---|---|---|---|---|"]
     for k, slip in combos:
@@ -91,7 +99,7 @@ def report(args, templates, gains, rows):
     ax.set_xlabel("gain (po: k_y = k_theta; servo: lambda) [1/s]")
     ax.set_ylabel("ALE [cm], mean")
     ax.set_xscale("log")
-    ax.set_title(f"{args.method} on {args.suite}, seeds 0-{len({r['seed'] for r in rows}) - 1}")
+    ax.set_title(f"{args.method} on {args.suite}, {seeds}")
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()

@@ -13,11 +13,6 @@ from ts_drake.world import layout
 ORB = cv2.ORB_create(nfeatures=800, scaleFactor=1.15, nlevels=12)
 
 
-def poses_every(g, spacing):
-    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(g.poses[:, :2], axis=0), axis=1))])
-    return [g.poses[np.searchsorted(arc, s)] for s in np.arange(0.0, arc[-1], spacing)]
-
-
 def test_floor_plan():
     walls = layout.walls()
     xs = [c for w in walls for c in (w.x0, w.x1)]
@@ -31,7 +26,7 @@ def test_floor_plan():
 def grey_views(views, name, spacing):
     """(pose, grey left image) every `spacing` m along the template `name`."""
     g = make_trajectory(load_scenario(None, f"{{trajectory: {{name: {name}}}}}").trajectory)
-    for pose in poses_every(g, spacing):
+    for pose in g.poses_every(spacing):
         views.set_pose(pose)
         yield pose, cv2.cvtColor(views.color(), cv2.COLOR_RGB2GRAY)
 

@@ -74,6 +74,11 @@ class DesiredTrajectory:
         t = np.clip(np.asarray(times, float), self.times[0], self.times[-1])
         return self._pose.vector_values(t).T
 
+    def poses_every(self, spacing):
+        """The samples of g* every `spacing` metres of path from the start (the first sample at or past each)."""
+        arc = se2.travelled(self.poses)
+        return self.poses[np.searchsorted(arc, np.arange(0.0, arc[-1], spacing))]
+
 
 def make_desired_trajectory(waypoints_deg, start_pose_deg, speed, near_identity, sample_period):
     """Waypoints (start frame, yaw in degrees) -> Hermite path -> NID tracker -> world-frame g*(t)."""
