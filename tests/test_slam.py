@@ -4,6 +4,7 @@ import cv2
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
+from scipy.spatial import cKDTree
 
 from ts_drake.diagram import build_loop
 from ts_drake.scenario import Scenario, load_scenario
@@ -90,11 +91,20 @@ def test_pose_and_points_agree_with_ground_truth_on_a_short_path(camera_views, r
     errors = np.array([np.linalg.norm(r.T_MC[:3, 3] - T[:3, 3]) for r, T in zip(results, truth)])
     assert np.sqrt(np.mean(errors**2)) < 0.02
     # Tracked points, on the first frame and the last: their depth is their z in the camera, and
-    # they project to where they were tracked (ids, pixels and points stay aligned).
-    for r in (results[0], results[-1]):
+    # they project to where they were tracked, within their keypoint's precision (scale^octave px):
+    # ids, pixels and points stay aligned.
+    frontend = FrontEnd(rig, FrontEndConfig())
+    for k in (0, -1):
+        r = results[k]
         np.testing.assert_allclose(r.depth, r.p_C[:, 2])
+        camera_views.set_pose(g.pose(times[k]))
+        features = frontend.process(*[cv2.cvtColor(camera_views.color(side), cv2.COLOR_RGB2GRAY)
+                                      for side in ("left", "right")])
+        distance, keypoint = cKDTree(features.uv).query(r.uv)
+        assert np.all(distance == 0)  # a tracked pixel is a keypoint of its frame
         u, v, _ = rig.project(r.p_C)
-        assert np.median(np.hypot(u - r.uv[:, 0], v - r.uv[:, 1])) < 1.0
+        precision = frontend.config.scale_factor ** features.octave[keypoint]
+        assert np.median(np.hypot(u - r.uv[:, 0], v - r.uv[:, 1]) / precision) < 1.0
 
 
 def test_bad_images_are_reported(rig):

@@ -1,4 +1,4 @@
-"""Front end: ORB features with spatial bucketing, stereo matching along rows, depth.
+"""Front end: ORB features spread as ORB-SLAM2 spreads them, stereo matching along rows, depth.
 
 Stereo matching follows ORB-SLAM2: candidates on the same row band of the
 rectified right image within the disparity range, best Hamming distance, then
@@ -9,13 +9,13 @@ is unbiased to about 0.05 px.
 """
 
 import time
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import cv2
 import numpy as np
 
 from ts_drake.slam.camera_model import StereoRig
+from ts_drake.slam.orb import OrbExtractor
 
 
 @dataclass
@@ -26,10 +26,11 @@ class FrontEndConfig:
     n_levels: int = 12
     # FAST threshold of the ORB detector.
     fast_threshold: int = 12
-    # Bucketing grid: at most n_features / (cols * rows) features per cell, the rest
-    # of the budget goes to the strongest remaining features anywhere.
-    grid_cols: int = 8
-    grid_rows: int = 6
+    # Distribution (ORB-SLAM2's): corners the detector offers per feature of a level's quota, from
+    # which a quadtree keeps the strongest of each cell; and the radius [px at the level's scale]
+    # within which a corner duplicates a stronger one or one kept on a finer level.
+    candidates_per_feature: int = 5
+    duplicate_px: float = 1.5
     # Stereo: row tolerance at level 0 [px], Hamming threshold, depth range [m].
     stereo_row_tolerance: float = 2.0
     stereo_max_hamming: int = 75
@@ -42,6 +43,11 @@ class FrontEndConfig:
     refine_max_shift: float = 3.0
     # Largest left -> right -> left round-trip error of an accepted match [px].
     refine_max_round_trip: float = 0.2
+    # Depth-edge check: the refinement is repeated with this half window [px] (0: no check), and
+    # the match is rejected when the two disagree by more than refine_max_window_disagreement [px]
+    # (a window that straddles a depth edge is pulled towards the other surface; a small one less).
+    refine_check_half_window: int = 3
+    refine_max_window_disagreement: float = 0.5
 
 
 @dataclass
@@ -58,64 +64,27 @@ class Features:
         return len(self.uv)
 
 
-def _bucket(keypoints, width, height, config):
-    """Indices of the keypoints kept: the strongest per grid cell, then the strongest overall."""
-    if not keypoints:
-        return np.zeros(0, int)
-    pts = cv2.KeyPoint_convert(keypoints).astype(float)
-    response = np.fromiter((k.response for k in keypoints), float, len(keypoints))
-    col = np.minimum((pts[:, 0] * config.grid_cols / width).astype(int), config.grid_cols - 1)
-    row = np.minimum((pts[:, 1] * config.grid_rows / height).astype(int), config.grid_rows - 1)
-    cell = row * config.grid_cols + col
-    order = np.lexsort((-response, cell))  # by cell, strongest first
-    sorted_cells = cell[order]
-    starts = np.searchsorted(sorted_cells, sorted_cells, side="left")
-    rank = np.arange(len(order)) - starts
-    quota = max(1, config.n_features // (config.grid_cols * config.grid_rows))
-    kept = order[rank < quota]
-    rest = order[rank >= quota]
-    rest = rest[np.argsort(-response[rest], kind="stable")]
-    return np.concatenate([kept, rest[: max(0, config.n_features - len(kept))]])
-
-
-class OrbExtractor:
-    """ORB on one or two images (the two in parallel threads: OpenCV releases the GIL)."""
-
-    def __init__(self, config: FrontEndConfig, width, height):
-        self.config = config
-        self.width, self.height = width, height
-        self._orbs = [cv2.ORB_create(nfeatures=2 * config.n_features, scaleFactor=config.scale_factor,
-                                     nlevels=config.n_levels, fastThreshold=config.fast_threshold)
-                      for _ in range(2)]
-        self._pool = ThreadPoolExecutor(2)
-
-    def _one(self, orb, gray):
-        keypoints = orb.detect(gray, None)
-        keep = _bucket(keypoints, self.width, self.height, self.config)
-        keypoints, descriptors = orb.compute(gray, [keypoints[i] for i in keep])
-        if descriptors is None or not keypoints:
-            return np.zeros((0, 2), np.float32), np.zeros(0, int), np.zeros((0, 32), np.uint8)
-        uv = cv2.KeyPoint_convert(keypoints)
-        octave = np.array([k.octave for k in keypoints], int)
-        return uv, octave, descriptors
-
-    def extract(self, *grays):
-        if len(grays) == 1:
-            return [self._one(self._orbs[0], grays[0])]
-        futures = [self._pool.submit(self._one, orb, g) for orb, g in zip(self._orbs, grays)]
-        return [f.result() for f in futures]
-
-
 def hamming(a, b):
     """Row-wise Hamming distances between descriptor arrays (N x 32 uint8)."""
     return np.bitwise_count(np.bitwise_xor(a.view(np.uint64), b.view(np.uint64))).sum(axis=1)
 
 
+def _straddles_depth_edge(left, right, p_left, p_right, config):
+    """Mask of matches whose refinement changes by more than refine_max_window_disagreement in a smaller window."""
+    if config.refine_check_half_window <= 0:
+        return np.zeros(len(p_left), bool)
+    size = 2 * config.refine_check_half_window + 1
+    p_small, status, _ = cv2.calcOpticalFlowPyrLK(
+        left, right, p_left, p_right.copy(), winSize=(size, size), maxLevel=0, flags=cv2.OPTFLOW_USE_INITIAL_FLOW,
+        criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 20, 0.01))
+    return (status[:, 0] == 0) | (np.abs(p_small[:, 0] - p_right[:, 0]) > config.refine_max_window_disagreement)
+
+
 def _refine_right(left, right, uL, v, uR, config):
     """Sub-pixel right coordinates: Lucas-Kanade on the rectified pair, from the descriptor match.
 
-    Rejects refinements that leave the row (rectified: the true match is on it)
-    or move far from the descriptor match.
+    Rejects refinements that leave the row (rectified: the true match is on it),
+    move far from the descriptor match, fail the round trip, or straddle a depth edge.
     """
     if len(uL) == 0:
         return np.zeros(0)
@@ -132,7 +101,8 @@ def _refine_right(left, right, uL, v, uR, config):
         right, left, p_new, p_left.copy(), winSize=(size, size), maxLevel=0, flags=cv2.OPTFLOW_USE_INITIAL_FLOW,
         criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 20, 0.01))
     refined = p_new[:, 0].astype(float)
-    bad = ((status[:, 0] == 0) | (status_back[:, 0] == 0) | (np.abs(p_new[:, 1] - v) > config.refine_max_row_drift)
+    bad = _straddles_depth_edge(left, right, p_left, p_new, config)
+    bad |= ((status[:, 0] == 0) | (status_back[:, 0] == 0) | (np.abs(p_new[:, 1] - v) > config.refine_max_row_drift)
            | (np.abs(refined - uR) > config.refine_max_shift)
            | (np.linalg.norm(p_back - p_left, axis=1) > config.refine_max_round_trip))
     refined[bad] = np.nan
@@ -194,7 +164,7 @@ def depth_from_image(uv, depth_image, rig: StereoRig, config: FrontEndConfig):
 class FrontEnd:
     def __init__(self, rig: StereoRig, config: FrontEndConfig):
         self.rig, self.config = rig, config
-        self.extractor = OrbExtractor(config, rig.width, rig.height)
+        self.extractor = OrbExtractor(config)
 
     def process(self, left_gray, right_gray=None, depth_image=None):
         """Features of the left image with stereo (or RGB-D) depth; `timings` has the stage seconds."""

@@ -1,0 +1,150 @@
+"""ORB features spread over the image as ORB-SLAM2's ORBextractor spreads them.
+
+Per pyramid level: a quota of the feature budget that falls geometrically with
+the level's scale, then a quadtree over the level's FAST corners that keeps the
+strongest corner of each cell (ORBextractor::DistributeOctTree). A corner seen
+again on a coarser level is dropped there: the same image point on two levels
+is one observation counted twice, not two. OpenCV's ORB supplies the corners,
+their Harris responses and orientations, and the descriptors on each level.
+"""
+
+from concurrent.futures import ThreadPoolExecutor
+
+import cv2
+import numpy as np
+from scipy.spatial import cKDTree
+
+MIN_LEAF_PX = 0.5  # points in a narrower leaf are at one location
+
+
+def level_quotas(n_features, scale_factor, n_levels):
+    """Features per level, n_features in all: proportional to 1 / scale^level (ORB-SLAM2's split)."""
+    factor = 1.0 / scale_factor
+    first = n_features * (1 - factor) / (1 - factor**n_levels)
+    quotas = [int(round(first * factor**level)) for level in range(n_levels - 1)]
+    return quotas + [max(n_features - sum(quotas), 0)]
+
+
+def quadtree_select(uv, response, n):
+    """Indices of at most `n` points spread by a quadtree: the strongest point of each leaf.
+
+    Leaves holding more than one point are split into four until there are `n`
+    leaves or every leaf holds one point; in the last round the most crowded
+    leaves are split first, as in ORB-SLAM2.
+    """
+    if len(uv) <= n:
+        return np.arange(len(uv))
+    lo, hi = uv.min(axis=0), uv.max(axis=0) + 1e-6
+    # Initial leaves: square-ish columns across the image's width, as ORB-SLAM2 starts.
+    columns = max(1, int(round((hi[0] - lo[0]) / max(hi[1] - lo[1], 1e-6))))
+    width = (hi[0] - lo[0]) / columns
+    column = np.minimum(((uv[:, 0] - lo[0]) / width).astype(int), columns - 1)
+    bounds = np.column_stack([lo[0] + width * np.arange(columns), np.full(columns, lo[1]),
+                              lo[0] + width * np.arange(1, columns + 1), np.full(columns, hi[1])])
+    leaf = column
+    while True:
+        used, leaf = np.unique(leaf, return_inverse=True)
+        bounds = bounds[used]
+        counts = np.bincount(leaf)
+        crowded = np.flatnonzero(counts > 1)
+        if len(bounds) >= n or len(crowded) == 0:
+            break
+        mid = 0.5 * (bounds[:, :2] + bounds[:, 2:])
+        child = ((uv[:, 0] >= mid[leaf, 0]).astype(int) + 2 * (uv[:, 1] >= mid[leaf, 1]))
+        # Leaves each split adds: its non-empty children less one.
+        children = np.zeros((len(bounds), 4), bool)
+        children[leaf, child] = True
+        gain = children.sum(axis=1) - 1
+        if len(bounds) + gain[crowded].sum() > n:  # the last round: the most crowded first, until n
+            crowded = crowded[np.argsort(-counts[crowded], kind="stable")]
+            crowded = crowded[:np.searchsorted(np.cumsum(gain[crowded]), n - len(bounds)) + 1]
+        crowded = crowded[bounds[crowded, 2] - bounds[crowded, 0] > MIN_LEAF_PX]
+        if len(crowded) == 0:
+            break  # only points at one location are left to separate
+        split = np.zeros(len(bounds), bool)
+        split[crowded] = True
+        # Children get new ids above the old ones; the bounds of a split leaf stay unused.
+        moved = split[leaf]
+        new_leaf = len(bounds) + 4 * leaf[moved] + child[moved]
+        x0, y0, x1, y1 = bounds.T
+        child_bounds = np.stack([np.column_stack([x0, y0, mid[:, 0], mid[:, 1]]),
+                                 np.column_stack([mid[:, 0], y0, x1, mid[:, 1]]),
+                                 np.column_stack([x0, mid[:, 1], mid[:, 0], y1]),
+                                 np.column_stack([mid[:, 0], mid[:, 1], x1, y1])], axis=1).reshape(-1, 4)
+        bounds = np.concatenate([bounds, child_bounds])
+        leaf = leaf.copy()
+        leaf[moved] = new_leaf
+    order = np.lexsort((-response, leaf))
+    best = order[np.concatenate([[True], leaf[order][1:] != leaf[order][:-1]])]
+    if len(best) > n:  # leaves that could not all be split in the last round
+        best = best[np.argsort(-response[best], kind="stable")[:n]]
+    return np.sort(best)
+
+
+def without_duplicates(uv, response, radius, kept_uv):
+    """Mask of points farther than `radius` from every kept point and from every stronger point."""
+    keep = np.ones(len(uv), bool)
+    if len(uv) == 0:
+        return keep
+    if len(kept_uv):
+        distance, _ = cKDTree(kept_uv).query(uv, distance_upper_bound=radius)
+        keep &= ~np.isfinite(distance)
+    pairs = cKDTree(uv).query_pairs(radius, output_type="ndarray")
+    if len(pairs):
+        weaker = np.where(response[pairs[:, 0]] < response[pairs[:, 1]], pairs[:, 0], pairs[:, 1])
+        keep[weaker] = False
+    return keep
+
+
+def distribute(keypoints, quotas, scale_factor, duplicate_px):
+    """Indices of the keypoints kept: per level, duplicates of finer levels out, then the quadtree to the quota.
+
+    A keypoint on level l is a duplicate within duplicate_px * scale^l (its pixel
+    size at level 0) of a kept one or of a stronger one on its level.
+    """
+    if not keypoints:
+        return np.zeros(0, int)
+    uv = cv2.KeyPoint_convert(keypoints).astype(float)
+    octave = np.fromiter((k.octave for k in keypoints), int, len(keypoints))
+    response = np.fromiter((k.response for k in keypoints), float, len(keypoints))
+    kept = []
+    for level, quota in enumerate(quotas):
+        on_level = np.flatnonzero(octave == level)
+        if len(on_level) == 0 or quota == 0:
+            continue
+        kept_uv = uv[np.concatenate(kept)] if kept else np.zeros((0, 2))
+        on_level = on_level[without_duplicates(uv[on_level], response[on_level],
+                                               duplicate_px * scale_factor**level, kept_uv)]
+        kept.append(on_level[quadtree_select(uv[on_level], response[on_level], quota)])
+    return np.concatenate(kept) if kept else np.zeros(0, int)
+
+
+class OrbExtractor:
+    """ORB on one or two images (the two in parallel threads: OpenCV releases the GIL)."""
+
+    def __init__(self, config):
+        self.config = config
+        self.quotas = level_quotas(config.n_features, config.scale_factor, config.n_levels)
+        # OpenCV splits its own budget over the levels in the same proportions, so each level
+        # offers `candidates_per_feature` corners per feature of its quota to the quadtree.
+        self._orbs = [cv2.ORB_create(nfeatures=config.candidates_per_feature * config.n_features,
+                                     scaleFactor=config.scale_factor, nlevels=config.n_levels,
+                                     fastThreshold=config.fast_threshold) for _ in range(2)]
+        self._pool = ThreadPoolExecutor(2)
+
+    def _one(self, orb, gray):
+        keypoints = orb.detect(gray, None)
+        keep = distribute(keypoints, self.quotas, self.config.scale_factor, self.config.duplicate_px)
+        keypoints, descriptors = orb.compute(gray, [keypoints[i] for i in keep])
+        if descriptors is None or not keypoints:
+            return np.zeros((0, 2), np.float32), np.zeros(0, int), np.zeros((0, 32), np.uint8)
+        uv = cv2.KeyPoint_convert(keypoints)
+        octave = np.array([k.octave for k in keypoints], int)
+        return uv, octave, descriptors
+
+    def extract(self, *grays):
+        """(uv, octave, descriptors) of each image."""
+        if len(grays) == 1:
+            return [self._one(self._orbs[0], grays[0])]
+        futures = [self._pool.submit(self._one, orb, g) for orb, g in zip(self._orbs, grays)]
+        return [f.result() for f in futures]
