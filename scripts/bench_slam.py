@@ -3,6 +3,7 @@
 
 Usage: scripts/bench_slam.py [--templates LRU LLU LST LZZ] [--seeds 3] [--jobs 1]
                              [--scenario-text YAML] [--out out/bench_slam]
+       scripts/bench_slam.py --from-csv out/bench/results.csv [--out DIR]
 
 Each (template, seed) is one closed-loop run of the paper's `slam` baseline at
 the scenario's camera settings (default 640x480 stereo at 30 Hz) in its own
@@ -11,7 +12,8 @@ position error, no alignment), mean feature lifetime, tracking losses and the
 per-frame SLAM time (rendering excluded) as medians by stage: detection (ORB on
 both images), stereo matching, tracking, back end (per keyframe). With
 --jobs 2 the two runs share the two cores, which inflates the timings; use
---jobs 1 for timing figures.
+--jobs 1 for timing figures. --from-csv tabulates the `slam` rows of a results.csv instead
+(a `ts-drake bench` folder's, or this script's), without running anything.
 """
 
 import argparse
@@ -25,7 +27,7 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 
 from ts_drake.bench.executors import run_trials  # noqa: E402
-from ts_drake.bench.store import BenchError  # noqa: E402
+from ts_drake.bench.store import BenchError, read_csv  # noqa: E402
 from ts_drake.bench.trials import Trial  # noqa: E402
 from ts_drake.trajectory.templates import LONG  # noqa: E402
 
@@ -47,15 +49,23 @@ def main():
     parser.add_argument("--jobs", type=int, default=1)
     parser.add_argument("--scenario-text", default="")
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "bench_slam")
+    parser.add_argument("--from-csv", type=Path, help="tabulate the slam rows of this results.csv; run nothing")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    trials = [Trial("slam", name, seed, args.scenario_text) for name in args.templates for seed in range(args.seeds)]
-    rows = list(run_trials(trials, args.jobs))
-    keys = sorted({k for r in rows for k in r})
-    with open(args.out / "results.csv", "w", newline="") as f:
-        writer = csv.DictWriter(f, keys)
-        writer.writeheader()
-        writer.writerows(rows)
+    if args.from_csv:
+        rows = [r for r in read_csv(args.from_csv) if r["method"] == "slam" and r["trajectory"] in args.templates]
+        for r in rows:
+            r["seed"], r["tracking_lost"] = int(r["seed"]), int(r["tracking_lost"])
+            r["relocalisations"], r["keyframes"] = int(r["relocalisations"]), int(r["keyframes"])
+    else:
+        trials = [Trial("slam", name, seed, args.scenario_text) for name in args.templates
+                  for seed in range(args.seeds)]
+        rows = list(run_trials(trials, args.jobs))
+        keys = sorted({k for r in rows for k in r})
+        with open(args.out / "results.csv", "w", newline="") as f:
+            writer = csv.DictWriter(f, keys)
+            writer.writeheader()
+            writer.writerows(rows)
     lines = ["| " + " | ".join(c[1] for c in COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
     for r in rows:
         lines.append("| " + " | ".join(fmt.format(r.get(k, float("nan"))) for k, _, fmt in COLUMNS) + " |")

@@ -9,12 +9,14 @@ their Harris responses and orientations, and the descriptors on each level.
 """
 
 from concurrent.futures import ThreadPoolExecutor
+from operator import attrgetter
 
 import cv2
 import numpy as np
 from scipy.spatial import cKDTree
 
 MIN_LEAF_PX = 0.5  # points in a narrower leaf are at one location
+OCTAVE, RESPONSE = attrgetter("octave"), attrgetter("response")
 
 
 def level_quotas(n_features, scale_factor, n_levels):
@@ -81,40 +83,36 @@ def quadtree_select(uv, response, n):
     return np.sort(best)
 
 
-def without_duplicates(uv, response, radius, kept_uv):
-    """Mask of points farther than `radius` from every kept point and from every stronger point."""
-    keep = np.ones(len(uv), bool)
-    if len(uv) == 0:
-        return keep
-    if len(kept_uv):
-        distance, _ = cKDTree(kept_uv).query(uv, distance_upper_bound=radius)
-        keep &= ~np.isfinite(distance)
-    pairs = cKDTree(uv).query_pairs(radius, output_type="ndarray")
-    if len(pairs):
-        weaker = np.where(response[pairs[:, 0]] < response[pairs[:, 1]], pairs[:, 0], pairs[:, 1])
-        keep[weaker] = False
-    return keep
+def without_duplicates(uv, radius, kept_uv):
+    """Mask of points farther than `radius` from every kept point.
+
+    Points of one level need no test among themselves: FAST's non-maximum suppression
+    leaves no two corners of a level in adjacent pixels.
+    """
+    if len(uv) == 0 or len(kept_uv) == 0:
+        return np.ones(len(uv), bool)
+    distance, _ = cKDTree(kept_uv).query(uv, distance_upper_bound=radius)
+    return ~np.isfinite(distance)
 
 
 def distribute(keypoints, quotas, scale_factor, duplicate_px):
     """Indices of the keypoints kept: per level, duplicates of finer levels out, then the quadtree to the quota.
 
     A keypoint on level l is a duplicate within duplicate_px * scale^l (its pixel
-    size at level 0) of a kept one or of a stronger one on its level.
+    size at level 0) of one kept on a finer level.
     """
     if not keypoints:
         return np.zeros(0, int)
     uv = cv2.KeyPoint_convert(keypoints).astype(float)
-    octave = np.fromiter((k.octave for k in keypoints), int, len(keypoints))
-    response = np.fromiter((k.response for k in keypoints), float, len(keypoints))
+    octave = np.fromiter(map(OCTAVE, keypoints), int, len(keypoints))
+    response = np.fromiter(map(RESPONSE, keypoints), float, len(keypoints))
     kept = []
     for level, quota in enumerate(quotas):
         on_level = np.flatnonzero(octave == level)
         if len(on_level) == 0 or quota == 0:
             continue
         kept_uv = uv[np.concatenate(kept)] if kept else np.zeros((0, 2))
-        on_level = on_level[without_duplicates(uv[on_level], response[on_level],
-                                               duplicate_px * scale_factor**level, kept_uv)]
+        on_level = on_level[without_duplicates(uv[on_level], duplicate_px * scale_factor**level, kept_uv)]
         kept.append(on_level[quadtree_select(uv[on_level], response[on_level], quota)])
     return np.concatenate(kept) if kept else np.zeros(0, int)
 
