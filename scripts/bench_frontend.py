@@ -66,7 +66,8 @@ def main():
     parser.add_argument("--spacing", type=float, default=0.5, help="metres of path between views")
     parser.add_argument("--templates", nargs="+", default=list(TEMPLATES), choices=list(TEMPLATES))
     parser.add_argument("--views-file", type=Path)
-    parser.add_argument("--scenario-text", default="", help="scenario overrides (the front end's: slam.estimator.frontend)")
+    parser.add_argument("--scenario-text", default="",
+                        help="scenario overrides (the front end's: slam.estimator.frontend)")
     args = parser.parse_args()
     path = args.views_file or ROOT / "out" / f"frontend_views_{'_'.join(args.templates)}_{args.spacing}.npz"
     if not path.exists():
@@ -78,7 +79,8 @@ def main():
     rows = {}
     for left, right, depth, name in zip(views["left"], views["right"], views["depth"], views["names"]):
         features = front_end.process(left, right)
-        errors, centre_errors, near_edge = disparity_errors(features, depth, rig.fx_baseline, front_end.config.scale_factor)
+        errors, centre_errors, near_edge = disparity_errors(features, depth, rig.fx_baseline,
+                                                            front_end.config.scale_factor)
         row = rows.setdefault(str(name), {key: [] for key in COLUMNS})
         row["keypoints"].append(len(features))
         row["distinct"].append(distinct_count(features.uv))

@@ -1,4 +1,4 @@
-"""ORB-SLAM2's feature distribution (per-level quotas, quadtree, no cross-level duplicates) and stereo at depth edges."""
+"""ORB-SLAM2's feature distribution (level quotas, quadtree, no duplicates across levels); stereo at depth edges."""
 
 import cv2
 import numpy as np

@@ -44,5 +44,6 @@ def disparity_errors(features, depth, fx_baseline, scale_factor):
             continue
         errors[k] = np.min(np.abs(measured - true_disparity[around]))
         centre_errors[k] = abs(measured - true_disparity[v, u])
-        near_edge[k] = (not known[window].all()) or np.max(np.abs(true_disparity[window] - true_disparity[v, u])) > OFF_PX
+        step = np.max(np.abs(true_disparity[window] - true_disparity[v, u]))
+        near_edge[k] = (not known[window].all()) or step > OFF_PX
     return errors, centre_errors, near_edge
