@@ -80,7 +80,7 @@ def main():
     for left, right, depth, name in zip(views["left"], views["right"], views["depth"], views["names"]):
         features = front_end.process(left, right)
         errors, centre_errors, near_edge = disparity_errors(features, depth, rig.fx_baseline,
-                                                            front_end.config.scale_factor)
+                                                            front_end.config)
         row = rows.setdefault(str(name), {key: [] for key in COLUMNS})
         row["keypoints"].append(len(features))
         row["distinct"].append(distinct_count(features.uv))

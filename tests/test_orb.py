@@ -75,7 +75,7 @@ def _stereo_errors(views, config):
     errors, near_edge = [], []
     for left, right, depth in views:
         features = front_end.process(left, right)
-        e, _, edge = disparity_errors(features, depth, rig.fx_baseline, config.scale_factor)
+        e, _, edge = disparity_errors(features, depth, rig.fx_baseline, config)
         matched = np.flatnonzero(np.isfinite(features.u_right))
         errors.append(np.full(len(features), np.nan))
         errors[-1][matched] = e

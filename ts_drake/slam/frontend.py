@@ -28,7 +28,7 @@ class FrontEndConfig:
     fast_threshold: int = 12
     # Distribution (ORB-SLAM2's): corners the detector offers per feature of a level's quota, from
     # which a quadtree keeps the strongest of each cell; and the radius [px at the level's scale]
-    # within which a corner duplicates a stronger one or one kept on a finer level.
+    # within which a corner duplicates one kept on a finer level.
     candidates_per_feature: int = 5
     duplicate_px: float = 1.5
     # Stereo: row tolerance at level 0 [px], Hamming threshold, depth range [m].
@@ -71,7 +71,7 @@ def hamming(a, b):
 
 def _straddles_depth_edge(left, right, p_left, p_right, config):
     """Mask of matches whose refinement changes by more than refine_max_window_disagreement in a smaller window."""
-    if config.refine_check_half_window <= 0:
+    if config.refine_check_half_window <= 0 or len(p_left) == 0:
         return np.zeros(len(p_left), bool)
     size = 2 * config.refine_check_half_window + 1
     p_small, status, _ = cv2.calcOpticalFlowPyrLK(
@@ -101,10 +101,12 @@ def _refine_right(left, right, uL, v, uR, config):
         right, left, p_new, p_left.copy(), winSize=(size, size), maxLevel=0, flags=cv2.OPTFLOW_USE_INITIAL_FLOW,
         criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 20, 0.01))
     refined = p_new[:, 0].astype(float)
-    bad = _straddles_depth_edge(left, right, p_left, p_new, config)
-    bad |= ((status[:, 0] == 0) | (status_back[:, 0] == 0) | (np.abs(p_new[:, 1] - v) > config.refine_max_row_drift)
+    bad = ((status[:, 0] == 0) | (status_back[:, 0] == 0) | (np.abs(p_new[:, 1] - v) > config.refine_max_row_drift)
            | (np.abs(refined - uR) > config.refine_max_shift)
            | (np.linalg.norm(p_back - p_left, axis=1) > config.refine_max_round_trip))
+    # The depth-edge check runs only on the matches that passed the others.
+    passed = np.flatnonzero(~bad)
+    bad[passed] = _straddles_depth_edge(left, right, p_left[passed], p_new[passed], config)
     refined[bad] = np.nan
     return refined
 

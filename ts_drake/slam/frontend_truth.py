@@ -3,8 +3,7 @@
 import numpy as np
 from scipy.spatial import cKDTree
 
-DUPLICATE_PX = 1.5  # keypoints closer than this are one location
-EDGE_HALF_WINDOW = 7  # the stereo refinement's half window
+DUPLICATE_PX = 1.5  # the measure's definition: keypoints closer than this are one location
 OFF_PX = 1.0  # a disparity error beyond this is a bad match
 
 
@@ -16,10 +15,10 @@ def distinct_count(uv, radius=DUPLICATE_PX):
     return int(np.sum(neighbours == 1))
 
 
-def disparity_errors(features, depth, fx_baseline, scale_factor):
-    """Per stereo match of `features` against the rendered left depth image: (|error| [px] around
-    the keypoint, |error| at its own pixel, whether it is near a depth edge); NaN errors where the
-    truth is unknown (the rendered depth is beyond the far clip there).
+def disparity_errors(features, depth, fx_baseline, config):
+    """Per stereo match of `features` (from a front end with FrontEndConfig `config`) against the
+    rendered left depth image: (|error| [px] around the keypoint, |error| at its own pixel, whether
+    it is near a depth edge); NaN errors where the truth is unknown (depth beyond the far clip).
 
     The true disparity is fx B / Z. "Around" is the smallest error within the keypoint's precision,
     scale^octave px (at least 1) of its pixel: a keypoint on an occluding contour is right when it
@@ -31,11 +30,11 @@ def disparity_errors(features, depth, fx_baseline, scale_factor):
     known = np.isfinite(depth) & (depth > 0)
     true_disparity = np.where(known, fx_baseline / np.where(known, depth, 1.0), 0.0)
     errors, centre_errors, near_edge = np.zeros(len(matched)), np.zeros(len(matched)), np.zeros(len(matched), bool)
-    w = EDGE_HALF_WINDOW
+    w = config.refine_half_window
     for k, i in enumerate(matched):
         u, v = np.rint(features.uv[i]).astype(int)
         u, v = min(max(u, 0), width - 1), min(max(v, 0), height - 1)
-        r = max(1, int(np.ceil(scale_factor ** features.octave[i])))
+        r = max(1, int(np.ceil(config.scale_factor ** features.octave[i])))
         around = np.s_[max(v - r, 0):v + r + 1, max(u - r, 0):u + r + 1]
         measured = features.uv[i, 0] - features.u_right[i]
         window = np.s_[max(v - w, 0):v + w + 1, max(u - w, 0):u + w + 1]

@@ -118,7 +118,8 @@ def distribute(keypoints, quotas, scale_factor, duplicate_px):
 
 
 class OrbExtractor:
-    """ORB on one or two images (the two in parallel threads: OpenCV releases the GIL)."""
+    """ORB on one or two images, in parallel threads (OpenCV's detection and descriptors release the
+    GIL; the distribution, in Python, holds it)."""
 
     def __init__(self, config):
         self.config = config
