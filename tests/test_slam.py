@@ -73,8 +73,11 @@ def test_ids_persist_and_are_recovered_after_leaving_the_view(camera_views, rig)
     assert np.median(overlaps) > 0.6
     # At the far end of the turn the first view is gone ...
     assert len(first & turned) < 0.1 * len(first)
-    # ... and back where it started, most of its points are found again under their old ids.
-    assert len(first & last) > 0.6 * len(first)
+    # ... and back where it started, its points that the map kept (culling drops the rarely found
+    # ones) are found again under their old ids.
+    kept = [i for i in first if slam.map.points.alive[i]]
+    assert len(kept) > 0.5 * len(first)
+    assert len(first & last) > 0.9 * len(kept)
     recovered = np.isin(results[-1].ids, list(first))
     u, v, _ = rig.project(results[-1].p_C[recovered])
     assert np.median(np.hypot(u - results[-1].uv[recovered, 0], v - results[-1].uv[recovered, 1])) < 1.0
@@ -235,3 +238,36 @@ def test_a_frame_without_close_map_points_becomes_a_keyframe(rig):
     assert slam._needs_keyframe(100 + cfg.keyframe_min_interval, tracked, 0, enough)
     assert not slam._needs_keyframe(100 + cfg.keyframe_min_interval, tracked, cfg.keyframe_close_tracked, enough)
     assert not slam._needs_keyframe(100 + cfg.keyframe_min_interval, tracked, 0, cfg.keyframe_close_new)
+
+
+def test_the_pose_follows_the_last_frame_not_an_inconsistent_copy_of_the_scene(camera_views, rig):
+    # The mechanism of the long templates' one-frame jumps: after a turn, the map holds the same
+    # corners twice, made at two drifts (older points re-seen, and newer ones). Here every point
+    # gets a copy displaced as a 1 deg / 6 cm older drift would place it (LZZ's was 0.96 deg and
+    # 12 cm), with the exact descriptor; the originals' descriptors are 12 bits off, so a
+    # whole-map search prefers the copies. The pose must still come from the last frame's points
+    # (with the whole map searched first, it moved 5.8 cm and tracked 97 % copies).
+    g = make_trajectory(load_scenario(None, "{trajectory: {name: SS}}").trajectory)
+    times = np.arange(0.0, 1.2, 1 / 30)
+    slam = StereoSlam(rig)
+    results = _run(slam, camera_views, [g.pose(t) for t in times[:-1]], times=times[:-1])
+    assert all(r.tracking for r in results)
+    points = slam.map.points
+    ids = points.alive_ids
+    T = results[-1].T_MC
+    c, angle = T[:3, 3], np.radians(1.0)
+    R_y = np.array([[np.cos(angle), 0, np.sin(angle)], [0, 1, 0], [-np.sin(angle), 0, np.cos(angle)]])
+    R = T[:3, :3] @ R_y @ T[:3, :3].T  # about the camera's vertical, through its centre
+    copies = (points.position[ids] - c) @ R.T + c + T[:3, :3] @ np.array([0.06, 0.0, 0.0])
+    copy_ids = points.add(copies, points.descriptor[ids].copy(), len(slam.map.keyframes) - 1)
+    points.descriptor[ids, :2] ^= np.array([0xFF, 0x0F], np.uint8)
+    camera_views.set_pose(g.pose(times[-1]))
+    last = slam.process(len(times) - 1, times[-1], camera_views.color(), camera_views.color("right"))
+    # The estimate moves as the camera does, to within a centimetre, and tracks the originals.
+    X_RC = left_camera_pose(Scenario().camera).GetAsMatrix4()
+    true_step = [robot_pose_transform(g.pose(t)).GetAsMatrix4() @ X_RC for t in times[-2:]]
+    true_motion = np.linalg.inv(true_step[0]) @ true_step[1]
+    estimated_motion = np.linalg.inv(T) @ last.T_MC
+    assert np.linalg.norm(estimated_motion[:3, 3] - true_motion[:3, 3]) < 0.01
+    assert len(last.ids) > 100
+    assert np.isin(last.ids, copy_ids).mean() < 0.1

@@ -1,10 +1,11 @@
 """StereoSlam: one call per frame, from images to the camera pose and the tracked map points.
 
 Per frame: features (frontend) -> predict the pose with a constant-velocity
-model -> find map points by projection around the prediction -> PnP RANSAC and
-refinement -> track the local map (a second, tighter projection search with
-the refined pose) -> keyframe decision: new map points, local bundle
-adjustment, culling. When too few points are tracked the frame is reported
+model -> find the last frame's tracked points by projection around the
+prediction -> PnP RANSAC and refinement -> track the local map (a second,
+tighter projection search of the whole map with the refined pose) -> keyframe
+decision: new map points, local bundle adjustment, culling. When the last
+frame's points do not give a pose, the first search takes the whole map. When too few points are tracked the frame is reported
 "lost" and the next frames try to relocalise against the map points near the
 last good pose.
 """
@@ -111,6 +112,7 @@ class StereoSlam:
         self.last_time = self.last_good_time = None
         self.last_keyframe_frame = -1
         self.last_keyframe_tracked = 0
+        self.last_tracked_ids = np.zeros(0, int)  # map points tracked in the last frame
         self.lost = False
         self.losses = 0  # transitions to lost
 
@@ -154,6 +156,7 @@ class StereoSlam:
         self.T_last = self.T_good = T
         self.last_time = self.last_good_time = time_s
         self.velocity = np.zeros(6)
+        self.last_tracked_ids = ids
         return self._result(frame, time_s, "initialised", T, ids, features.uv[fi], timings)
 
     def _predict(self, time_s):
@@ -166,7 +169,14 @@ class StereoSlam:
         T_guess = self._predict(time_s)
         tree = feature_tree(features)
         relocalised = False
-        T, fi, pids = self._track_from(T_guess, features, tree, cfg.search_radius_px)
+        # As ORB-SLAM2's TrackWithMotionModel: the first pose comes from the points of the last
+        # frame only. They share its drift, so the pose cannot lock onto older points of the same
+        # scene made at another drift (a far wall re-seen after a turn), which sit a few pixels
+        # off: a consensus of those moved the estimate 13 cm for one frame on LZZ.
+        last = self.last_tracked_ids[points.alive[self.last_tracked_ids]]
+        T, fi, pids = self._track_from(T_guess, features, tree, cfg.search_radius_px, last)
+        if T is None:
+            T, fi, pids = self._track_from(T_guess, features, tree, cfg.search_radius_px)
         if T is None:
             T, fi, pids = self._track_from(T_guess, features, tree, 3 * cfg.search_radius_px)
         if T is None:
@@ -178,6 +188,7 @@ class StereoSlam:
                 self.velocity = np.zeros(6)
             self.T_last = T_guess  # keep predicting; reported as lost, never as tracked
             self.last_time = time_s
+            self.last_tracked_ids = np.zeros(0, int)
             return self._result(frame, time_s, "lost", T_guess, np.zeros(0, int), np.zeros((0, 2)), timings)
 
         # Bookkeeping of what was predicted in view and what was found.
@@ -201,6 +212,7 @@ class StereoSlam:
         self.T_last = self.T_good = T
         self.last_time = self.last_good_time = time_s
         keep = points.alive[pids]
+        self.last_tracked_ids = pids[keep]
         return self._result(frame, time_s, status, T, pids[keep], features.uv[fi[keep]], timings)
 
     def _mark_lost(self):
@@ -208,12 +220,13 @@ class StereoSlam:
             self.losses += 1
         self.lost = True
 
-    def _track_from(self, T_guess, features, tree, radius):
-        """Projection search around T_guess, pose, then the local map with the refined pose."""
+    def _track_from(self, T_guess, features, tree, radius, ids=None):
+        """Projection search of map points `ids` (default: all) around T_guess, pose, then the local
+        map with the refined pose."""
         cfg, points = self.config, self.map.points
         if tree is None:
             return None, None, None
-        ids = points.alive_ids
+        ids = points.alive_ids if ids is None else ids
         u, v, _, visible = project_into(self.rig, T_guess, points.position[ids])
         ids, uv = ids[visible], np.column_stack([u[visible], v[visible]])
         fi, pi = match_by_projection(tree, features, uv, points.descriptor[ids], radius, cfg.max_hamming)
