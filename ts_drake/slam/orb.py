@@ -45,14 +45,17 @@ def quadtree_select(uv, response, n):
                               lo[0] + width * np.arange(1, columns + 1), np.full(columns, hi[1])])
     leaf = column
     while True:
-        used, leaf = np.unique(leaf, return_inverse=True)
-        bounds = bounds[used]
+        # Drop the ids of split (now empty) leaves, keeping the others in order.
+        present = np.bincount(leaf, minlength=len(bounds)) > 0
+        leaf = (np.cumsum(present) - 1)[leaf]
+        bounds = bounds[present]
         counts = np.bincount(leaf)
         crowded = np.flatnonzero(counts > 1)
         if len(bounds) >= n or len(crowded) == 0:
             break
-        mid = 0.5 * (bounds[:, :2] + bounds[:, 2:])
-        child = ((uv[:, 0] >= mid[leaf, 0]).astype(int) + 2 * (uv[:, 1] >= mid[leaf, 1]))
+        x0, y0, x1, y1 = bounds.T
+        mx, my = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+        child = (uv[:, 0] >= mx[leaf]).astype(int) + 2 * (uv[:, 1] >= my[leaf])
         # Leaves each split adds: its non-empty children less one.
         children = np.zeros((len(bounds), 4), bool)
         children[leaf, child] = True
@@ -60,7 +63,7 @@ def quadtree_select(uv, response, n):
         if len(bounds) + gain[crowded].sum() > n:  # the last round: the most crowded first, until n
             crowded = crowded[np.argsort(-counts[crowded], kind="stable")]
             crowded = crowded[:np.searchsorted(np.cumsum(gain[crowded]), n - len(bounds)) + 1]
-        crowded = crowded[bounds[crowded, 2] - bounds[crowded, 0] > MIN_LEAF_PX]
+        crowded = crowded[x1[crowded] - x0[crowded] > MIN_LEAF_PX]
         if len(crowded) == 0:
             break  # only points at one location are left to separate
         split = np.zeros(len(bounds), bool)
@@ -68,12 +71,12 @@ def quadtree_select(uv, response, n):
         # Children get new ids above the old ones; the bounds of a split leaf stay unused.
         moved = split[leaf]
         new_leaf = len(bounds) + 4 * leaf[moved] + child[moved]
-        x0, y0, x1, y1 = bounds.T
-        child_bounds = np.stack([np.column_stack([x0, y0, mid[:, 0], mid[:, 1]]),
-                                 np.column_stack([mid[:, 0], y0, x1, mid[:, 1]]),
-                                 np.column_stack([x0, mid[:, 1], mid[:, 0], y1]),
-                                 np.column_stack([mid[:, 0], mid[:, 1], x1, y1])], axis=1).reshape(-1, 4)
-        bounds = np.concatenate([bounds, child_bounds])
+        child_bounds = np.empty((len(bounds), 4, 4))
+        child_bounds[:, :, 0] = np.column_stack([x0, mx, x0, mx])
+        child_bounds[:, :, 1] = np.column_stack([y0, y0, my, my])
+        child_bounds[:, :, 2] = np.column_stack([mx, x1, mx, x1])
+        child_bounds[:, :, 3] = np.column_stack([my, my, y1, y1])
+        bounds = np.concatenate([bounds, child_bounds.reshape(-1, 4)])
         leaf = leaf.copy()
         leaf[moved] = new_leaf
     order = np.lexsort((-response, leaf))
