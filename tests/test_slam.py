@@ -10,7 +10,7 @@ from ts_drake.diagram import build_loop
 from ts_drake.scenario import Scenario, load_scenario
 from ts_drake.sensors.camera import left_camera_pose, robot_pose_transform
 from ts_drake.slam.camera_model import stereo_rig
-from ts_drake.slam.estimator import StereoSlam
+from ts_drake.slam.estimator import SlamConfig, StereoSlam
 from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
 from ts_drake.trajectory.desired import make_trajectory
 
@@ -271,3 +271,62 @@ def test_the_pose_follows_the_last_frame_not_an_inconsistent_copy_of_the_scene(c
     assert np.linalg.norm(estimated_motion[:3, 3] - true_motion[:3, 3]) < 0.01
     assert len(last.ids) > 100
     assert np.isin(last.ids, copy_ids).mean() < 0.1
+
+
+def _truth_in_map(first_pose, poses):
+    """True left-camera poses T_MC for robot poses, in the map frame of a run that began at first_pose."""
+    X_RC = left_camera_pose(Scenario().camera).GetAsMatrix4()
+    X_WM = robot_pose_transform(first_pose).GetAsMatrix4() @ X_RC
+    return [np.linalg.inv(X_WM) @ robot_pose_transform(pose).GetAsMatrix4() @ X_RC for pose in poses]
+
+
+def test_a_kidnapped_camera_relocalises_by_place_recognition(camera_views, rig):
+    # Map a room while turning 70 deg left and back, then black frames for 1 s while the camera is
+    # turned 60 deg left, where the constant-velocity prediction cannot find it. The search near the
+    # last good pose is narrowed to nothing here: without place recognition it stays lost for 1 s,
+    # with it, it relocalises at once.
+    x, y = -7.5, 9.0
+    yaws = np.concatenate([np.linspace(0.0, 1.2, 60), np.linspace(1.2, 0.0, 60)])
+    slam = StereoSlam(rig, SlamConfig(relocalise_radius_m=1e-3, relocalise_globally=False))
+    assert all(r.tracking for r in _run(slam, camera_views, [(x, y, yaw) for yaw in yaws]))
+    black = np.zeros((rig.height, rig.width, 3), np.uint8)
+    frame = len(yaws)
+    for k in range(30):
+        assert not slam.process(frame + k, (frame + k) / 30, black, black).tracking
+    camera_views.set_pose((x, y, 1.05))
+    left, right = camera_views.color(), camera_views.color("right")
+    frame += 30
+    for k in range(30):
+        assert not slam.process(frame + k, (frame + k) / 30, left, right).tracking
+    slam.config.relocalise_globally = True
+    frame += 30
+    r = slam.process(frame, frame / 30, left, right)
+    assert r.status == "relocalised"
+    truth = _truth_in_map((x, y, 0.0), [(x, y, 1.05)])[0]
+    assert np.linalg.norm(r.T_MC[:3, 3] - truth[:3, 3]) < 0.05
+    rotation = r.T_MC[:3, :3].T @ truth[:3, :3]
+    assert np.degrees(np.arccos(np.clip((np.trace(rotation) - 1) / 2, -1, 1))) < 1.0
+    assert len(r.ids) > 50
+
+
+def test_after_a_blackout_during_motion_the_slam_relocalises_within_a_second(camera_views, rig):
+    # SS with both cameras black from 2 to 3 s while the robot keeps moving along it.
+    g = make_trajectory(load_scenario(None, "{trajectory: {name: SS}}").trajectory)
+    times = np.arange(0.0, 4.5, 1 / 30)
+    slam = StereoSlam(rig)
+    black = np.zeros((rig.height, rig.width, 3), np.uint8)
+    results = []
+    for k, t in enumerate(times):
+        if 2.0 <= t < 3.0:
+            results.append(slam.process(k, t, black, black))
+            continue
+        camera_views.set_pose(g.pose(t))
+        results.append(slam.process(k, t, camera_views.color(), camera_views.color("right")))
+    dark = (times >= 2.0) & (times < 3.0)
+    assert not any(r.tracking for r, d in zip(results, dark) if d)
+    first = next(k for k, t in enumerate(times) if t >= 3.0 and results[k].tracking)
+    assert times[first] - 3.0 < 1.0 and results[first].status == "relocalised"
+    truth = _truth_in_map(g.pose(0.0), [g.pose(t) for t in times])
+    errors = [np.linalg.norm(r.T_MC[:3, 3] - T[:3, 3]) for r, T in zip(results[first:], truth[first:])]
+    assert max(errors) < 0.05
+    assert slam.losses == 1

@@ -105,11 +105,12 @@ def add_camera_consumer(builder, scenario, method, geometry, start_pose):
     config = scenario.camera
     sensors = add_cameras(builder, geometry.scene_graph, geometry.base_frame_id, config)
     if method.runs_slam:
-        consumer = builder.AddSystem(SlamEstimatorSystem(config, scenario.slam, start_pose, scenario.random_seed))
+        consumer = builder.AddSystem(SlamEstimatorSystem(config, scenario.slam, start_pose, scenario.random_seed,
+                                                         scenario.disturbances))
         consumer.set_name("slam_estimator")
     elif method.feature_source == "frame_tracker" and scenario.servo.features == "tracker":
         consumer = builder.AddSystem(FrameTrackerSystem(config, scenario.frame_tracker, start_pose,
-                                                        scenario.random_seed))
+                                                        scenario.random_seed, scenario.disturbances))
         consumer.set_name("frame_to_frame_tracker")
     else:
         consumer = builder.AddSystem(CameraFrameGrabber(config.rate_hz, config.mode, config.pixel_noise_std,

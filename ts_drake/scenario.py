@@ -20,6 +20,8 @@ from ts_drake.features.frame_to_frame import FrameTrackerConfig
 from ts_drake.methods import METHODS
 from ts_drake.plant.unicycle import PlantConfig
 from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig
+from ts_drake.sensors.disturbances import DisturbanceConfig
+from ts_drake.sensors.disturbances import check as check_disturbances
 from ts_drake.sensors.pose_sources import GroundTruthPoseConfig, OdometryConfig
 from ts_drake.sensors.x_display import NO_DISPLAY, x_display_available
 from ts_drake.servo.controller import ServoConfig, servo_gain
@@ -93,6 +95,8 @@ class Scenario:
     servo: ServoConfig = field(default_factory=ServoConfig)
     # The feature-replenishment outer loop of "ts" and "ts_po" (eq. 16).
     replenishment: ReplenishmentConfig = field(default_factory=ReplenishmentConfig)
+    # Sensor faults between the cameras and the estimator or tracker, all off by default.
+    disturbances: DisturbanceConfig = field(default_factory=DisturbanceConfig)
     # When a run is declared failed.
     failure: FailureConfig = field(default_factory=FailureConfig)
     # What the run writes.
@@ -387,6 +391,7 @@ def validate(s: Scenario):
     _non_negative(p.slip_std, "plant.slip_std")
     trajectory = _check_trajectory(s, plan)
     _check_camera(s)
+    check_disturbances(s.disturbances, ScenarioError)
 
     _rate(s.ground_truth.rate_hz, "ground_truth.rate_hz")
     _non_negative(s.ground_truth.position_noise_m, "ground_truth.position_noise_m")

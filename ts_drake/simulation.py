@@ -14,6 +14,7 @@ from pydrake.systems.framework import EventStatus
 
 from ts_drake.diagram import Loop, build_loop
 from ts_drake.scenario import Scenario, world_sdf
+from ts_drake.sensors.disturbances import blackout_seconds
 from ts_drake.world.floor_plan import floor_plan
 
 ADVANCE_S = 0.5  # simulated seconds between progress updates (and `on_advance` calls)
@@ -45,10 +46,18 @@ class SimulationLog:
         return np.column_stack([np.interp(times, self.times, self.actual[:, i]) for i in range(2)])
 
 
-def _slam_failure(slam, t, max_lost_s):
+def _sighted(seconds, t, disturbances):
+    """Of the `seconds` before t, those outside the scenario's blackouts: while the cameras are blind, no
+    method can see, so the loss timers below count from the light (the run still fails if the method
+    does not recover)."""
+    return seconds - blackout_seconds(disturbances, t, t - seconds)
+
+
+def _slam_failure(slam, t, max_lost_s, disturbances):
     """Why the SLAM's pose cannot be trusted at time t, or "": no tracked pose for `max_lost_s` (never
-    initialised, or lost), or lost in more than half of at least MIN_IMAGES images since its map started."""
-    if slam.seconds_without_pose(t) > max_lost_s:
+    initialised, or lost) outside blackouts, or lost in more than half of at least MIN_IMAGES images
+    since its map started (black images not counted)."""
+    if _sighted(slam.seconds_without_pose(t), t, disturbances) > max_lost_s:
         why = "lost" if slam.initialised else "it never initialised its map"
         return f"the SLAM had no tracked pose for {max_lost_s} s at t = {t:.2f} s ({why})"
     images = len(slam.frame_records)
@@ -77,9 +86,10 @@ def _failure_monitor(loop, scenario, reasons):
             reasons.append(f"position error {error:.2f} m exceeded {max_error} m at t = {t:.2f} s")
         elif near_wall(pose[:2]):
             reasons.append(f"hit a wall at t = {t:.2f} s")
-        elif loop.slam is not None and (slam := _slam_failure(loop.slam, t, max_slam_lost)):
+        elif loop.slam is not None and (slam := _slam_failure(loop.slam, t, max_slam_lost, scenario.disturbances)):
             reasons.append(slam)
-        elif servo is not None and t - servo.last_servo_time(servo_context) > max_loss:
+        elif servo is not None and _sighted(t - servo.last_servo_time(servo_context), t,
+                                            scenario.disturbances) > max_loss:
             reasons.append(f"lost the features: fewer than {scenario.servo.min_features} matched for "
                            f"{max_loss} s at t = {t:.2f} s")
         else:

@@ -5,6 +5,7 @@ import numpy as np
 from ts_drake.feature_set import FeatureSet, Published
 from ts_drake.features.frame_to_frame import FrameToFrameTracker, FrameTrackerConfig
 from ts_drake.sensors.camera import CameraConfig
+from ts_drake.sensors.disturbances import DisturbanceConfig, miscalibrated
 from ts_drake.sensors.image_source import ImageFeatureSource
 from ts_drake.slam.camera_model import stereo_rig
 
@@ -27,9 +28,11 @@ class FrameTrackerSystem(ImageFeatureSource):
     is the start pose throughout: the tracker estimates no pose.
     """
 
-    def __init__(self, camera: CameraConfig, config: FrameTrackerConfig, start_pose, seed):
-        super().__init__(camera, config.latency, start_pose, seed)
-        self.tracker = FrameToFrameTracker(stereo_rig(camera), config, seed)
+    def __init__(self, camera: CameraConfig, config: FrameTrackerConfig, start_pose, seed,
+                 disturbances: DisturbanceConfig | None = None):
+        super().__init__(camera, config.latency, start_pose, seed, disturbances)
+        rig = miscalibrated(stereo_rig(camera), disturbances or DisturbanceConfig(), seed)
+        self.tracker = FrameToFrameTracker(rig, config, seed)
         self.seconds = []  # the tracker's wall time of every frame, for metrics (not state)
 
     def reset_source(self):

@@ -3,7 +3,10 @@
 At the camera rate an unrestricted update evaluates the images (which renders
 them), processes them and stores the result. The outputs are functions of that
 state and the time: the result of the image taken at t_k appears at exactly
-t_k + latency, and until then the previous one is shown. Whatever the source
+t_k + latency, and until then the previous one is shown. The scenario's sensor
+disturbances act here: a dropped frame is never processed; a stalled one is
+published its stall later, and the frames that arrive before then are skipped;
+dark and flickering images are what the source receives. Whatever the source
 keeps between frames (a map, the last frame's features) lives in a Python
 object outside the context, so Drake never copies it; an initialization event
 resets it, so each simulation starts afresh.
@@ -14,8 +17,9 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
 from ts_drake.feature_set import Published, empty_features
+from ts_drake.sensors import disturbances as faults
 from ts_drake.sensors.camera import CameraConfig
-from ts_drake.sensors.frame_grabber import capture_frame, declare_image_inputs, render_metrics
+from ts_drake.sensors.frame_grabber import CameraFrame, capture_frame, declare_image_inputs, render_metrics
 
 
 class ImageFeatureSource(LeafSystem):
@@ -35,16 +39,20 @@ class ImageFeatureSource(LeafSystem):
     `pose_estimate` is the robot's (x, y, theta) in the world as the source
     believes it, `features` the FeatureSet of the image. Subclasses implement
     `reset_source()` and `process(frame, latest) -> Published`; their
-    `metrics(log)` includes the render figures of `render_metrics`.
+    `metrics(log)` includes the render figures of `render_metrics` and the disturbance counts.
     """
 
-    def __init__(self, camera: CameraConfig, latency, start_pose, seed):
+    def __init__(self, camera: CameraConfig, latency, start_pose, seed,
+                 disturbances: faults.DisturbanceConfig | None = None):
         super().__init__()
         self._camera, self._latency, self._seed = camera, latency, seed
+        self._disturbances = disturbances or faults.DisturbanceConfig()
         self._start = np.asarray(start_pose, float)
         self.render_seconds = []  # wall time of each frame's image evaluation (the rendering), for benchmarks
+        self.fault_counts = {}  # frames dropped, skipped while stalled, stalled and dark (not state: metrics)
         self.left_input, self.right_input, self.depth_input = declare_image_inputs(self, camera.mode)
-        self._state = self.DeclareAbstractState(AbstractValue.Make((self._initial(), self._initial())))
+        # (previous, latest, when latest is published): a stalled frame is published late.
+        self._state = self.DeclareAbstractState(AbstractValue.Make(self._initial_state()))
         self.DeclareInitializationUnrestrictedUpdateEvent(self._reset)
         self.DeclarePeriodicUnrestrictedUpdateEvent(1.0 / camera.rate_hz, 0.0, self._sample)
         tickets = {self.time_ticket(), self.abstract_state_ticket(self._state)}
@@ -60,26 +68,64 @@ class ImageFeatureSource(LeafSystem):
         return self._latency
 
     def metrics(self, log):
-        return render_metrics(self.render_seconds)
+        out = {**render_metrics(self.render_seconds), **self.fault_counts}
+        if self.fault_counts:
+            out["blackout_s"] = faults.blackout_seconds(self._disturbances, float(log.times[-1]))
+        return out
 
-    def _initial(self):
-        return Published(-np.inf, self._start.copy(), empty_features())
+    def _initial_state(self):
+        initial = Published(-np.inf, self._start.copy(), empty_features())
+        return initial, initial, -np.inf
 
     def _published(self, context):
-        previous, latest = context.get_abstract_state(self._state).get_value()
-        return latest if context.get_time() >= latest.time + self._latency - 1e-9 else previous
+        previous, latest, publish_time = context.get_abstract_state(self._state).get_value()
+        return latest if context.get_time() >= publish_time - 1e-9 else previous
 
     def _reset(self, context, state):
         self.reset_source()
         self.render_seconds.clear()
-        state.get_mutable_abstract_state(self._state).set_value((self._initial(), self._initial()))
+        self.fault_counts.clear()
+        if self._disturbances != faults.DisturbanceConfig():
+            self.fault_counts.update(frames_dropped=0, frames_skipped=0, latency_spikes=0, dark_frames=0)
+        state.get_mutable_abstract_state(self._state).set_value(self._initial_state())
+
+    def _count(self, name):
+        self.fault_counts[name] = self.fault_counts.get(name, 0) + 1
 
     def _sample(self, context, state):
-        frame, seconds = capture_frame(context, self.left_input, self.right_input, self.depth_input,
-                                       self._camera.rate_hz, self._camera.pixel_noise_std, self._seed)
-        self.render_seconds.append(seconds)
-        _, latest = context.get_abstract_state(self._state).get_value()
-        state.get_mutable_abstract_state(self._state).set_value((self._published(context), self.process(frame, latest)))
+        t = context.get_time()
+        k = int(round(t * self._camera.rate_hz))
+        fate = faults.frame_fate(self._disturbances, self._seed, k, t)
+        _, latest, publish_time = context.get_abstract_state(self._state).get_value()
+        if fate.dropped:
+            self._count("frames_dropped")
+            return
+        if t < publish_time - 1e-9:  # still busy with a stalled frame
+            self._count("frames_skipped")
+            return
+        if fate.dark:
+            self._count("dark_frames")
+            frame = self._dark_frame(k, t)  # nothing to render: the lens is covered
+        else:
+            frame, seconds = capture_frame(context, self.left_input, self.right_input, self.depth_input,
+                                           self._camera.rate_hz, self._camera.pixel_noise_std, self._seed)
+            self.render_seconds.append(seconds)
+            frame = CameraFrame(frame.index, frame.time, faults.expose(frame.left, fate),
+                                faults.expose(frame.right, fate), frame.depth)
+        if fate.stall_s > 0:
+            self._count("latency_spikes")
+        result = self.process(frame, latest)
+        state.get_mutable_abstract_state(self._state).set_value(
+            (self._published(context), result, t + self._latency + fate.stall_s))
+
+    def _dark_frame(self, k, t):
+        black = np.zeros((self._camera.height, self._camera.width, 3), np.uint8)
+        black.setflags(write=False)
+        if self._camera.mode == "stereo":
+            return CameraFrame(k, t, black, black, None)
+        no_depth = np.full((self._camera.height, self._camera.width), np.inf, np.float32)
+        no_depth.setflags(write=False)
+        return CameraFrame(k, t, black, None, no_depth)
 
     def reset_source(self):
         raise NotImplementedError

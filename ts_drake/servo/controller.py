@@ -77,6 +77,7 @@ class TrajectoryServoController(LeafSystem):
     def __init__(self, law: ServoLaw, rate_hz, offset=0.0, initial_command=(0.0, 0.0)):
         super().__init__()
         self.law = law
+        self._period, self._offset = 1.0 / rate_hz, offset
         self.steps = []
         self.features_input = self.DeclareAbstractInputPort("features", AbstractValue.Make(empty_features()))
         self.desired_features_input = self.DeclareAbstractInputPort(
@@ -102,6 +103,10 @@ class TrajectoryServoController(LeafSystem):
     def _update(self, context, discrete_state):
         tracked = self.features_input.Eval(context)
         desired = self.desired_features_input.Eval(context)
+        if tracked.time + self._offset < context.get_time() - 0.5 * self._period:
+            # No image of this step reached the source (dropped, or skipped while it was stalled):
+            # the old S against today's S* is no error, so the step applies the feedforward.
+            tracked = empty_features()
         start = time.perf_counter()
         command = trajectory_servoing_law(tracked, desired, self.desired_twist_input.Eval(context), self.law)
         seconds = time.perf_counter() - start

@@ -5,9 +5,10 @@ model -> find the last frame's tracked points by projection around the
 prediction -> PnP RANSAC and refinement -> track the local map (a second,
 tighter projection search of the whole map with the refined pose) -> keyframe
 decision: new map points, local bundle adjustment, culling. When the last
-frame's points do not give a pose, the first search takes the whole map. When too few points are tracked the frame is reported
-"lost" and the next frames try to relocalise against the map points near the
-last good pose.
+frame's points do not give a pose, the first search takes the whole map. When
+too few points are tracked the frame is reported "lost" and the next frames
+try to relocalise: against the map points near the last good pose, then by
+place recognition over the whole map.
 """
 
 import time
@@ -69,8 +70,17 @@ class SlamConfig:
     keyframe_target_points: int = 250
     # While lost, the pose is extrapolated with the last velocity for at most this long [s], then held.
     lost_extrapolation_s: float = 0.5
-    # Relocalisation: map points within this distance of the last good camera position [m].
+    # Relocalisation, first near the last good pose: the map points within this distance of its
+    # camera position [m] ...
     relocalise_radius_m: float = 6.0
+    # ... then, when that fails, over the whole map (place recognition): the frame's descriptors are
+    # matched to every map point's (Lowe's ratio test), the keyframes observing the matched points
+    # vote, and the best `relocalise_candidates` keyframes are tried with PnP RANSAC on the matches
+    # of their neighbourhood (the keyframes within `relocalise_neighbours` of them).
+    relocalise_globally: bool = True
+    relocalise_ratio: float = 0.8
+    relocalise_candidates: int = 3
+    relocalise_neighbours: int = 5
 
 
 @dataclass(frozen=True)
@@ -262,6 +272,13 @@ class StereoSlam:
         return T, fi[inliers], ids[pi[inliers]]
 
     def _relocalise(self, features, tree):
+        """Near the last good pose first, then (if enabled) anywhere in the map."""
+        found = self._relocalise_near(features, tree)
+        if found[0] is None and self.config.relocalise_globally:
+            found = self._relocalise_globally(features, tree)
+        return found
+
+    def _relocalise_near(self, features, tree):
         """Descriptor matching against the map points near the last good pose, PnP RANSAC without a guess."""
         cfg, points = self.config, self.map.points
         ids = points.alive_ids
@@ -275,9 +292,41 @@ class StereoSlam:
         if len(matches) < cfg.min_tracked:
             return None, None, None
         fi = np.array([m.queryIdx for m in matches])
-        pi = np.array([m.trainIdx for m in matches])
+        return self._pose_without_guess(fi, ids[[m.trainIdx for m in matches]], features, tree)
+
+    def _relocalise_globally(self, features, tree):
+        """Place recognition over all keyframes: ratio-test matches to every map point, keyframe votes, then
+        PnP RANSAC per candidate keyframe on the matches of its neighbourhood."""
+        cfg, points, slam_map = self.config, self.map.points, self.map
+        ids = points.alive_ids
+        if len(ids) < cfg.min_tracked or len(features) < cfg.min_tracked:
+            return None, None, None
+        pairs = cv2.BFMatcher(cv2.NORM_HAMMING).knnMatch(features.descriptors, points.descriptor[ids], k=2)
+        good = [p[0] for p in pairs if len(p) == 2 and p[0].distance <= cfg.max_hamming
+                and p[0].distance < cfg.relocalise_ratio * p[1].distance]
+        if len(good) < cfg.min_tracked:
+            return None, None, None
+        fi = np.array([m.queryIdx for m in good])
+        pids = ids[[m.trainIdx for m in good]]
+        observers = [slam_map.observers(p) for p in pids]
+        votes = np.bincount(np.fromiter((k for ks in observers for k in ks), int), minlength=len(slam_map.keyframes))
+        for candidate in np.argsort(-votes, kind="stable")[:cfg.relocalise_candidates]:
+            if votes[candidate] < cfg.min_tracked // 2:
+                break
+            near = [any(abs(k - candidate) <= cfg.relocalise_neighbours for k in ks) for ks in observers]
+            near = np.array(near, bool)
+            if near.sum() < cfg.min_tracked:
+                continue
+            found = self._pose_without_guess(fi[near], pids[near], features, tree)
+            if found[0] is not None:
+                return found
+        return None, None, None
+
+    def _pose_without_guess(self, fi, pids, features, tree):
+        """PnP RANSAC on matches (feature indices, map point ids), then the local map from that pose."""
+        cfg, points = self.config, self.map.points
         cv2.setRNGSeed(self.seed)
-        ok, rvec, tvec, inliers = cv2.solvePnPRansac(points.position[ids[pi]], features.uv[fi].astype(np.float64),
+        ok, rvec, tvec, inliers = cv2.solvePnPRansac(points.position[pids], features.uv[fi].astype(np.float64),
                                                      self.rig.K, None, iterationsCount=300,
                                                      reprojectionError=cfg.inlier_threshold_px + 1.0,
                                                      confidence=0.999)

@@ -13,6 +13,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 
 from ts_drake.feature_set import FeatureSet, Published
 from ts_drake.sensors.camera import CameraConfig, left_camera_pose, robot_pose_transform
+from ts_drake.sensors.disturbances import DisturbanceConfig, miscalibrated
 from ts_drake.sensors.image_source import ImageFeatureSource
 from ts_drake.slam.camera_model import stereo_rig
 from ts_drake.slam.estimator import SlamConfig, StereoSlam
@@ -64,9 +65,11 @@ class SlamEstimatorSystem(ImageFeatureSource):
     starts, as odometry does), so estimates are comparable with ground truth.
     """
 
-    def __init__(self, camera: CameraConfig, config: SlamSystemConfig, start_pose, seed):
-        super().__init__(camera, config.latency, start_pose, seed)
-        self.estimator = StereoSlam(stereo_rig(camera), config.estimator, seed)
+    def __init__(self, camera: CameraConfig, config: SlamSystemConfig, start_pose, seed,
+                 disturbances: DisturbanceConfig | None = None):
+        super().__init__(camera, config.latency, start_pose, seed, disturbances)
+        rig = miscalibrated(stereo_rig(camera), disturbances or DisturbanceConfig(), seed)
+        self.estimator = StereoSlam(rig, config.estimator, seed)
         self._X_RC = left_camera_pose(camera)
         self._X_WM = None  # the map frame in the world, fixed when the map starts
         self.frame_records = []  # a SlamFrameRecord of every frame, for metrics and benchmarks (not state)
@@ -86,8 +89,10 @@ class SlamEstimatorSystem(ImageFeatureSource):
         return self.estimator.T_good is not None
 
     def lost_fraction(self):
-        """The fraction of the images so far that the estimator reported lost."""
-        return self.lost_images / max(len(self.frame_records), 1)
+        """The fraction of the images so far that the estimator reported lost, black images (blackouts,
+        all lost) left out."""
+        dark = self.fault_counts.get("dark_frames", 0)
+        return (self.lost_images - dark) / max(len(self.frame_records) - dark, 1)
 
     def seconds_without_pose(self, t):
         """How long before `t` the estimator last tracked an image (since the start, before it initialised);
@@ -135,6 +140,12 @@ def largest_jump(times, position_errors):
     return float(jumps.max()), float(times[1:][np.argmax(jumps)])
 
 
+def time_lost(records, end_time):
+    """Seconds spent lost: from each image reported lost to the next image processed (or the end)."""
+    times = [r.time for r in records] + [end_time]
+    return float(sum(times[i + 1] - times[i] for i, r in enumerate(records) if r.status == "lost"))
+
+
 def slam_metrics(system: SlamEstimatorSystem, log_times, true_poses, path_length):
     """SLAM quality of a run: ATE and drift against ground truth (no alignment), lifetime, losses, time."""
     times = np.array([t for t, _ in system.estimates])
@@ -153,6 +164,7 @@ def slam_metrics(system: SlamEstimatorSystem, log_times, true_poses, path_length
         "slam_max_jump_cm": 100.0 * max_jump_m,
         "slam_max_jump_time_s": max_jump_time,
         "relocalisations": sum(r.status == "relocalised" for r in system.frame_records),
+        "time_lost_s": time_lost(system.frame_records, float(log_times[-1])),
         "slam_ms_median": 1e3 * float(np.median([t["total"] for t in timings])),
         "slam_s_total": float(np.sum([t["total"] for t in timings])),
         # Medians per stage; the back end runs on keyframes only, so also its mean per frame.
