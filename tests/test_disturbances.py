@@ -5,16 +5,10 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from ts_drake.diagram import build_loop
+from ts_drake.disturbances import DisturbanceConfig, blackout_seconds
 from ts_drake.feature_set import FeatureSet
 from ts_drake.scenario import Scenario, ScenarioError, load_scenario
-from ts_drake.sensors.disturbances import (
-    DisturbanceConfig,
-    blackout_seconds,
-    calibration_scales,
-    expose,
-    frame_fate,
-    miscalibrated,
-)
+from ts_drake.sensors.faults import calibration_scales, expose, frame_fate, miscalibrated
 from ts_drake.servo.controller import TrajectoryServoController
 from ts_drake.servo.generator import DesiredFeatures
 from ts_drake.servo.law import ServoLaw
@@ -30,6 +24,8 @@ from ts_drake.slam.system import time_lost
     ("{blackouts: [[1, 2], [4]]}", "disturbances.blackouts[1] must be [t0, t1]"),
     ("{exposure_gain_std: -1}", "disturbances.exposure_gain_std must be >= 0"),
     ("{calibration_error_pct: 60}", "disturbances.calibration_error_pct must be in [0, 50) %, got 60"),
+    ("{slip_patches: [[0, 0, 1, 1]]}", "disturbances.slip_patches[0] must be [x0, y0, x1, y1, slip_std]"),
+    ("{slip_patches: [[2, 0, 1, 1, 0.05]]}", "with x0 < x1, y0 < y1 [m] and slip_std >= 0, got [2.0, 0.0, 1.0, 1.0, 0.05]"),
     ("{frame_drops: 0.1}", "unknown scenario field 'disturbances.frame_drops'"),
 ])
 def test_bad_values_are_one_line_errors_naming_the_field(text, message):

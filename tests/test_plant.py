@@ -8,7 +8,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from ts_drake.plant.unicycle import PlantConfig, UnicyclePlant, body_twist, wheel_rates
+from ts_drake.plant.unicycle import PlantConfig, UnicyclePlant, body_twist, slip_std_at, wheel_rates
 
 
 def simulate_plant(config, command, duration, initial_pose=(0.0, 0.0, 0.0), initial_twist=(0.0, 0.0), seed=0):
@@ -61,3 +61,33 @@ def test_wheel_slip_is_seeded_and_perturbs_the_path():
     assert not np.allclose(a, c)
     assert abs(a[2]) > 1e-4  # slip turns the robot ...
     assert abs(a[0] - 1.5) < 0.05  # ... a little
+
+
+def test_slip_std_is_the_patchs_inside_a_slippery_patch():
+    patches = np.array([[0.0, 0.0, 2.0, 1.0, 0.05], [1.0, 0.0, 3.0, 1.0, 0.09]])
+    assert slip_std_at((0.5, 0.5), 0.01, patches) == 0.05
+    assert slip_std_at((1.5, 0.5), 0.01, patches) == 0.09  # the last patch holding the point
+    assert slip_std_at((2.5, 1.5), 0.01, patches) == 0.01
+    assert slip_std_at((0.5, 0.5), 0.01, np.zeros((0, 5))) == 0.01
+
+
+def test_a_robot_slips_only_on_the_slippery_patch():
+    # Straight at 0.3 m/s from x = 0 with no slip outside a patch over 1 <= x < 4 whose slip std is 0.05.
+    config = PlantConfig(slip_std=0.0)
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(UnicyclePlant(config, 0, (0.0, 0.0, 0.0), (0.3, 0.0), [[1.0, -1.0, 4.0, 1.0, 0.05]]))
+    source = builder.AddSystem(ConstantVectorSource(np.array([0.3, 0.0])))
+    builder.Connect(source.get_output_port(), plant.command_input)
+    simulator = Simulator(builder.Build())
+    context = plant.GetMyContextFromRoot(simulator.get_context())
+    x, slip = [], []
+    for k in range(1, int(20.0 / config.time_step)):
+        simulator.AdvanceTo(k * config.time_step)
+        state = context.get_discrete_state(0).value()
+        x.append(state[0])
+        slip.append(state[5:7].copy())
+    x, slip = np.array(x), np.array(slip)
+    assert np.all(slip[x < 1.0] == 0.0)
+    settled = (x > 1.0 + 0.3 * 3 * config.slip_correlation_time) & (x < 4.0)  # three correlation times in
+    assert np.std(slip[settled]) == pytest.approx(0.05, rel=0.35)
+    assert np.all(np.abs(slip[x > 4.0 + 0.3 * 10 * config.slip_correlation_time]) < 0.05 * 1e-3)

@@ -210,7 +210,7 @@ def build_loop(scenario: Scenario, meshcat=None):
     source = builder.AddSystem(TrajectorySource(trajectory))
     source.set_name("trajectory_source")
     plant = builder.AddSystem(UnicyclePlant(scenario.plant, scenario.random_seed, trajectory.pose(0.0),
-                                            trajectory.twist(0.0)))
+                                            trajectory.twist(0.0), scenario.disturbances.slip_patches))
     plant.set_name("unicycle_plant")
 
     camera_consumer = visualizer = None

@@ -16,12 +16,12 @@ from pydrake.common.yaml import yaml_load_typed
 
 from ts_drake import MODELS_DIR, yaml_schema
 from ts_drake.control.pose_controller import PoseControllerConfig
+from ts_drake.disturbances import DisturbanceConfig
+from ts_drake.disturbances import check as check_disturbances
 from ts_drake.features.frame_to_frame import FrameTrackerConfig
 from ts_drake.methods import METHODS
 from ts_drake.plant.unicycle import PlantConfig
 from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig
-from ts_drake.sensors.disturbances import DisturbanceConfig
-from ts_drake.sensors.disturbances import check as check_disturbances
 from ts_drake.sensors.pose_sources import GroundTruthPoseConfig, OdometryConfig
 from ts_drake.sensors.x_display import NO_DISPLAY, x_display_available
 from ts_drake.servo.controller import ServoConfig, servo_gain

@@ -13,8 +13,8 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
 from ts_drake.diagram import Loop, build_loop
+from ts_drake.disturbances import blackout_seconds
 from ts_drake.scenario import Scenario, world_sdf
-from ts_drake.sensors.disturbances import blackout_seconds
 from ts_drake.world.floor_plan import floor_plan
 
 ADVANCE_S = 0.5  # simulated seconds between progress updates (and `on_advance` calls)

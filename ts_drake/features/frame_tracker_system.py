@@ -2,10 +2,11 @@
 
 import numpy as np
 
+from ts_drake.disturbances import DisturbanceConfig
 from ts_drake.feature_set import FeatureSet, Published
 from ts_drake.features.frame_to_frame import FrameToFrameTracker, FrameTrackerConfig
 from ts_drake.sensors.camera import CameraConfig
-from ts_drake.sensors.disturbances import DisturbanceConfig, miscalibrated
+from ts_drake.sensors.faults import miscalibrated
 from ts_drake.sensors.image_source import ImageFeatureSource
 from ts_drake.slam.camera_model import stereo_rig
 

@@ -38,6 +38,15 @@ def body_twist(left_speed, right_speed, wheel_separation):
     return np.array([0.5 * (left_speed + right_speed), (right_speed - left_speed) / wheel_separation])
 
 
+def slip_std_at(position, slip_std, patches):
+    """The slip standard deviation at a floor position: that of the last patch (x0, y0, x1, y1, std) holding
+    it, else `slip_std`. Inside a patch the slip process tends to the patch's level within its correlation
+    time."""
+    x, y = position
+    inside = (patches[:, 0] <= x) & (x < patches[:, 2]) & (patches[:, 1] <= y) & (y < patches[:, 3])
+    return float(patches[np.flatnonzero(inside)[-1], 4]) if inside.any() else slip_std
+
+
 class UnicyclePlant(LeafSystem):
     """Discrete Hilare kinematics: x' = v cos th, y' = v sin th, th' = w.
 
@@ -51,15 +60,18 @@ class UnicyclePlant(LeafSystem):
         - twist
         - wheel_rates
 
-    State: (x, y, theta, wheel rate left, wheel rate right, slip left, slip right).
+    State: (x, y, theta, wheel rate left, wheel rate right, slip left, slip right). Within the
+    `slip_patches` (a slippery floor) the slip has the patch's standard deviation.
     `command` is the commanded (v, w); `pose` is (x, y, theta) with theta
     unwrapped, `twist` the true body (v, w) over the ground, and `wheel_rates`
     what ideal encoders read: the rim rates, blind to slip.
     """
 
-    def __init__(self, config: PlantConfig, seed: int, initial_pose, initial_twist=(0.0, 0.0)):
+    def __init__(self, config: PlantConfig, seed: int, initial_pose, initial_twist=(0.0, 0.0), slip_patches=()):
         super().__init__()
         self._config = config
+        # Slippery floor: rows (x0, y0, x1, y1, slip_std); the last patch containing the robot wins.
+        self._slip_patches = np.asarray(slip_patches, float).reshape(-1, 5)
         self._slip_noise = SeededNoise(seed, "plant/slip", 2)
         self.command_input = self.DeclareVectorInputPort("command", 2)
         initial = np.zeros(7)
@@ -93,7 +105,8 @@ class UnicyclePlant(LeafSystem):
         k = int(round(context.get_time() / dt))
         # Slip evolves as an exact discretisation of an Ornstein-Uhlenbeck process.
         decay = math.exp(-dt / c.slip_correlation_time)
-        state[5:7] = decay * state[5:7] + c.slip_std * math.sqrt(1 - decay * decay) * self._slip_noise.at(k)
+        std = slip_std_at(state[:2], c.slip_std, self._slip_patches)
+        state[5:7] = decay * state[5:7] + std * math.sqrt(1 - decay * decay) * self._slip_noise.at(k)
         v0, w0 = self._ground_twist(state)
         # First-order wheel response towards the commanded rates.
         target = wheel_rates(v_cmd, w_cmd, c.wheel_separation, c.wheel_radius)

@@ -16,8 +16,9 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
+from ts_drake.disturbances import DisturbanceConfig, blackout_seconds
 from ts_drake.feature_set import Published, empty_features
-from ts_drake.sensors import disturbances as faults
+from ts_drake.sensors import faults
 from ts_drake.sensors.camera import CameraConfig
 from ts_drake.sensors.frame_grabber import CameraFrame, capture_frame, declare_image_inputs, render_metrics
 
@@ -43,10 +44,10 @@ class ImageFeatureSource(LeafSystem):
     """
 
     def __init__(self, camera: CameraConfig, latency, start_pose, seed,
-                 disturbances: faults.DisturbanceConfig | None = None):
+                 disturbances: DisturbanceConfig | None = None):
         super().__init__()
         self._camera, self._latency, self._seed = camera, latency, seed
-        self._disturbances = disturbances or faults.DisturbanceConfig()
+        self._disturbances = disturbances or DisturbanceConfig()
         self._start = np.asarray(start_pose, float)
         self.render_seconds = []  # wall time of each frame's image evaluation (the rendering), for benchmarks
         self.fault_counts = {}  # frames dropped, skipped while stalled, stalled and dark (not state: metrics)
@@ -70,7 +71,7 @@ class ImageFeatureSource(LeafSystem):
     def metrics(self, log):
         out = {**render_metrics(self.render_seconds), **self.fault_counts}
         if self.fault_counts:
-            out["blackout_s"] = faults.blackout_seconds(self._disturbances, float(log.times[-1]))
+            out["blackout_s"] = blackout_seconds(self._disturbances, float(log.times[-1]))
         return out
 
     def _initial_state(self):
@@ -85,9 +86,15 @@ class ImageFeatureSource(LeafSystem):
         self.reset_source()
         self.render_seconds.clear()
         self.fault_counts.clear()
-        if self._disturbances != faults.DisturbanceConfig():
+        if self._sensor_faults():
             self.fault_counts.update(frames_dropped=0, frames_skipped=0, latency_spikes=0, dark_frames=0)
         state.get_mutable_abstract_state(self._state).set_value(self._initial_state())
+
+    def _sensor_faults(self):
+        """Whether any disturbance acts on the images (then their counts go into the metrics)."""
+        d = self._disturbances
+        return bool(d.frame_drop_prob or d.latency_spike_prob or d.blackouts or d.exposure_gain_std
+                    or d.calibration_error_pct)
 
     def _count(self, name):
         self.fault_counts[name] = self.fault_counts.get(name, 0) + 1

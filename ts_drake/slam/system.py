@@ -11,9 +11,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
+from ts_drake.disturbances import DisturbanceConfig
 from ts_drake.feature_set import FeatureSet, Published
 from ts_drake.sensors.camera import CameraConfig, left_camera_pose, robot_pose_transform
-from ts_drake.sensors.disturbances import DisturbanceConfig, miscalibrated
+from ts_drake.sensors.faults import miscalibrated
 from ts_drake.sensors.image_source import ImageFeatureSource
 from ts_drake.slam.camera_model import stereo_rig
 from ts_drake.slam.estimator import SlamConfig, StereoSlam

@@ -1,23 +1,13 @@
-"""Sensor disturbances between the cameras and the estimator: lost and late frames, dark and flickering
-images, a wrong calibration.
+"""The scenario's disturbances: what the real world does to a run (the paper's closing caveat).
 
-Every draw is addressed by (seed, stream, frame index), as in `ts_drake.noise`, so a frame's fate does
-not depend on what happened to the frames before it, and the same scenario and seed give the same
-faults. The world's disturbances (walkers, plain walls, slippery floor) live with the world and the
-plant.
+Sensor faults between the cameras and the estimator (ts_drake/sensors/faults.py) and a slippery
+floor (the plant). Every field defaults to off; every draw is seeded from the scenario.
 """
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 
-import numpy as np
-
-from ts_drake import noise
 from ts_drake.yaml_schema import show
-
-# Stream numbers of the draws below (see ts_drake.noise).
-FRAME_DROP, LATENCY_SPIKE, EXPOSURE_GAIN, CALIBRATION_SIGNS = 0xD409, 0x1A7E, 0xE7A0, 0xCA1B
 
 
 @dataclass
@@ -37,6 +27,9 @@ class DisturbanceConfig:
     # The estimator's fx, fy and baseline are each off by this much [%], with signs drawn from the seed
     # (the images are rendered with the true camera).
     calibration_error_pct: float = 0.0
+    # Slippery floor: [[x0, y0, x1, y1, slip_std], ...], boxes of the floor plan [m] inside which the
+    # wheels' slip has this standard deviation instead of plant.slip_std.
+    slip_patches: list[list[float]] = field(default_factory=list)
 
 
 MAX_CALIBRATION_ERROR_PCT = 50.0  # beyond this the "camera model" describes another camera
@@ -67,57 +60,11 @@ def check(config: DisturbanceConfig, error):
         require(isinstance(interval, list) and len(interval) == 2 and all(number(t) for t in interval)
                 and 0 <= interval[0] < interval[1],
                 f"disturbances.blackouts[{i}] must be [t0, t1] with 0 <= t0 < t1 [s], got {show(interval)}")
-
-
-def _uniform(seed, stream, k):
-    """A uniform draw in [0, 1) for frame k of a stream."""
-    return float(noise.generator(seed, stream, k).random())
-
-
-@dataclass(frozen=True)
-class FrameFate:
-    """What the disturbances do to frame k on its way to the estimator."""
-
-    dropped: bool
-    stall_s: float  # extra publication delay (0: none)
-    dark: bool  # in a blackout
-    gain: float  # image gain (1: none)
-
-
-def frame_fate(config: DisturbanceConfig, seed, k, t) -> FrameFate:
-    dropped = config.frame_drop_prob > 0 and _uniform(seed, FRAME_DROP, k) < config.frame_drop_prob
-    spiked = config.latency_spike_prob > 0 and _uniform(seed, LATENCY_SPIKE, k) < config.latency_spike_prob
-    dark = any(t0 <= t < t1 for t0, t1 in config.blackouts)
-    gain = 1.0
-    if config.exposure_gain_std > 0:
-        gain = math.exp(config.exposure_gain_std * noise.generator(seed, EXPOSURE_GAIN, k).standard_normal())
-    return FrameFate(dropped, config.latency_spike_s if spiked else 0.0, dark, gain)
-
-
-def expose(image, fate: FrameFate):
-    """The image the estimator receives: black in a blackout, else scaled by the gain (saturating)."""
-    if image is None:
-        return None
-    if fate.dark:
-        return np.zeros_like(image)
-    if fate.gain == 1.0:
-        return image
-    return np.clip(np.rint(image.astype(np.float32) * fate.gain), 0, 255).astype(np.uint8)
-
-
-def calibration_scales(config: DisturbanceConfig, seed):
-    """(fx, fy, baseline) factors of the estimator's camera model: each 1 +- calibration_error_pct / 100."""
-    if config.calibration_error_pct == 0:
-        return np.ones(3)
-    signs = np.where(noise.generator(seed, CALIBRATION_SIGNS).random(3) < 0.5, -1.0, 1.0)
-    return 1.0 + signs * config.calibration_error_pct / 100.0
-
-
-def miscalibrated(rig, config: DisturbanceConfig, seed):
-    """The rig (a slam.camera_model.StereoRig) the estimator believes in: the true one with fx, fy and the
-    baseline scaled."""
-    sx, sy, sb = calibration_scales(config, seed)
-    return dataclasses.replace(rig, fx=rig.fx * sx, fy=rig.fy * sy, baseline=rig.baseline * sb)
+    for i, patch in enumerate(config.slip_patches):
+        require(isinstance(patch, list) and len(patch) == 5 and all(number(v) for v in patch)
+                and patch[0] < patch[2] and patch[1] < patch[3] and patch[4] >= 0,
+                f"disturbances.slip_patches[{i}] must be [x0, y0, x1, y1, slip_std] with x0 < x1, y0 < y1 [m] "
+                f"and slip_std >= 0, got {show(patch)}")
 
 
 def blackout_seconds(config: DisturbanceConfig, end_s, start_s=0.0):

@@ -1,0 +1,70 @@
+"""Sensor faults between the cameras and the estimator: lost and late frames, dark and flickering
+images, a wrong calibration (the fields of ts_drake.disturbances.DisturbanceConfig).
+
+Every draw is addressed by (seed, stream, frame index), as in `ts_drake.noise`, so a frame's fate does
+not depend on what happened to the frames before it, and the same scenario and seed give the same
+faults.
+"""
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ts_drake import noise
+from ts_drake.disturbances import DisturbanceConfig
+
+# Stream numbers of the draws below (see ts_drake.noise).
+FRAME_DROP, LATENCY_SPIKE, EXPOSURE_GAIN, CALIBRATION_SIGNS = 0xD409, 0x1A7E, 0xE7A0, 0xCA1B
+
+
+def _uniform(seed, stream, k):
+    """A uniform draw in [0, 1) for frame k of a stream."""
+    return float(noise.generator(seed, stream, k).random())
+
+
+@dataclass(frozen=True)
+class FrameFate:
+    """What the disturbances do to frame k on its way to the estimator."""
+
+    dropped: bool
+    stall_s: float  # extra publication delay (0: none)
+    dark: bool  # in a blackout
+    gain: float  # image gain (1: none)
+
+
+def frame_fate(config: DisturbanceConfig, seed, k, t) -> FrameFate:
+    dropped = config.frame_drop_prob > 0 and _uniform(seed, FRAME_DROP, k) < config.frame_drop_prob
+    spiked = config.latency_spike_prob > 0 and _uniform(seed, LATENCY_SPIKE, k) < config.latency_spike_prob
+    dark = any(t0 <= t < t1 for t0, t1 in config.blackouts)
+    gain = 1.0
+    if config.exposure_gain_std > 0:
+        gain = math.exp(config.exposure_gain_std * noise.generator(seed, EXPOSURE_GAIN, k).standard_normal())
+    return FrameFate(dropped, config.latency_spike_s if spiked else 0.0, dark, gain)
+
+
+def expose(image, fate: FrameFate):
+    """The image the estimator receives: black in a blackout, else scaled by the gain (saturating)."""
+    if image is None:
+        return None
+    if fate.dark:
+        return np.zeros_like(image)
+    if fate.gain == 1.0:
+        return image
+    return np.clip(np.rint(image.astype(np.float32) * fate.gain), 0, 255).astype(np.uint8)
+
+
+def calibration_scales(config: DisturbanceConfig, seed):
+    """(fx, fy, baseline) factors of the estimator's camera model: each 1 +- calibration_error_pct / 100."""
+    if config.calibration_error_pct == 0:
+        return np.ones(3)
+    signs = np.where(noise.generator(seed, CALIBRATION_SIGNS).random(3) < 0.5, -1.0, 1.0)
+    return 1.0 + signs * config.calibration_error_pct / 100.0
+
+
+def miscalibrated(rig, config: DisturbanceConfig, seed):
+    """The rig (a slam.camera_model.StereoRig) the estimator believes in: the true one with fx, fy and the
+    baseline scaled."""
+    sx, sy, sb = calibration_scales(config, seed)
+    return dataclasses.replace(rig, fx=rig.fx * sx, fy=rig.fy * sy, baseline=rig.baseline * sb)
