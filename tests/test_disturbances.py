@@ -25,7 +25,8 @@ from ts_drake.slam.system import time_lost
     ("{exposure_gain_std: -1}", "disturbances.exposure_gain_std must be >= 0"),
     ("{calibration_error_pct: 60}", "disturbances.calibration_error_pct must be in [0, 50) %, got 60"),
     ("{slip_patches: [[0, 0, 1, 1]]}", "disturbances.slip_patches[0] must be [x0, y0, x1, y1, slip_std]"),
-    ("{slip_patches: [[2, 0, 1, 1, 0.05]]}", "with x0 < x1, y0 < y1 [m] and slip_std >= 0, got [2.0, 0.0, 1.0, 1.0, 0.05]"),
+    ("{slip_patches: [[2, 0, 1, 1, 0.05]]}",
+     "with x0 < x1, y0 < y1 [m] and slip_std >= 0, got [2.0, 0.0, 1.0, 1.0, 0.05]"),
     ("{frame_drops: 0.1}", "unknown scenario field 'disturbances.frame_drops'"),
 ])
 def test_bad_values_are_one_line_errors_naming_the_field(text, message):
