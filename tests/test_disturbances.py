@@ -8,7 +8,7 @@ from ts_drake.diagram import build_loop
 from ts_drake.disturbances import DisturbanceConfig, blackout_seconds
 from ts_drake.feature_set import FeatureSet
 from ts_drake.scenario import Scenario, ScenarioError, load_scenario
-from ts_drake.sensors.faults import calibration_scales, expose, frame_fate, miscalibrated
+from ts_drake.sensors.faults import calibration_scales, expose, frame_fate, miscalibrated, rotation_blur
 from ts_drake.servo.controller import TrajectoryServoController
 from ts_drake.servo.generator import DesiredFeatures
 from ts_drake.servo.law import ServoLaw
@@ -158,3 +158,34 @@ def test_the_servo_law_applies_the_feedforward_to_a_stale_feature_set():
         command = controller.EvalUniquePeriodicDiscreteUpdate(context).get_vector(0).get_value()
         assert controller.steps[-1].fallback == stale
         assert (np.allclose(command, [0.3, 0.1])) == stale
+
+
+def test_rotation_blur_smears_along_the_turn_by_its_length():
+    # A vertical white line on black, seen by a camera turning left (about its -y axis): the blurred
+    # line spreads over fx * w * exposure pixels (at the image centre) to its left, where the line was
+    # earlier in the exposure, keeping its total brightness; turning right smears it to the right; no
+    # turn, no blur.
+    K = np.array([[400.0, 0, 319.5], [0, 400.0, 239.5], [0, 0, 1]])
+    image = np.zeros((480, 640), np.uint8)
+    image[:, 320] = 250
+    w, exposure = 1.0, 0.02  # 8 px at the centre
+    row = rotation_blur(image, K, [0.0, -w, 0.0], exposure)[240].astype(float)
+    lit = np.flatnonzero(row > 0)
+    assert lit.max() - lit.min() == pytest.approx(400 * w * exposure, abs=1.5)
+    assert row.sum() == pytest.approx(250.0, rel=0.05)
+    assert lit.max() <= 321 and lit.mean() < 320
+    other = rotation_blur(image, K, [0.0, w, 0.0], exposure)[240]
+    assert np.flatnonzero(other > 0).mean() - 320 == pytest.approx(-(lit.mean() - 320), abs=0.5)
+    assert rotation_blur(image, K, [0.0, 0.0, 0.0], exposure) is image
+
+
+def test_motion_blur_in_the_loop_follows_the_robots_yaw_rate():
+    scenario = load_scenario(None, "{method: slam, trajectory: {name: STT}, outputs: {replay: false}, "
+                                   "disturbances: {motion_blur: true, exposure_s: 0.02}}")
+    loop = build_loop(scenario)
+    simulator = Simulator(loop.diagram)
+    simulator.Initialize()
+    simulator.AdvanceTo(0.21)
+    slam = loop.slam
+    assert len(slam.frame_records) == 7 and all(r.status != "lost" for r in slam.frame_records)
+    assert slam.robot_twist_input.HasValue(slam.GetMyContextFromRoot(simulator.get_context()))

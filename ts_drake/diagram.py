@@ -222,6 +222,8 @@ def build_loop(scenario: Scenario, meshcat=None):
         if meshcat is not None:
             visualizer = add_meshcat(builder, scenario, geometry, meshcat)
     slam = camera_consumer if camera_consumer is not None and method.runs_slam else None
+    if getattr(camera_consumer, "robot_twist_input", None) is not None:  # motion blur follows the yaw rate
+        builder.Connect(plant.twist_output, camera_consumer.robot_twist_input)
 
     loop = CONTROL_LOOPS[method.controller](builder, scenario, method, trajectory, source, plant, camera_consumer,
                                             slam)

@@ -24,6 +24,11 @@ class DisturbanceConfig:
     # Global gain of each frame's images (both cameras alike, as a synchronised rig's auto-exposure
     # flickers): exp(N(0, std^2)), so 0.3 gives a gain between 0.55 and 1.8 for 95 % of the frames.
     exposure_gain_std: float = 0.0
+    # Blur each image along the camera's rotation during its exposure (the robot's yaw rate: a turning
+    # robot smears the whole view; the translation's blur, a few millimetres, is left out).
+    motion_blur: bool = False
+    # The exposure time of motion_blur [s], ending at the capture.
+    exposure_s: float = 0.01
     # The estimator's fx, fy and baseline are each off by this much [%], with signs drawn from the seed
     # (the images are rendered with the true camera).
     calibration_error_pct: float = 0.0
@@ -32,6 +37,7 @@ class DisturbanceConfig:
     slip_patches: list[list[float]] = field(default_factory=list)
 
 
+MAX_EXPOSURE_S = 0.1  # longer exposures are no video camera's
 MAX_CALIBRATION_ERROR_PCT = 50.0  # beyond this the "camera model" describes another camera
 
 
@@ -53,6 +59,10 @@ def check(config: DisturbanceConfig, error):
             f"disturbances.latency_spike_s must be a positive number [s], got {show(config.latency_spike_s)}")
     require(number(config.exposure_gain_std) and config.exposure_gain_std >= 0,
             f"disturbances.exposure_gain_std must be >= 0, got {show(config.exposure_gain_std)}")
+    require(isinstance(config.motion_blur, bool), f"disturbances.motion_blur must be true or false, "
+            f"got {show(config.motion_blur)}")
+    require(number(config.exposure_s) and 0 < config.exposure_s <= MAX_EXPOSURE_S,
+            f"disturbances.exposure_s must be in (0, {MAX_EXPOSURE_S:g}] s, got {show(config.exposure_s)}")
     require(number(config.calibration_error_pct) and 0 <= config.calibration_error_pct < MAX_CALIBRATION_ERROR_PCT,
             f"disturbances.calibration_error_pct must be in [0, {MAX_CALIBRATION_ERROR_PCT:g}) %, "
             f"got {show(config.calibration_error_pct)}")

@@ -21,6 +21,7 @@ class FrameTrackerSystem(ImageFeatureSource):
         - left_image
         - right_image (stereo)
         - depth_image (rgbd)
+        - robot_twist (with motion blur)
         output_ports:
         - pose_estimate
         - features

@@ -1,5 +1,5 @@
-"""Sensor faults between the cameras and the estimator: lost and late frames, dark and flickering
-images, a wrong calibration (the fields of ts_drake.disturbances.DisturbanceConfig).
+"""Sensor faults between the cameras and the estimator: lost and late frames, dark, flickering and
+blurred images, a wrong calibration (the fields of ts_drake.disturbances.DisturbanceConfig).
 
 Every draw is addressed by (seed, stream, frame index), as in `ts_drake.noise`, so a frame's fate does
 not depend on what happened to the frames before it, and the same scenario and seed give the same
@@ -10,6 +10,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 
 from ts_drake import noise
@@ -68,3 +69,31 @@ def miscalibrated(rig, config: DisturbanceConfig, seed):
     baseline scaled."""
     sx, sy, sb = calibration_scales(config, seed)
     return dataclasses.replace(rig, fx=rig.fx * sx, fy=rig.fy * sy, baseline=rig.baseline * sb)
+
+
+MAX_BLUR_STEP_PX = 0.5  # the views averaged by rotation_blur are at most this far apart
+
+
+def rotation_blur(image, K, omega_C, exposure_s):
+    """The image a camera turning at omega_C (rad/s, in its own frame) integrates over the exposure that
+    ends at the capture: the mean of the views along the way.
+
+    A point's pixel a time tau before the capture is K Exp(omega_C tau) K^-1 applied to its pixel now,
+    whatever its depth, so each earlier view is a homography of the captured one (BORDER_REPLICATE fills
+    the few pixels that enter the image). The views are spaced by at most MAX_BLUR_STEP_PX.
+    """
+    omega_C = np.asarray(omega_C, float)
+    angle = float(np.linalg.norm(omega_C)) * exposure_s
+    h, w = image.shape[:2]
+    reach = 1.0 + ((w / 2) / K[0, 0]) ** 2 + ((h / 2) / K[1, 1]) ** 2  # the flow's largest factor, at a corner
+    step = K[0, 0] * angle * reach
+    if step < MAX_BLUR_STEP_PX:
+        return image
+    n = int(np.ceil(step / MAX_BLUR_STEP_PX)) + 1
+    K_inv = np.linalg.inv(K)
+    total = np.zeros(image.shape, np.float32)
+    for tau in np.linspace(0.0, exposure_s, n):
+        H = K @ cv2.Rodrigues(omega_C * tau)[0] @ K_inv
+        total += cv2.warpPerspective(image, H, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    return np.clip(np.rint(total / n), 0, 255).astype(np.uint8)
+

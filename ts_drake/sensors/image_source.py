@@ -19,7 +19,7 @@ from pydrake.systems.framework import LeafSystem
 from ts_drake.disturbances import DisturbanceConfig, blackout_seconds
 from ts_drake.feature_set import Published, empty_features
 from ts_drake.sensors import faults
-from ts_drake.sensors.camera import CameraConfig
+from ts_drake.sensors.camera import CameraConfig, camera_info, left_camera_pose
 from ts_drake.sensors.frame_grabber import CameraFrame, capture_frame, declare_image_inputs, render_metrics
 
 
@@ -33,6 +33,7 @@ class ImageFeatureSource(LeafSystem):
         - left_image
         - right_image (stereo)
         - depth_image (rgbd)
+        - robot_twist (with motion blur)
         output_ports:
         - pose_estimate
         - features
@@ -52,6 +53,14 @@ class ImageFeatureSource(LeafSystem):
         self.render_seconds = []  # wall time of each frame's image evaluation (the rendering), for benchmarks
         self.fault_counts = {}  # frames dropped, skipped while stalled, stalled and dark (not state: metrics)
         self.left_input, self.right_input, self.depth_input = declare_image_inputs(self, camera.mode)
+        # The robot's (v, w), for motion blur only: the camera turns with the robot's yaw rate.
+        self.robot_twist_input = None
+        if self._disturbances.motion_blur:
+            self.robot_twist_input = self.DeclareVectorInputPort("robot_twist", 2)
+            info = camera_info(camera)
+            self._K = np.array([[info.focal_x(), 0, info.center_x() - 0.5],  # OpenCV pixel centres
+                                [0, info.focal_y(), info.center_y() - 0.5], [0, 0, 1.0]])
+            self._yaw_axis_C = left_camera_pose(camera).rotation().inverse().multiply([0.0, 0.0, 1.0])
         # (previous, latest, when latest is published): a stalled frame is published late.
         self._state = self.DeclareAbstractState(AbstractValue.Make(self._initial_state()))
         self.DeclareInitializationUnrestrictedUpdateEvent(self._reset)
@@ -94,7 +103,7 @@ class ImageFeatureSource(LeafSystem):
         """Whether any disturbance acts on the images (then their counts go into the metrics)."""
         d = self._disturbances
         return bool(d.frame_drop_prob or d.latency_spike_prob or d.blackouts or d.exposure_gain_std
-                    or d.calibration_error_pct)
+                    or d.motion_blur or d.calibration_error_pct)
 
     def _count(self, name):
         self.fault_counts[name] = self.fault_counts.get(name, 0) + 1
@@ -117,8 +126,14 @@ class ImageFeatureSource(LeafSystem):
             frame, seconds = capture_frame(context, self.left_input, self.right_input, self.depth_input,
                                            self._camera.rate_hz, self._camera.pixel_noise_std, self._seed)
             self.render_seconds.append(seconds)
-            frame = CameraFrame(frame.index, frame.time, faults.expose(frame.left, fate),
-                                faults.expose(frame.right, fate), frame.depth)
+            left, right = frame.left, frame.right
+            if self.robot_twist_input is not None:
+                omega_C = self._yaw_axis_C * self.robot_twist_input.Eval(context)[1]
+                blur = self._disturbances.exposure_s
+                left = faults.rotation_blur(left, self._K, omega_C, blur)
+                right = None if right is None else faults.rotation_blur(right, self._K, omega_C, blur)
+            frame = CameraFrame(frame.index, frame.time, faults.expose(left, fate), faults.expose(right, fate),
+                                frame.depth)
         if fate.stall_s > 0:
             self._count("latency_spikes")
         result = self.process(frame, latest)

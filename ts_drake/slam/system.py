@@ -57,6 +57,7 @@ class SlamEstimatorSystem(ImageFeatureSource):
         - left_image
         - right_image (stereo)
         - depth_image (rgbd)
+        - robot_twist (with motion blur)
         output_ports:
         - pose_estimate
         - features
