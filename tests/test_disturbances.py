@@ -27,6 +27,8 @@ from ts_drake.slam.system import time_lost
     ("{slip_patches: [[0, 0, 1, 1]]}", "disturbances.slip_patches[0] must be [x0, y0, x1, y1, slip_std]"),
     ("{slip_patches: [[2, 0, 1, 1, 0.05]]}",
      "with x0 < x1, y0 < y1 [m] and slip_std >= 0, got [2.0, 0.0, 1.0, 1.0, 0.05]"),
+    ("{textureless: [[0, 0, 1]]}", "disturbances.textureless[0] must be [x0, y0, x1, y1] with x0 < x1, y0 < y1"),
+    ("{motion_blur: true, exposure_s: 0.5}", "disturbances.exposure_s must be in (0, 0.1] s, got 0.5"),
     ("{frame_drops: 0.1}", "unknown scenario field 'disturbances.frame_drops'"),
 ])
 def test_bad_values_are_one_line_errors_naming_the_field(text, message):

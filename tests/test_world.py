@@ -3,11 +3,13 @@
 import cv2
 import numpy as np
 import pytest
+from test_bad_input import FLAT_WORLD
 
-from ts_drake.scenario import load_scenario
+from ts_drake.scenario import ScenarioError, load_scenario, rendered_world_sdf, world_sdf
 from ts_drake.trajectory.desired import make_trajectory
 from ts_drake.trajectory.templates import TEMPLATES
 from ts_drake.world import layout
+from ts_drake.world.views import CameraViews
 
 # The paper's SLAM front end: ORB, 800 features, scale 1.15, 12 levels.
 ORB = cv2.ORB_create(nfeatures=800, scaleFactor=1.15, nlevels=12)
@@ -43,3 +45,39 @@ def assert_lit_with_orb_features(views, name):
 @pytest.mark.parametrize("name", list(TEMPLATES))
 def test_every_view_is_lit_and_has_orb_features(camera_views, name):
     assert_lit_with_orb_features(camera_views, name)
+
+
+def test_a_textureless_box_is_drawn_plain_and_nothing_else_changes(tmp_path, monkeypatch):
+    # The straight SS starts at (-12, 0) looking along +x; the box covers the floor, walls and ceiling
+    # of its first 5 m. Its view there loses its texture; a view of a room far from the box does not.
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    scenario = load_scenario(None, "{disturbances: {textureless: [[-12.5, -3, -7, 3]]}}")
+    plain_sdf = rendered_world_sdf(scenario)
+    assert plain_sdf != world_sdf(scenario) and plain_sdf.is_relative_to(tmp_path)
+    assert rendered_world_sdf(scenario) == plain_sdf  # cached: generated once
+    plain, textured = CameraViews(plain_sdf), CameraViews(world_sdf(scenario))
+
+    def view(views, pose):
+        views.set_pose(pose)
+        return cv2.cvtColor(views.color(), cv2.COLOR_RGB2GRAY)
+
+    # Texture energy (mean |Laplacian|) of the near floor, the near ceiling and the near left wall.
+    regions = (np.s_[330:], np.s_[:50], np.s_[100:250, :70])
+    for grey, plain_view in ((view(textured, (-12.0, 0.0, 0.0)), False), (view(plain, (-12.0, 0.0, 0.0)), True)):
+        energy = np.abs(cv2.Laplacian(grey, cv2.CV_32F))
+        for region in regions:
+            assert (energy[region].mean() < 0.1) == plain_view
+    # Far from the box the views agree but for a few pixels where coincident faces meet (a wall's foot on
+    # the floor, two walls at a corner): the plain pieces are drawn as one more part, which changes the
+    # order VTK draws coincident faces in.
+    differ = view(plain, (-7.5, 9.0, 0.0)) != view(textured, (-7.5, 9.0, 0.0))
+    assert differ.mean() < 1e-3
+
+
+def test_textureless_boxes_need_the_corridors_world(tmp_path):
+    sdf = tmp_path / "flat.sdf"
+    sdf.write_text(FLAT_WORLD)
+    with pytest.raises(ScenarioError, match="disturbances.textureless draws plain regions into the generated "
+                                            "corridors world only"):
+        load_scenario(None, f"{{world: {sdf}, trajectory: {{name: SS}}, "
+                            "disturbances: {textureless: [[0, 0, 1, 1]]}}")

@@ -1,7 +1,8 @@
 """The scenario's disturbances: what the real world does to a run (the paper's closing caveat).
 
-Sensor faults between the cameras and the estimator (ts_drake/sensors/faults.py) and a slippery
-floor (the plant). Every field defaults to off; every draw is seeded from the scenario.
+Sensor faults between the cameras and the estimator (ts_drake/sensors/faults.py), plain stretches
+of the world (ts_drake/world/build.py) and a slippery floor (the plant). Every field defaults to
+off; every draw is seeded from the scenario.
 """
 
 import math
@@ -32,6 +33,9 @@ class DisturbanceConfig:
     # The estimator's fx, fy and baseline are each off by this much [%], with signs drawn from the seed
     # (the images are rendered with the true camera).
     calibration_error_pct: float = 0.0
+    # Textureless stretches: [[x0, y0, x1, y1], ...], floor-plan boxes [m] whose walls, floor and
+    # ceiling are drawn plain grey (a variant of the corridors world, cached; the geometry is unchanged).
+    textureless: list[list[float]] = field(default_factory=list)
     # Slippery floor: [[x0, y0, x1, y1, slip_std], ...], boxes of the floor plan [m] inside which the
     # wheels' slip has this standard deviation instead of plant.slip_std.
     slip_patches: list[list[float]] = field(default_factory=list)
@@ -70,6 +74,10 @@ def check(config: DisturbanceConfig, error):
         require(isinstance(interval, list) and len(interval) == 2 and all(number(t) for t in interval)
                 and 0 <= interval[0] < interval[1],
                 f"disturbances.blackouts[{i}] must be [t0, t1] with 0 <= t0 < t1 [s], got {show(interval)}")
+    for i, box in enumerate(config.textureless):
+        require(isinstance(box, list) and len(box) == 4 and all(number(v) for v in box)
+                and box[0] < box[2] and box[1] < box[3],
+                f"disturbances.textureless[{i}] must be [x0, y0, x1, y1] with x0 < x1, y0 < y1 [m], got {show(box)}")
     for i, patch in enumerate(config.slip_patches):
         require(isinstance(patch, list) and len(patch) == 5 and all(number(v) for v in patch)
                 and patch[0] < patch[2] and patch[1] < patch[3] and patch[4] >= 0,

@@ -176,11 +176,20 @@ def load_scenario(filename=None, scenario_text="", seed=None):
 
 
 def world_sdf(scenario):
-    """The SDF file of the scenario's world."""
+    """The SDF file of the scenario's world (its geometry; see rendered_world_sdf for what the cameras see)."""
     path = Path(scenario.world)
     if path.suffix == ".sdf":
         return path
     return MODELS_DIR / "world" / scenario.world / "world.sdf"
+
+
+def rendered_world_sdf(scenario):
+    """The world the cameras and the replay draw: the scenario's, with its textureless boxes plain."""
+    if not scenario.disturbances.textureless:
+        return world_sdf(scenario)
+    from ts_drake.world.build import plain_world  # writes a cached variant on first use
+
+    return plain_world(scenario.disturbances.textureless, world_sdf(scenario).parent)
 
 
 def is_corridors(scenario):
@@ -392,6 +401,8 @@ def validate(s: Scenario):
     trajectory = _check_trajectory(s, plan)
     _check_camera(s)
     check_disturbances(s.disturbances, ScenarioError)
+    _require(not s.disturbances.textureless or is_corridors(s), "disturbances.textureless draws plain regions "
+             f"into the generated corridors world only, not into world {show(s.world)}")
 
     _rate(s.ground_truth.rate_hz, "ground_truth.rate_hz")
     _non_negative(s.ground_truth.position_noise_m, "ground_truth.position_noise_m")
