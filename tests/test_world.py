@@ -9,7 +9,9 @@ from ts_drake.scenario import ScenarioError, load_scenario, rendered_world_sdf, 
 from ts_drake.trajectory.desired import make_trajectory
 from ts_drake.trajectory.templates import TEMPLATES
 from ts_drake.world import layout
+from ts_drake.world.floor_plan import floor_plan
 from ts_drake.world.views import CameraViews
+from ts_drake.world.walkers import LEAD_S, walker_paths
 
 # The paper's SLAM front end: ORB, 800 features, scale 1.15, 12 levels.
 ORB = cv2.ORB_create(nfeatures=800, scaleFactor=1.15, nlevels=12)
@@ -81,3 +83,39 @@ def test_textureless_boxes_need_the_corridors_world(tmp_path):
                                             "corridors world only"):
         load_scenario(None, f"{{world: {sdf}, trajectory: {{name: SS}}, "
                             "disturbances: {textureless: [[0, 0, 1, 1]]}}")
+
+
+def test_walkers_cross_the_path_ahead_of_the_robot_and_are_seen():
+    scenario = load_scenario(None, "{trajectory: {name: LRU}, disturbances: {walkers: 3}}")
+    g = make_trajectory(scenario.trajectory)
+    plan = floor_plan(world_sdf(scenario))
+    paths = walker_paths(g, plan, 3, scenario.random_seed)
+    again = walker_paths(g, plan, 3, scenario.random_seed)  # seeded
+    assert all(np.array_equal(a.pose(t), b.pose(t)) for a, b in zip(paths, again) for t in (0.0, 7.3, 41.0))
+    for path in paths:
+        # At its crossing time the walker is on the path, heading across it; it crosses once at 1 m/s,
+        # standing before and after, and keeps clear of the walls.
+        on_path = path.pose(path.crossing_time)
+        np.testing.assert_allclose(on_path[:2], path.centre, atol=1e-9)
+        assert abs(np.cos(on_path[2] - np.arctan2(path.direction[1], path.direction[0])) - 1) < 1e-9
+        times = np.arange(0.0, 70.0, 0.01)
+        xy = np.array([path.pose(t)[:2] for t in times])
+        speeds = np.linalg.norm(np.diff(xy, axis=0), axis=1) / 0.01
+        crossing = np.abs(times[1:] - path.crossing_time) < path.reach - 0.02
+        np.testing.assert_allclose(speeds[crossing], 1.0, rtol=1e-6)
+        assert np.all(speeds[np.abs(times[1:] - path.crossing_time) > path.reach + 0.02] < 1e-9)
+        assert plan.distance(xy).min() >= 0.35
+    # Seen by the camera: from the desired pose at the first crossing, the walker is ahead.
+    path = paths[0]
+    views, empty = CameraViews(world_sdf(scenario), walkers=paths), CameraViews(world_sdf(scenario))
+    t = path.crossing_time + 0.25  # the walker is 25 cm past the path's centre line
+    pose = g.pose(path.crossing_time)
+    assert np.linalg.norm(path.centre - pose[:2]) == pytest.approx(LEAD_S * scenario.trajectory.speed, rel=0.3)
+    views.set_time(t)
+    views.set_pose(pose)
+    empty.set_pose(pose)
+    depth, depth_empty = views.depth(), empty.depth()
+    nearer = depth < depth_empty - 0.2
+    assert nearer.mean() > 0.01  # part of the view is the walker, in front of what was there
+    distance = np.linalg.norm(path.pose(t)[:2] - pose[:2])
+    assert np.median(depth[nearer]) == pytest.approx(distance, abs=0.8)

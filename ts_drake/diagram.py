@@ -35,7 +35,7 @@ from ts_drake.features.ground_truth import GroundTruthFeatureSensor, wall_points
 from ts_drake.methods import METHODS, Method
 from ts_drake.plant.geometry import add_scene_geometry
 from ts_drake.plant.unicycle import UnicyclePlant
-from ts_drake.scenario import Scenario, rendered_world_sdf, uses_camera
+from ts_drake.scenario import Scenario, rendered_world_sdf, uses_camera, world_sdf
 from ts_drake.sensors.camera import add_cameras
 from ts_drake.sensors.frame_grabber import CameraFrameGrabber
 from ts_drake.sensors.pose_sources import GroundTruthPoseSensor, WheelOdometry
@@ -46,6 +46,8 @@ from ts_drake.servo.supervisor import ReplenishmentSupervisor
 from ts_drake.slam.system import SlamEstimatorSystem
 from ts_drake.trajectory.desired import make_trajectory
 from ts_drake.trajectory.source import TrajectorySource
+from ts_drake.world.floor_plan import floor_plan
+from ts_drake.world.walkers import WALKER_SDF, walker_paths
 
 
 @dataclass
@@ -215,8 +217,10 @@ def build_loop(scenario: Scenario, meshcat=None):
 
     camera_consumer = visualizer = None
     if uses_camera(scenario) or meshcat is not None:
-        geometry = add_scene_geometry(builder, rendered_world_sdf(scenario))
-        builder.Connect(plant.pose_output, geometry.to_pose.get_input_port())
+        walkers = walker_paths(trajectory, floor_plan(world_sdf(scenario)), scenario.disturbances.walkers,
+                               scenario.random_seed)
+        geometry = add_scene_geometry(builder, rendered_world_sdf(scenario), walkers, WALKER_SDF)
+        builder.Connect(plant.pose_output, geometry.robot_pose_input)
         if uses_camera(scenario):
             camera_consumer = add_camera_consumer(builder, scenario, method, geometry, trajectory.pose(0.0))
         if meshcat is not None:

@@ -33,6 +33,10 @@ class DisturbanceConfig:
     # The estimator's fx, fy and baseline are each off by this much [%], with signs drawn from the seed
     # (the images are rendered with the true camera).
     calibration_error_pct: float = 0.0
+    # People (0.5 x 0.3 x 1.8 m, textured boxes) crossing the robot's path at 1 m/s, once each, at
+    # `walkers` points spread along it (ts_drake/world/walkers.py); real geometry, so every camera and
+    # the replay sees them.
+    walkers: int = 0
     # Textureless stretches: [[x0, y0, x1, y1], ...], floor-plan boxes [m] whose walls, floor and
     # ceiling are drawn plain grey (a variant of the corridors world, cached; the geometry is unchanged).
     textureless: list[list[float]] = field(default_factory=list)
@@ -41,6 +45,7 @@ class DisturbanceConfig:
     slip_patches: list[list[float]] = field(default_factory=list)
 
 
+MAX_WALKERS = 20  # one every few metres of the longest template
 MAX_EXPOSURE_S = 0.1  # longer exposures are no video camera's
 MAX_CALIBRATION_ERROR_PCT = 50.0  # beyond this the "camera model" describes another camera
 
@@ -74,6 +79,9 @@ def check(config: DisturbanceConfig, error):
         require(isinstance(interval, list) and len(interval) == 2 and all(number(t) for t in interval)
                 and 0 <= interval[0] < interval[1],
                 f"disturbances.blackouts[{i}] must be [t0, t1] with 0 <= t0 < t1 [s], got {show(interval)}")
+    require(isinstance(config.walkers, int) and not isinstance(config.walkers, bool)
+            and 0 <= config.walkers <= MAX_WALKERS,
+            f"disturbances.walkers must be an integer in [0, {MAX_WALKERS}], got {show(config.walkers)}")
     for i, box in enumerate(config.textureless):
         require(isinstance(box, list) and len(box) == 4 and all(number(v) for v in box)
                 and box[0] < box[2] and box[1] < box[3],

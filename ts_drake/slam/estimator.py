@@ -125,6 +125,7 @@ class StereoSlam:
         self.last_tracked_ids = np.zeros(0, int)  # map points tracked in the last frame
         self.lost = False
         self.losses = 0  # transitions to lost
+        self.outliers_rejected = 0  # observations refused: by tracking's chi-square test and by bundle adjustment
 
     # -- per frame ------------------------------------------------------------------------
     def process(self, frame, time_s, left, right=None, depth=None):
@@ -269,6 +270,7 @@ class StereoSlam:
             T = T2
         if inliers.sum() < cfg.min_tracked:
             return None, None, None
+        self.outliers_rejected += int((~inliers).sum())
         return T, fi[inliers], ids[pi[inliers]]
 
     def _relocalise(self, features, tree):
@@ -362,7 +364,8 @@ class StereoSlam:
                                        features.uv[fi, 1].copy(), features.u_right[fi].copy(),
                                        features.octave[fi].copy()))
         if self.config.backend.enabled:
-            local_bundle_adjustment(slam_map, self.rig, self.config.backend, self.config.frontend.scale_factor)
+            self.outliers_rejected += local_bundle_adjustment(slam_map, self.rig, self.config.backend,
+                                                              self.config.frontend.scale_factor)
         slam_map.cull(index)
         self.last_keyframe_frame = frame
         self.last_keyframe_tracked = len(tracked_ids) if len(tracked_ids) else len(ids)

@@ -167,6 +167,7 @@ def slam_metrics(system: SlamEstimatorSystem, log_times, true_poses, path_length
         "slam_max_jump_time_s": max_jump_time,
         "relocalisations": sum(r.status == "relocalised" for r in system.frame_records),
         "time_lost_s": time_lost(system.frame_records, float(log_times[-1])),
+        "outliers_rejected": int(system.estimator.outliers_rejected),
         "slam_ms_median": 1e3 * float(np.median([t["total"] for t in timings])),
         "slam_s_total": float(np.sum([t["total"] for t in timings])),
         # Medians per stage; the back end runs on keyframes only, so also its mean per frame.

@@ -11,26 +11,32 @@ from pydrake.systems.primitives import ConstantVectorSource
 from ts_drake.plant.geometry import add_scene_geometry
 from ts_drake.sensors.camera import RENDERER, CameraConfig, add_cameras
 from ts_drake.sensors.frame_grabber import rgb
+from ts_drake.world.walkers import WALKER_SDF
 
 
 class CameraViews:
-    def __init__(self, world_sdf, config: CameraConfig | None = None, render_engine=None):
-        """`render_engine`, if given, replaces the one the camera config makes (benchmarks of its cost)."""
+    def __init__(self, world_sdf, config: CameraConfig | None = None, render_engine=None, walkers=()):
+        """`render_engine`, if given, replaces the one the camera config makes (benchmarks of its cost);
+        `walkers` (WalkerPath list) are posed at the time of `set_time`."""
         self.config = config or CameraConfig()
         builder = DiagramBuilder()
-        geometry = add_scene_geometry(builder, world_sdf)
+        geometry = add_scene_geometry(builder, world_sdf, walkers, WALKER_SDF)
         if render_engine is not None:
             geometry.scene_graph.AddRenderer(RENDERER, render_engine)
         self.sensors = add_cameras(builder, geometry.scene_graph, geometry.base_frame_id, self.config)
         self.render_engine_type = geometry.scene_graph.GetRendererTypeName(RENDERER)
         self._pose = builder.AddSystem(ConstantVectorSource(np.zeros(3)))
-        builder.Connect(self._pose.get_output_port(), geometry.to_pose.get_input_port())
+        builder.Connect(self._pose.get_output_port(), geometry.robot_pose_input)
         self.diagram = builder.Build()
         self.context = self.diagram.CreateDefaultContext()
 
     def set_pose(self, pose):
         """Moves the robot to the planar pose (x, y, theta)."""
         self._pose.GetMyContextFromRoot(self.context).get_mutable_numeric_parameter(0).SetFromVector(pose)
+
+    def set_time(self, t):
+        """The time the walkers are posed at."""
+        self.context.SetTime(t)
 
     def _sensor_context(self, side):
         sensor = self.sensors[side]
