@@ -16,6 +16,7 @@ from ts_drake.bench import stats
 from ts_drake.bench.report import suite_average, template_mean
 from ts_drake.bench.store import read_csv
 from ts_drake.bench.trials import Trial, trial_scenario
+from ts_drake.scenario import layer_text, load_scenario
 from ts_drake.simulation import run
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -343,3 +344,43 @@ def test_a_fresh_process_ends_with_its_parent(tmp_path):
     while _running(child) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not _running(child)
+
+
+def test_the_disturbance_suite_runs_every_condition_on_the_same_seeds():
+    from ts_drake.bench.disturbance_suite import COMBINED, ORDER, UNDISTURBED, conditions
+    from ts_drake.bench.protocol import protocol_trials
+
+    trials = protocol_trials("disturbances", None, 3)
+    assert len(trials) == 3 * 2 * 12 * 3 and len({t.key for t in trials}) == len(trials)
+    assert {t.condition for t in trials} == {UNDISTURBED, *ORDER, COMBINED}
+    assert {t.method for t in trials} == {"slam", "ts", "ts_po"} and {t.trajectory for t in trials} == {"STT", "LRU"}
+    for template in ("STT", "LRU"):
+        texts = conditions(template)
+        base = load_scenario(None, f"{{trajectory: {{name: {template}}}}}")
+        for text in filter(None, texts.values()):
+            layer_text(base, text)  # every condition is a valid scenario on its template
+        combined = load_scenario(None, texts[COMBINED]).disturbances
+        assert combined.frame_drop_prob == 0.1 and combined.motion_blur and combined.slip_patches
+        assert not combined.walkers and not combined.blackouts and not combined.textureless  # the severe ones
+        blackout = load_scenario(None, texts["blackout"]).disturbances.blackouts[0]
+        assert blackout[1] - blackout[0] == pytest.approx(2.0)
+
+
+def test_the_robustness_report_gives_ratios_to_the_undisturbed_seeds(tmp_path):
+    from ts_drake.bench.disturbance_suite import ratio, robustness_chart, robustness_md
+
+    def row(method, seed, condition, ale, failed=False):
+        return {"trajectory": "STT", "method": method, "seed": float(seed), "disturbance": condition,
+                "status": "done", "failed": failed, "failure_reason": "lost" if failed else "", "ale_cm": ale,
+                "te_cm": 2 * ale, "time_lost_s": 0.5, "relocalisations": 1.0}
+
+    rows = [row("ts", 0, "none", 1.0), row("ts", 1, "none", 3.0), row("ts", 0, "walkers", 4.0),
+            row("ts", 1, "walkers", 9.0, failed=True), row("ts", 2, "walkers", 5.0)]
+    # Only seed 0 completed in both: 4 / 1. Seed 1 failed disturbed; seed 2 has no undisturbed run.
+    assert ratio(rows, "ts", "STT", "walkers", "ale_cm") == pytest.approx(4.0)
+    assert ratio(rows, "ts", "STT", "none", "ale_cm") == pytest.approx(1.0)
+    assert np.isnan(ratio(rows, "slam", "STT", "walkers", "ale_cm"))
+    text = robustness_md(rows, ["command: test"])
+    assert "| walkers | 4.00 |" in text and "| walkers | 1/3 |" in text and "seed 1.0 `walkers`: lost" in text
+    (chart,) = robustness_chart(rows, tmp_path, ["command: test"])
+    assert chart.stat().st_size > 10_000

@@ -2,7 +2,7 @@
 
     ts-drake run [SCENARIO_FILE] [--scenario-text YAML] [--seed N] [--out DIR]
     ts-drake diagram [SCENARIO_FILE] [--scenario-text YAML] --out FILE.svg
-    ts-drake bench [--suite short|long|all] [--methods ...] [--trials N] [--jobs N] [--executor local|ray]
+    ts-drake bench [--suite short|long|all|disturbances] [--methods ...] [--trials N] [--jobs N] [--executor local|ray]
                    [--ray-address ADDR] [--scenario-text YAML] [--out DIR] [--resume]
     ts-drake bench-perf [--main SCENARIO] [--long SCENARIO] [--bench-dir DIR ...] [--out DIR]
 """
@@ -157,9 +157,11 @@ def _parser():
 
     bench = sub.add_parser("bench", formatter_class=formatter,
                            help="run the paper's protocol as independent trials and write its report")
-    bench.add_argument("--suite", choices=SUITES, default="short", help="templates to run")
+    bench.add_argument("--suite", choices=SUITES, default="short",
+                       help="templates to run; 'disturbances': STT and LRU undisturbed, under each disturbance "
+                            "and under the mild ones together (docs/disturbances.md)")
     bench.add_argument("--methods", nargs="+", help="methods (default: the paper's for each suite: short po slam "
-                                                   "ts vs_plus, long po slam ts ts_po)")
+                                                   "ts vs_plus, long po slam ts ts_po; disturbances slam ts ts_po)")
     bench.add_argument("--templates", nargs="+", help="only these templates of the suite")
     bench.add_argument("--trials", type=int, default=5, help="trials per template and method; trial k uses seed k")
     bench.add_argument("--first-trial", type=int, default=0, help="run trials first..N-1 only (to split a protocol)")

@@ -150,6 +150,12 @@ def write_report(store, command_line):
     """Writes summary.md, stats.md and the plots from DIR/results.csv; returns the files written."""
     rows = read_csv(store.dir / "results.csv")
     header = provenance(command_line)
+    if any(r.get("disturbance") for r in rows):  # --suite disturbances: ratios to the undisturbed runs
+        from ts_drake.bench.disturbance_suite import robustness_chart, robustness_md
+
+        files = [store.dir / "robustness.md"]
+        write_atomic(files[0], robustness_md(rows, header))
+        return files + (robustness_chart(rows, store.dir, header) if rows else [])
     files = [store.dir / "summary.md", store.dir / "stats.md"]
     write_atomic(files[0], summary_md(rows, header))
     write_atomic(files[1], stats_md(rows, header))

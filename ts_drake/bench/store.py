@@ -124,7 +124,8 @@ class ResultStore:
             write_atomic(self.paths_dir / f"{trial.key}.npz", buffer.getvalue())
         # The labels are those of the run's own metrics (what actually ran), the trial's when it has none
         # (a crash); trial k is meant to run with seed k.
-        labels = {"trajectory": trial.trajectory, "method": trial.method, "seed": trial.seed}
+        labels = {"trajectory": trial.trajectory, "method": trial.method, "seed": trial.seed,
+                  **({"disturbance": trial.condition} if trial.condition else {})}
         record = {"trial": asdict(trial), "status": status,
                   "row": {**labels, **row, "trial": trial.seed, "status": status}}
         if worker is not None:

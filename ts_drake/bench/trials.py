@@ -13,11 +13,14 @@ class Trial:
     trajectory: str
     seed: int
     scenario_text: str | tuple = ""  # YAML layered over the trial's scenario (a tuple: layered in turn)
+    condition: str = ""  # the named condition it runs under (a disturbance of --suite disturbances), or ""
 
     @property
     def key(self):
-        """The trial's name, e.g. 'LRU-ts-3' (the bench's file name stem; its trial index is the seed)."""
-        return f"{self.trajectory}-{self.method}-{self.seed}"
+        """The trial's name, e.g. 'LRU-ts-3' or 'LRU-ts-3-walkers' (the bench's file name stem; its trial
+        index is the seed)."""
+        base = f"{self.trajectory}-{self.method}-{self.seed}"
+        return f"{base}-{self.condition}" if self.condition else base
 
 
 def trial_scenario(trial: Trial):

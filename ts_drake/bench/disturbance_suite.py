@@ -1,0 +1,203 @@
+"""`ts-drake bench --suite disturbances`: each disturbance alone at a stated severity, then the mild ones
+together, against the same methods and seeds undisturbed; reported as ratios (robustness.md, robustness.png).
+"""
+
+import json
+
+import numpy as np
+
+from ts_drake.bench.rows import completed
+
+TEMPLATES = ("STT", "LRU")
+METHODS = ("slam", "ts", "ts_po")
+UNDISTURBED = "none"
+COMBINED = "mild_combined"
+SLIP_FACTOR = 3.0  # the slippery patch's slip std, times plant.slip_std
+STRETCH_M = 4.0  # the textureless stretch and the slippery patch: this much of the path ...
+CORRIDOR_HALF_WIDTH_M = 2.5  # ... and this far to each side of it (the corridor's walls)
+BLACKOUT_S = 2.0  # mid-path
+# The disturbances, mild ones first (see `disturbances`).
+ORDER = ("frame_drops", "latency_spikes", "pixel_noise", "exposure", "motion_blur", "calibration", "slippery",
+         "walkers", "blackout", "textureless")
+
+
+def _stretch_box(trajectory):
+    """A floor-plan box over STRETCH_M of the path around its middle, CORRIDOR_HALF_WIDTH_M to each side."""
+    from ts_drake import se2
+
+    arc = se2.travelled(trajectory.poses)
+    middle = arc[-1] / 2
+    xy = trajectory.poses[(arc >= middle - STRETCH_M / 2) & (arc <= middle + STRETCH_M / 2), :2]
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    across = int(np.argmin(hi - lo))  # the axis the stretch runs least along
+    lo[across] -= CORRIDOR_HALF_WIDTH_M
+    hi[across] += CORRIDOR_HALF_WIDTH_M
+    return [round(float(v), 3) for v in (*lo, *hi)]
+
+
+def disturbances(template):
+    """{name: (scenario overrides as a dict, mild)} for a template, in the report's order."""
+    from ts_drake.scenario import Scenario, load_scenario
+    from ts_drake.trajectory.desired import make_trajectory
+
+    g = make_trajectory(load_scenario(None, f"{{trajectory: {{name: {template}}}}}").trajectory)
+    box = _stretch_box(g)
+    mid = round(g.duration / 2, 3)
+    slip = SLIP_FACTOR * Scenario().plant.slip_std
+    return {
+        "frame_drops": ({"disturbances": {"frame_drop_prob": 0.1}}, True),
+        "latency_spikes": ({"disturbances": {"latency_spike_prob": 0.05, "latency_spike_s": 0.1}}, True),
+        "pixel_noise": ({"camera": {"pixel_noise_std": 2.0}}, True),
+        "exposure": ({"disturbances": {"exposure_gain_std": 0.3}}, True),
+        "motion_blur": ({"disturbances": {"motion_blur": True, "exposure_s": 0.01}}, True),
+        "calibration": ({"disturbances": {"calibration_error_pct": 1.0}}, True),
+        "slippery": ({"disturbances": {"slip_patches": [[*box, slip]]}}, True),
+        "walkers": ({"disturbances": {"walkers": 3}}, False),
+        "blackout": ({"disturbances": {"blackouts": [[mid - BLACKOUT_S / 2, mid + BLACKOUT_S / 2]]}}, False),
+        "textureless": ({"disturbances": {"textureless": [box]}}, False),
+    }
+
+
+def _merge(into, layer):
+    for key, value in layer.items():
+        if isinstance(value, dict):
+            _merge(into.setdefault(key, {}), value)
+        else:
+            into[key] = value
+    return into
+
+
+def conditions(template):
+    """{name: scenario text} of the suite on a template: undisturbed, each disturbance, the mild ones together."""
+    table = disturbances(template)
+    combined = {}
+    for overrides, mild in table.values():
+        if mild:
+            _merge(combined, overrides)
+    return {UNDISTURBED: "", **{name: json.dumps(o) for name, (o, _) in table.items()},
+            COMBINED: json.dumps(combined)}
+
+
+def suite_trials(methods=None, trials=3, first_trial=0, templates=None, scenario_text=""):
+    """The suite's trials (ts_drake.bench.trials.Trial), trial index outermost."""
+    from ts_drake.bench.trials import Trial
+
+    out = []
+    names = [n for n in TEMPLATES if not templates or n in templates]
+    texts = {n: conditions(n) for n in names}
+    for k in range(first_trial, trials):
+        for name in names:
+            for condition, text in texts[name].items():
+                layers = tuple(t for t in (scenario_text, text) if t)
+                for method in methods or METHODS:
+                    out.append(Trial(method, name, k, layers if len(layers) > 1 else (layers[0] if layers else ""),
+                                     condition))
+    return out
+
+
+# -- the report -------------------------------------------------------------------------------------------
+
+
+def ratio(rows, method, template, condition, key):
+    """mean(key, disturbed) / mean(key, undisturbed) over the seeds where both completed; nan without any."""
+    def by_seed(c):
+        return {r["seed"]: r[key] for r in completed(rows) if r["method"] == method
+                and r["trajectory"] == template and r.get("disturbance") == c and r.get(key) is not None}
+
+    disturbed, base = by_seed(condition), by_seed(UNDISTURBED)
+    seeds = sorted(set(disturbed) & set(base))
+    if not seeds:
+        return np.nan
+    return float(np.mean([disturbed[s] for s in seeds]) / np.mean([base[s] for s in seeds]))
+
+
+def _cells(rows):
+    """(condition order, [(method, template)] columns) present in the rows."""
+    conditions_ = []
+    for r in rows:
+        if r.get("disturbance") and r["disturbance"] not in conditions_:
+            conditions_.append(r["disturbance"])
+    order = [UNDISTURBED, *ORDER, COMBINED]
+    conditions_.sort(key=lambda c: order.index(c) if c in order else len(order))
+    columns = [(m, t) for t in TEMPLATES for m in METHODS
+               if any(r["method"] == m and r["trajectory"] == t for r in rows)]
+    extra = sorted({(r["method"], r["trajectory"]) for r in rows} - set(columns))
+    return conditions_, columns + extra
+
+
+def robustness_md(rows, header):
+    conditions_, columns = _cells(rows)
+    head = ["disturbance", *[f"{m} {t}" for m, t in columns]]
+
+    def table(title, cell):
+        lines = [f"## {title}", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        for c in conditions_:
+            lines.append("| " + " | ".join([c, *[cell(m, t, c) for m, t in columns]]) + " |")
+        return lines + [""]
+
+    def mine(m, t, c):
+        return [r for r in rows if r["method"] == m and r["trajectory"] == t and r.get("disturbance") == c]
+
+    def fmt(x):
+        return "—" if not np.isfinite(x) else f"{x:.2f}"
+
+    def mean_of(m, t, c, key):
+        v = [r[key] for r in mine(m, t, c) if r.get(key) is not None]
+        return fmt(float(np.mean(v))) if v else "—"
+
+    def failures(m, t, c):
+        trials = mine(m, t, c)
+        failed = [r for r in trials if r["failed"] or r["status"] != "done"]
+        return f"{len(failed)}/{len(trials)}" if trials else "—"
+
+    out = [*(f"<!-- {h} -->" for h in header), "# Robustness to disturbances", "",
+           "Ratios are the mean over the seeds where both runs completed, of the disturbed run, to the mean of "
+           "the same method and seeds undisturbed (`none`). Mild disturbances: frame drops, latency spikes, "
+           "pixel noise, exposure, motion blur, calibration, slippery floor; `mild_combined` has them all.", ""]
+    out += table("ALE ratio", lambda m, t, c: fmt(ratio(rows, m, t, c, "ale_cm")))
+    out += table("TE ratio", lambda m, t, c: fmt(ratio(rows, m, t, c, "te_cm")))
+    out += table("ALE [cm] (completed trials)", lambda m, t, c: mean_of(m, t, c, "ale_cm")
+                 if completed(mine(m, t, c)) else "—")
+    out += table("Failed trials", failures)
+    out += table("Time lost [s] (mean)", lambda m, t, c: mean_of(m, t, c, "time_lost_s"))
+    out += table("Relocalisations (mean)", lambda m, t, c: mean_of(m, t, c, "relocalisations"))
+    reasons = [f"- {r['trajectory']} {r['method']} seed {r['seed']} `{r['disturbance']}`: {r['failure_reason']}"
+               for r in rows if r["failed"] and r.get("disturbance")]
+    if reasons:
+        out += ["## Why the failed trials failed", "", *reasons, ""]
+    return "\n".join(out)
+
+
+def robustness_chart(rows, folder, header):
+    """robustness.png: a heat map of the ALE ratios (log colour scale), failed trials marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import LogNorm
+
+    from ts_drake.bench.plots import footer
+
+    conditions_, columns = _cells(rows)
+    values_ = np.array([[ratio(rows, m, t, c, "ale_cm") for m, t in columns] for c in conditions_])
+    fig, ax = plt.subplots(figsize=(1.4 * len(columns) + 3, 0.45 * len(conditions_) + 1.8))
+    shown = np.where(np.isfinite(values_), values_, np.nan)
+    image = ax.imshow(shown, cmap="RdYlGn_r", norm=LogNorm(vmin=0.5, vmax=8.0), aspect="auto")
+    for i, c in enumerate(conditions_):
+        for j, (m, t) in enumerate(columns):
+            trials = [r for r in rows if r["method"] == m and r["trajectory"] == t and r.get("disturbance") == c]
+            failed = sum(bool(r["failed"]) or r["status"] != "done" for r in trials)
+            text = "—" if not np.isfinite(values_[i, j]) else f"{values_[i, j]:.2f}"
+            if failed:
+                text += f"\n{failed}/{len(trials)} failed"
+            ax.text(j, i, text, ha="center", va="center", fontsize=7)
+    ax.set_xticks(range(len(columns)), [f"{m}\n{t}" for m, t in columns], fontsize=8)
+    ax.set_yticks(range(len(conditions_)), conditions_, fontsize=8)
+    ax.set_title("ALE, disturbed / undisturbed (same method and seeds)")
+    fig.colorbar(image, ax=ax, label="ALE ratio")
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    footer(fig, header)
+    out = folder / "robustness.png"
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return [out]
