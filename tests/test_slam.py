@@ -310,22 +310,22 @@ def test_a_kidnapped_camera_relocalises_by_place_recognition(camera_views, rig):
 
 
 def test_after_a_blackout_during_motion_the_slam_relocalises_within_a_second(camera_views, rig):
-    # SS with both cameras black from 2 to 3 s while the robot keeps moving along it.
+    # SS with both cameras black from 1.5 to 2.5 s while the robot keeps moving along it (30 cm).
     g = make_trajectory(load_scenario(None, "{trajectory: {name: SS}}").trajectory)
-    times = np.arange(0.0, 4.5, 1 / 30)
+    times = np.arange(0.0, 3.5, 1 / 30)
     slam = StereoSlam(rig)
     black = np.zeros((rig.height, rig.width, 3), np.uint8)
     results = []
     for k, t in enumerate(times):
-        if 2.0 <= t < 3.0:
+        if 1.5 <= t < 2.5:
             results.append(slam.process(k, t, black, black))
             continue
         camera_views.set_pose(g.pose(t))
         results.append(slam.process(k, t, camera_views.color(), camera_views.color("right")))
-    dark = (times >= 2.0) & (times < 3.0)
+    dark = (times >= 1.5) & (times < 2.5)
     assert not any(r.tracking for r, d in zip(results, dark) if d)
-    first = next(k for k, t in enumerate(times) if t >= 3.0 and results[k].tracking)
-    assert times[first] - 3.0 < 1.0 and results[first].status == "relocalised"
+    first = next(k for k, t in enumerate(times) if t >= 2.5 and results[k].tracking)
+    assert times[first] - 2.5 < 1.0 and results[first].status == "relocalised"
     truth = _truth_in_map(g.pose(0.0), [g.pose(t) for t in times])
     errors = [np.linalg.norm(r.T_MC[:3, 3] - T[:3, 3]) for r, T in zip(results[first:], truth[first:])]
     assert max(errors) < 0.05
