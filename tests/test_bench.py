@@ -347,10 +347,9 @@ def test_a_fresh_process_ends_with_its_parent(tmp_path):
 
 
 def test_the_disturbance_suite_runs_every_condition_on_the_same_seeds():
-    from ts_drake.bench.disturbance_suite import COMBINED, ORDER, UNDISTURBED, conditions
-    from ts_drake.bench.protocol import protocol_trials
+    from ts_drake.bench.disturbance_suite import COMBINED, ORDER, UNDISTURBED, conditions, suite_trials
 
-    trials = protocol_trials("disturbances", None, 3)
+    trials = suite_trials(None, 3)
     assert len(trials) == 3 * 2 * 12 * 3 and len({t.key for t in trials}) == len(trials)
     assert {t.condition for t in trials} == {UNDISTURBED, *ORDER, COMBINED}
     assert {t.method for t in trials} == {"slam", "ts", "ts_po"} and {t.trajectory for t in trials} == {"STT", "LRU"}

@@ -153,11 +153,12 @@ def _parser():
     diagram.add_argument("--out", required=True, help="output file (.svg, .png or .pdf)")
     diagram.set_defaults(func=cmd_diagram)
 
+    from ts_drake.bench.disturbance_suite import SUITE as DISTURBANCES
     from ts_drake.bench.protocol import SUITES
 
     bench = sub.add_parser("bench", formatter_class=formatter,
                            help="run the paper's protocol as independent trials and write its report")
-    bench.add_argument("--suite", choices=SUITES, default="short",
+    bench.add_argument("--suite", choices=(*SUITES, DISTURBANCES), default="short",
                        help="templates to run; 'disturbances': STT and LRU undisturbed, under each disturbance "
                             "and under the mild ones together (docs/disturbances.md)")
     bench.add_argument("--methods", nargs="+", help="methods (default: the paper's for each suite: short po slam "

@@ -8,6 +8,7 @@ import numpy as np
 
 from ts_drake.bench.rows import completed
 
+SUITE = "disturbances"  # its name for --suite
 TEMPLATES = ("STT", "LRU")
 METHODS = ("slam", "ts", "ts_po")
 UNDISTURBED = "none"

@@ -9,7 +9,7 @@ from ts_drake.trajectory.templates import TEMPLATES
 
 # The paper's methods per suite (Tables I and II; VS+ only on the short paths, TS+PO only on the long).
 SUITE_METHODS = {"short": ("po", "slam", "ts", "vs_plus"), "long": ("po", "slam", "ts", "ts_po")}
-SUITES = ("short", "long", "all", "disturbances")
+SUITES = ("short", "long", "all")
 
 # The paper's Tables I and II (simulation, mean of 5 trials, cm): template -> {method: (ALE, TE)}.
 PAPER = {
@@ -31,11 +31,7 @@ PAPER_POSE_QUERIES_PER_M = {"ts": 1.5}
 
 
 def templates_of(suite, names=None):
-    """Template names of a suite ('short', 'long', 'all' or 'disturbances'), optionally only `names`."""
-    if suite == "disturbances":
-        from ts_drake.bench.disturbance_suite import TEMPLATES as DISTURBED
-
-        return [n for n in DISTURBED if not names or n in names]
+    """Template names of a suite ('short', 'long' or 'all'), optionally only `names`."""
     return [n for n, t in TEMPLATES.items() if suite in ("all", t.suite) and (not names or n in names)]
 
 
@@ -45,10 +41,6 @@ def protocol_trials(suite, methods=None, trials=5, first_trial=0, templates=None
     `methods` None means each template's paper methods (SUITE_METHODS); given methods run on every
     template of the suite.
     """
-    if suite == "disturbances":
-        from ts_drake.bench.disturbance_suite import suite_trials
-
-        return suite_trials(methods, trials, first_trial, templates, scenario_text)
     out = []
     for k in range(first_trial, trials):
         for name in templates_of(suite, templates):

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from ts_drake.bench import disturbance_suite
 from ts_drake.bench.executors import check_ray_address, run_local, run_ray
 from ts_drake.bench.protocol import protocol_trials
 from ts_drake.bench.store import DONE, BenchError, ResultStore
@@ -18,7 +19,6 @@ BENCH_FIELDS = {"method": "--methods", "random_seed": "--trials and --first-tria
 
 def _check(args):
     from ts_drake import yaml_schema
-    from ts_drake.bench.protocol import templates_of
     from ts_drake.methods import METHODS
     from ts_drake.scenario import Scenario, layer_text, load_scenario
     from ts_drake.trajectory.templates import TEMPLATES
@@ -29,9 +29,9 @@ def _check(args):
     for n in args.templates or ():
         if n not in TEMPLATES:
             raise BenchError(f"--templates: unknown template '{n}' (accepted: {', '.join(TEMPLATES)})")
-        if n not in templates_of(args.suite):
+        if n not in suite_templates(args.suite):
             raise BenchError(f"--templates: {n} is not in --suite {args.suite} (its templates: "
-                             f"{', '.join(templates_of(args.suite))}; --suite all has every template)")
+                             f"{', '.join(suite_templates(args.suite))}; --suite all has every template)")
     if args.trials < 1:
         raise BenchError(f"--trials must be at least 1, got {args.trials}")
     if not 0 <= args.first_trial < args.trials:
@@ -51,6 +51,20 @@ def _check(args):
         layer_text(load_scenario(), args.scenario_text)  # raises ScenarioError with the field named
 
 
+def suite_templates(suite):
+    """The templates of a --suite: the paper's suites', or the disturbance suite's."""
+    from ts_drake.bench.protocol import templates_of
+
+    return list(disturbance_suite.TEMPLATES) if suite == disturbance_suite.SUITE else templates_of(suite)
+
+
+def suite_trials(args):
+    """The trials of the --suite the arguments ask for."""
+    make = disturbance_suite.suite_trials if args.suite == disturbance_suite.SUITE else (
+        lambda *a: protocol_trials(args.suite, *a))
+    return make(args.methods, args.trials, args.first_trial, args.templates, args.scenario_text)
+
+
 def _durations(trials):
     """Each trial's simulated duration [s], the progress bar's unit of work; making every trial's scenario
     checks it before anything is written (ScenarioError names the field)."""
@@ -65,8 +79,7 @@ def bench(args, command_line):
     from ts_drake.bench.provenance import commit, provenance
 
     _check(args)
-    trials = protocol_trials(args.suite, args.methods, args.trials, args.first_trial, args.templates,
-                             args.scenario_text)
+    trials = suite_trials(args)
     durations = _durations(trials)
     if args.executor == "ray":
         check_ray_address(args.ray_address)
