@@ -191,3 +191,34 @@ def test_motion_blur_in_the_loop_follows_the_robots_yaw_rate():
     slam = loop.slam
     assert len(slam.frame_records) == 7 and all(r.status != "lost" for r in slam.frame_records)
     assert slam.robot_twist_input.HasValue(slam.GetMyContextFromRoot(simulator.get_context()))
+
+
+def test_after_a_blackout_ts_replenishes_from_the_recovered_pose():
+    # TS on SS with a 0.5 s horizon, so that segments end on their own, and both cameras black
+    # from 0.6 to 1.2 s: no pool is made from the lost feature sets, and the first pool after the
+    # light is posed with the relocalised estimate of its image, within 2 cm of the truth.
+    text = ("{method: ts, trajectory: {name: SS}, replenishment: {horizon_s: 0.5}, outputs: {replay: false}, "
+            "disturbances: {blackouts: [[0.6, 1.2]]}}")
+    scenario = load_scenario(None, text)
+    loop = build_loop(scenario)
+    simulator = Simulator(loop.diagram)
+    simulator.AdvanceTo(2.0)
+    slam, supervisor, latency = loop.slam, loop.supervisor, scenario.slam.latency
+    records = slam.frame_records
+    relocalised = next(r.time for r in records if r.time >= 1.2 and r.status == "relocalised")
+    assert relocalised < 1.2 + 1.0 and all(r.status == "lost" for r in records if 0.6 <= r.time < 1.2)
+    times = [r.time for r in supervisor.replenishments]
+    assert not any(0.6 + latency < t < relocalised for t in times)
+    k, after = next((k, r) for k, r in enumerate(supervisor.replenishments) if r.time > relocalised)
+    # The pose it took is the estimate of the latest image published by then: a tracked one.
+    image_time, estimate = [e for e in slam.estimates if e[0] + latency <= after.time + 1e-9][-1]
+    assert next(r.status for r in records if r.time == image_time) in ("ok", "relocalised")
+    np.testing.assert_array_equal(after.pose, estimate)
+    truth = loop.pose_log.FindLog(simulator.get_context())
+    sample = np.argmin(np.abs(truth.sample_times() - image_time))
+    print(f"replenished at {after.time:.3f} s from the image of {image_time:.3f} s (relocalised {relocalised:.3f} s),"
+          f" {100 * np.linalg.norm(after.pose[:2] - truth.data()[:2, sample]):.2f} cm from the truth")
+    assert np.linalg.norm(after.pose[:2] - truth.data()[:2, sample]) < 0.02
+    pool = supervisor.pools[k + 1]
+    assert pool.time == image_time
+    np.testing.assert_array_equal(pool.pose, after.pose)

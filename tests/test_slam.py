@@ -330,3 +330,45 @@ def test_after_a_blackout_during_motion_the_slam_relocalises_within_a_second(cam
     errors = [np.linalg.norm(r.T_MC[:3, 3] - T[:3, 3]) for r, T in zip(results[first:], truth[first:])]
     assert max(errors) < 0.05
     assert slam.losses == 1
+
+
+def test_back_at_the_start_of_a_loop_place_recognition_finds_its_first_keyframes(camera_views, rig):
+    # A 1 m radius circle in the NW room at 0.6 rad/s. Both cameras are black over the last 70 deg
+    # of the loop and the search near the last good pose is narrowed to nothing, so when light
+    # returns at the start place, facing as at the start, only place recognition over all keyframes
+    # can find the camera, on the loop's first keyframes.
+    cx, cy, radius, rate = -7.5, 9.0, 1.0, 0.6
+    times = np.arange(0.0, 2 * np.pi / rate + 0.5, 1 / 30)
+    poses = [(cx + radius * np.sin(rate * t), cy - radius * np.cos(rate * t), rate * t) for t in times]
+    dark = (times >= 2 * np.pi / rate - np.radians(70) / rate) & (times < 2 * np.pi / rate)
+    slam = StereoSlam(rig, SlamConfig(relocalise_radius_m=1e-3))
+    black = np.zeros((rig.height, rig.width, 3), np.uint8)
+    results = []
+    for k, (t, pose) in enumerate(zip(times, poses)):
+        if dark[k]:
+            results.append(slam.process(k, t, black, black))
+            continue
+        camera_views.set_pose(pose)
+        results.append(slam.process(k, t, camera_views.color(), camera_views.color("right")))
+    light = np.nonzero(dark)[0][-1] + 1
+    assert all(r.tracking for r in results[:np.nonzero(dark)[0][0]])
+    assert not any(r.tracking for r in results[light - 1:light])
+    found = next(k for k in range(light, len(times)) if results[k].tracking)
+    truth = _truth_in_map(poses[0], poses)
+    error = lambda k: np.linalg.norm(results[k].T_MC[:3, 3] - truth[k][:3, 3])  # noqa: E731
+    drift = error(np.nonzero(dark)[0][0] - 1)
+    print(f"loop: relocalised {times[found] - times[light]:.2f} s after light, "
+          f"{sum(r.status == 'relocalised' for r in results)} relocalisation(s), "
+          f"error {100 * drift:.2f} cm before the blackout, {100 * error(found):.2f} cm after")
+    assert times[found] - times[light] < 1.0 and results[found].status == "relocalised"
+    assert sum(r.status == "relocalised" for r in results) == 1 and slam.losses == 1
+    # Most points it found again were made in the loop's first second, 300 frames earlier.
+    first_second = max(kf.index for kf in slam.map.keyframes if kf.frame < 30)
+    assert np.mean(slam.map.points.first_keyframe[results[found].ids] <= first_second) > 0.5
+    # The right place: PnP on the first keyframes' points gives the pose to 1 cm. But no loop
+    # closure follows, so the map now holds the start's scene twice, at the start's drift and at
+    # the loop's (5 cm): the keyframe made at once is pulled by bundle adjustment to 12 cm, and the
+    # next frames' poses lie between the two copies, 1-6 cm off (docs/disturbances.md).
+    rotation = results[found].T_MC[:3, :3].T @ truth[found][:3, :3]
+    assert np.degrees(np.arccos(np.clip((np.trace(rotation) - 1) / 2, -1, 1))) < 1.0
+    assert error(found) < 0.15 and max(error(k) for k in range(found + 1, len(times))) < 0.08

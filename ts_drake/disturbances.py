@@ -44,6 +44,12 @@ class DisturbanceConfig:
     # wheels' slip has this standard deviation instead of plant.slip_std.
     slip_patches: list[list[float]] = field(default_factory=list)
 
+    def acts_on_sensors(self):
+        """Whether any fault acts between the scene and the estimator: on the frames (drops, stalls),
+        the images (blackouts, gain, blur) or the estimator's camera model (calibration)."""
+        return bool(self.frame_drop_prob or self.latency_spike_prob or self.blackouts or self.exposure_gain_std
+                    or self.motion_blur or self.calibration_error_pct)
+
 
 MAX_WALKERS = 20  # one every few metres of the longest template
 MAX_EXPOSURE_S = 0.1  # longer exposures are no video camera's

@@ -95,15 +95,9 @@ class ImageFeatureSource(LeafSystem):
         self.reset_source()
         self.render_seconds.clear()
         self.fault_counts.clear()
-        if self._sensor_faults():
+        if self._disturbances.acts_on_sensors():  # then their counts go into the metrics
             self.fault_counts.update(frames_dropped=0, frames_skipped=0, latency_spikes=0, dark_frames=0)
         state.get_mutable_abstract_state(self._state).set_value(self._initial_state())
-
-    def _sensor_faults(self):
-        """Whether any disturbance acts on the images (then their counts go into the metrics)."""
-        d = self._disturbances
-        return bool(d.frame_drop_prob or d.latency_spike_prob or d.blackouts or d.exposure_gain_std
-                    or d.motion_blur or d.calibration_error_pct)
 
     def _count(self, name):
         self.fault_counts[name] = self.fault_counts.get(name, 0) + 1

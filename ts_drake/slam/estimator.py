@@ -216,10 +216,12 @@ class StereoSlam:
             timings["backend"] = time.perf_counter() - tb
             T = self.map.keyframes[-1].T_MC  # refined by bundle adjustment
         status = "relocalised" if (relocalised or self.lost) else "ok"
-        self.lost = False
         dt = time_s - self.last_time
-        if dt > 0:
+        # After a loss T_last is only the extrapolation: a velocity from it would be the error of
+        # that guess, and throw the next prediction as far off. Keep the velocity from before.
+        if dt > 0 and not self.lost:
             self.velocity = gtsam.Pose3.Logmap(gtsam.Pose3(invert(self.T_last) @ T)) / dt
+        self.lost = False
         self.T_last = self.T_good = T
         self.last_time = self.last_good_time = time_s
         keep = points.alive[pids]

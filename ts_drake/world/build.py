@@ -33,7 +33,9 @@ PLAIN = "plain"  # the untextured material of plain regions
 PLAIN_MTL = f"newmtl {PLAIN}\nKa 1 1 1\nKd 0.6 0.6 0.6\nKs 0 0 0\n"
 
 
-class _ObjWriter:
+class ObjWriter:
+    """Accumulates the faces of a multi-material OBJ (also used for the walker model)."""
+
     def __init__(self, plain_boxes=()):
         self.plain_boxes = np.asarray(plain_boxes, float).reshape(-1, 4)
         self.lines = []
@@ -163,7 +165,7 @@ def write_world(folder, seed=0, plain_boxes=(), textures_from=None):
                             [cv2.IMWRITE_PNG_COMPRESSION, 9])
             materials.append(f"newmtl {name}\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nmap_Kd textures/{name}.png\n")
 
-    building, ceiling = _ObjWriter(plain_boxes), _ObjWriter(plain_boxes)
+    building, ceiling = ObjWriter(plain_boxes), ObjWriter(plain_boxes)
     for wall in layout.walls():
         _wall_box(building, rng, wall)
     _tiled_plane(building, rng, "floor", FLOOR_TEXTURES, 0.0, facing_up=True)

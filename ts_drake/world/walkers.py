@@ -13,6 +13,8 @@ import cv2
 import numpy as np
 
 from ts_drake import MODELS_DIR, noise, se2
+from ts_drake.world.build import ObjWriter
+from ts_drake.world.textures import poster_wall
 
 WALKER_SIZE = (0.3, 0.5, 1.8)  # depth (along its heading), shoulder width, height [m]
 WALKER_SPEED = 1.0  # [m/s]
@@ -65,16 +67,13 @@ def _free_reach(plan, start, direction, step=0.05):
 
 def write_walker(folder: Path, seed=0):
     """The walker model: a textured box (OBJ + MTL + PNG) standing on its footprint, and its SDF."""
-    from ts_drake.world.build import _ObjWriter
-    from ts_drake.world.textures import poster_wall
-
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     image = poster_wall(noise.generator(seed, WALKERS, 1), 256)  # clothes: colours, shapes and print
     cv2.imwrite(str(folder / "walker.png"), image[..., ::-1], [cv2.IMWRITE_PNG_COMPRESSION, 9])
     (folder / "walker.mtl").write_text("newmtl walker\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nmap_Kd walker.png\n")
     d, w, h = WALKER_SIZE[0] / 2, WALKER_SIZE[1] / 2, WALKER_SIZE[2]
-    obj = _ObjWriter()
+    obj = ObjWriter()
     x0, x1, y0, y1 = -d, d, -w, w
     uv = [(0, 0), (1, 0), (1, 1), (0, 1)]
     for corners in ([(x1, y0, 0), (x1, y1, 0), (x1, y1, h), (x1, y0, h)],  # front (+x), then round
