@@ -173,8 +173,12 @@ def add_servo_loop(builder, scenario, method, trajectory, source, plant, camera_
     builder.Connect(generator.desired_features_output, supervisor.desired_features_input)
     servo = scenario.servo
     law = ServoLaw.for_camera(scenario.camera, servo_gain(servo, scenario.trajectory.name, trajectory.length),
-                              servo.feedforward, servo.min_features)
-    controller = builder.AddSystem(TrajectoryServoController(law, rate, offset, trajectory.twist(0.0)))
+                              servo.feedforward, servo.min_features, linear_velocity=servo.linear_velocity,
+                              max_linear_velocity=servo.max_linear_velocity, weighting=servo.weighting,
+                              smoothing_s=servo.smoothing_s,
+                              disparity_sigma=scenario.slam.estimator.backend.disparity_sigma)
+    controller = builder.AddSystem(TrajectoryServoController(law, rate, offset, trajectory.twist(0.0),
+                                                             servo.latency_compensation))
     controller.set_name("trajectory_servo_controller")
     builder.Connect(features, controller.features_input)
     builder.Connect(generator.desired_features_output, controller.desired_features_input)

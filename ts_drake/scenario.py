@@ -26,6 +26,7 @@ from ts_drake.sensors.pose_sources import GroundTruthPoseConfig, OdometryConfig
 from ts_drake.sensors.x_display import NO_DISPLAY, x_display_available
 from ts_drake.servo.controller import ServoConfig, servo_gain
 from ts_drake.servo.supervisor import ReplenishmentConfig
+from ts_drake.servo.weights import WEIGHTINGS
 from ts_drake.slam.system import SlamSystemConfig
 from ts_drake.trajectory.desired import TrajectoryConfig, make_trajectory, path_length
 from ts_drake.trajectory.templates import TEMPLATES
@@ -369,6 +370,13 @@ def _check_servo(s, trajectory):
              f"servo.min_features must be a positive integer, got {show(v.min_features)}")
     _require(v.features in ("tracker", "ground_truth"),
              f"servo.features must be one of tracker, ground_truth, got {show(v.features)}")
+    _require(v.weighting in WEIGHTINGS,
+             f"servo.weighting must be one of {', '.join(WEIGHTINGS)}, got {show(v.weighting)}")
+    _positive(v.max_linear_velocity, "servo.max_linear_velocity", " [m/s]")
+    _require(v.feedforward or not v.linear_velocity, "servo.linear_velocity needs servo.feedforward: true (v* is the "
+             "feedforward of the regulated v; without it v would fall to 0)")
+    _require(isinstance(v.smoothing_s, (int, float)) and math.isfinite(v.smoothing_s) and v.smoothing_s >= 0,
+             f"servo.smoothing_s must be a time constant >= 0 [s], got {show(v.smoothing_s)}")
     _require(isinstance(v.ground_truth_points, int) and v.ground_truth_points > 0,
              f"servo.ground_truth_points must be a positive integer, got {show(v.ground_truth_points)}")
     _require(v.features != "ground_truth" or method.controller != "servo" or is_corridors(s),

@@ -9,6 +9,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ts_drake.feature_set import empty_features
+from ts_drake.se2 import integrate_unicycle
 from ts_drake.servo.generator import NO_DESIRED_FEATURES
 from ts_drake.servo.law import ServoLaw, trajectory_servoing_law
 from ts_drake.servo.metrics import servo_metrics
@@ -29,6 +30,19 @@ class ServoConfig:
     features: str = "tracker"
     # Number of random wall points of "ground_truth" features.
     ground_truth_points: int = 3000
+    # TS+'s options (docs/ts_plus.md), all off for the paper's law.
+    # Regulate v from the image too (least squares for (v, w), v* as feedforward); needs feedforward.
+    linear_velocity: bool = False
+    # The bound of a regulated v [m/s]: 0 <= v <= this (Kobuki: 0.7).
+    max_linear_velocity: float = 0.7
+    # Row weights of the least squares: "none"; "depth" (the inverse std of each desired feature,
+    # from the pool point's stereo depth uncertainty); "huber" or "tukey" (M-estimators, IRLS).
+    weighting: str = "none"
+    # Penalty on the change of w, as the time constant tau [s] of the first-order low-pass it equals
+    # for fixed v (mu = tau / dt times the data term's curvature in w); 0: none.
+    smoothing_s: float = 0.0
+    # Predict S forward to the control instant by the motion the applied commands made since its image.
+    latency_compensation: bool = False
 
 
 def servo_gain(config: ServoConfig, trajectory_name, length_m):
@@ -40,6 +54,22 @@ def servo_gain(config: ServoConfig, trajectory_name, length_m):
     return 7.0 if short else 5.0
 
 
+COMMAND_HISTORY = 16  # commands kept for latency compensation: 0.5 s at 30 Hz, beyond any stall
+
+
+def applied_motion(history, t_from, t_to):
+    """The robot's planar motion (x, y, theta) over [t_from, t_to] under the commands of `history` (rows of
+    start time, v, w, oldest first; each holds until the next starts), in its frame at t_from."""
+    pose = np.zeros(3)
+    starts = history[:, 0]
+    ends = np.append(starts[1:], np.inf)
+    for start, end, (_, v, w) in zip(starts, ends, history):
+        dt = min(end, t_to) - max(start, t_from)
+        if np.isfinite(start) and dt > 0:
+            pose = integrate_unicycle(pose, v, w, dt)
+    return pose
+
+
 @dataclass(frozen=True)
 class ServoStep:
     """One control step, for metrics and pictures."""
@@ -49,6 +79,7 @@ class ServoStep:
     matched: int
     fallback: bool
     seconds: float  # wall time of the law
+    downweighted: int  # matched features an M-estimator weighted below 0.5
     ids: np.ndarray  # matched feature ids (int32)
     uv: np.ndarray  # their tracked pixels (N x 2, float32)
     uv_desired: np.ndarray  # their desired pixels (N x 2, float32)
@@ -74,9 +105,10 @@ class TrajectoryServoController(LeafSystem):
     every step (diagnostics, not state).
     """
 
-    def __init__(self, law: ServoLaw, rate_hz, offset=0.0, initial_command=(0.0, 0.0)):
+    def __init__(self, law: ServoLaw, rate_hz, offset=0.0, initial_command=(0.0, 0.0), latency_compensation=False):
         super().__init__()
         self.law = law
+        self._latency_compensation = latency_compensation
         self._period, self._offset = 1.0 / rate_hz, offset
         self.steps = []
         self.features_input = self.DeclareAbstractInputPort("features", AbstractValue.Make(empty_features()))
@@ -85,6 +117,11 @@ class TrajectoryServoController(LeafSystem):
         self.desired_twist_input = self.DeclareVectorInputPort("desired_twist", 2)
         self._command = self.DeclareDiscreteState(BasicVector(np.asarray(initial_command, float)))
         self._status = self.DeclareDiscreteState(BasicVector([0.0, 0.0]))
+        if latency_compensation:
+            # (start time, v, w) of the last COMMAND_HISTORY commands, oldest first: what was applied since an image.
+            history = np.full((COMMAND_HISTORY, 3), np.nan)
+            history[-1] = [0.0, *initial_command]
+            self._history = self.DeclareDiscreteState(BasicVector(history.reshape(-1)))
         self.DeclareInitializationUnrestrictedUpdateEvent(self._reset)
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate_hz, offset, self._update)
         self.command_output = self.DeclareStateOutputPort("command", self._command)
@@ -94,8 +131,10 @@ class TrajectoryServoController(LeafSystem):
         return context.get_discrete_state(self._status).get_value()[1]
 
     def metrics(self, log):
-        return {"servo_gain": self.law.gain,
-                **servo_metrics(self.steps, self.law.min_features, log.times, log.actual)}
+        out = {"servo_gain": self.law.gain, **servo_metrics(self.steps, self.law.min_features, log.times, log.actual)}
+        if self.law.weighting in ("huber", "tukey"):
+            out["features_downweighted"] = float(np.mean([s.downweighted for s in self.steps])) if self.steps else 0.0
+        return out
 
     def _reset(self, context, state):
         self.steps.clear()
@@ -107,15 +146,23 @@ class TrajectoryServoController(LeafSystem):
             # No image of this step reached the source (dropped, or skipped while it was stalled):
             # the old S against today's S* is no error, so the step applies the feedforward.
             tracked = empty_features()
-        start = time.perf_counter()
-        command = trajectory_servoing_law(tracked, desired, self.desired_twist_input.Eval(context), self.law)
-        seconds = time.perf_counter() - start
         t = context.get_time()
+        previous_w = context.get_discrete_state(self._command).get_value()[1]
+        history = None
+        if self._latency_compensation:
+            history = context.get_discrete_state(self._history).get_value().reshape(-1, 3)
+        start = time.perf_counter()
+        motion = applied_motion(history, tracked.time, t) if history is not None and tracked.frame >= 0 else None
+        command = trajectory_servoing_law(tracked, desired, self.desired_twist_input.Eval(context), self.law,
+                                          previous_w, motion)
+        seconds = time.perf_counter() - start
         rows, rows_desired = command.match.tracked, command.match.desired
         # Compact copies (int32 ids, float32 pixels): a step a frame adds up along a long run.
-        self.steps.append(ServoStep(t, desired.pool, command.matched, command.fallback, seconds,
+        self.steps.append(ServoStep(t, desired.pool, command.matched, command.fallback, seconds, command.downweighted,
                                     tracked.ids[rows].astype(np.int32), tracked.uv[rows].astype(np.float32),
                                     desired.uv[rows_desired].astype(np.float32)))
         discrete_state.set_value(self._command, [command.v, command.w])
+        if history is not None:
+            discrete_state.set_value(self._history, np.vstack([history[1:], [t, command.v, command.w]]).reshape(-1))
         last = self.last_servo_time(context)
         discrete_state.set_value(self._status, [command.matched, last if command.fallback else t])

@@ -15,14 +15,32 @@ import numpy as np
 from pydrake.math import RigidTransform
 
 from ts_drake import se2
-from ts_drake.sensors.camera import project_camera_points, robot_pose_transform
+from ts_drake.sensors.camera import intrinsic_matrix, project_camera_points, robot_pose_transform
+
+
+def pool_to_desired_camera(pool_pose, desired_pose, X_RC: RigidTransform):
+    """X_DP: the pool camera's frame in the desired camera's."""
+    relative = robot_pose_transform(se2.relative(pool_pose, desired_pose))  # desired robot frame in the pool's
+    return X_RC.inverse() @ relative.inverse() @ X_RC
 
 
 def desired_points(p_C, pool_pose, desired_pose, X_RC: RigidTransform):
     """Pool points (N x 3, camera frame at `pool_pose`) seen from the camera at `desired_pose` (N x 3)."""
-    relative = robot_pose_transform(se2.relative(pool_pose, desired_pose))  # desired robot frame in the pool's
-    X = X_RC.inverse() @ relative.inverse() @ X_RC
-    return X.multiply(np.asarray(p_C, float).T).T
+    return pool_to_desired_camera(pool_pose, desired_pose, X_RC).multiply(np.asarray(p_C, float).T).T
+
+
+def desired_depth_sensitivity(p_C, pool_pose, desired_pose, X_RC, camera_config):
+    """ds*/dZ (N x 2) [px/m]: how far S* moves when a pool point slides along its pool ray by one metre of
+    depth (the direction in which stereo is uncertain)."""
+    p_C = np.asarray(p_C, float)
+    X_DP = pool_to_desired_camera(pool_pose, desired_pose, X_RC)
+    p_D = X_DP.multiply(p_C.T).T
+    ray_D = (X_DP.rotation().matrix() @ (p_C / p_C[:, 2:3]).T).T  # dp_D/dZ
+    K = intrinsic_matrix(camera_config)
+    x, y, z = p_D.T
+    du = K[0, 0] * (ray_D[:, 0] / z - x * ray_D[:, 2] / z**2)
+    dv = K[1, 1] * (ray_D[:, 1] / z - y * ray_D[:, 2] / z**2)
+    return np.column_stack([du, dv])
 
 
 def desired_features(p_C, pool_pose, desired_pose, X_RC, camera_config, near=0.1):

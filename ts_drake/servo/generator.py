@@ -7,7 +7,7 @@ projection (eq. 6); a point drops out while it is behind the camera or outside
 the image. The pools come from the ReplenishmentSupervisor.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -15,7 +15,7 @@ from pydrake.systems.framework import LeafSystem
 
 from ts_drake.feature_set import FeatureSet
 from ts_drake.sensors.camera import CameraConfig, left_camera_pose
-from ts_drake.servo.feature_trajectory import desired_features
+from ts_drake.servo.feature_trajectory import desired_depth_sensitivity, desired_features
 
 
 @dataclass(frozen=True)
@@ -39,6 +39,9 @@ class DesiredFeatures:
     ids: np.ndarray
     uv: np.ndarray  # N x 2
     depth: np.ndarray  # desired depths [m]
+    # For the law's `depth` weighting: the pool depths [m] (N,) and ds*/dZ of each (N x 2) [px/m].
+    pool_depth: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    depth_sensitivity: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
 
     def __deepcopy__(self, memo):
         return self
@@ -56,8 +59,11 @@ def desired_feature_set(pool: FeaturePool, trajectory, t, X_RC, camera: CameraCo
     """S*(t) of `pool` along `trajectory`."""
     if pool.index < 0:
         return DesiredFeatures(t, -1, np.zeros(0, int), np.zeros((0, 2)), np.zeros(0))
-    u, v, z, visible = desired_features(pool.p_C, pool.pose, trajectory.pose(t), X_RC, camera, camera.near)
-    return DesiredFeatures(t, pool.index, pool.ids[visible], np.column_stack([u[visible], v[visible]]), z[visible])
+    desired_pose = trajectory.pose(t)
+    u, v, z, visible = desired_features(pool.p_C, pool.pose, desired_pose, X_RC, camera, camera.near)
+    p_C = pool.p_C[visible]
+    return DesiredFeatures(t, pool.index, pool.ids[visible], np.column_stack([u[visible], v[visible]]), z[visible],
+                           p_C[:, 2].copy(), desired_depth_sensitivity(p_C, pool.pose, desired_pose, X_RC, camera))
 
 
 class FeatureTrajectoryGenerator(LeafSystem):

@@ -1,4 +1,4 @@
-"""The trajectory-servoing law (the paper's eq. 13) as a plain function.
+"""The trajectory-servoing law (the paper's eq. 13) as a plain function, with TS+'s options.
 
 With e = s - s*, v = v*(t) and per-feature columns L1 = ds/dv, L2 = ds/dw,
 
@@ -9,6 +9,19 @@ ones), or the authors' no-feedforward variant w = -pinv(L2) (lambda e + v L1).
 Only features whose ids are in both S and S* contribute (`matching.match`).
 As in ViSP, the feature (jacobian.py), the task (matching.py) and the law
 (here, configured by one `ServoLaw`) are separate.
+
+Both are the least squares L2 w ~ b with b = target - L1 v*, target = the
+desired feature velocity minus lambda e. TS+'s options (docs/ts_plus.md) change
+that least squares, and each is off by default:
+- `linear_velocity`: solve [L1 L2] (v, w) ~ target for v too, v within
+  [0, max_linear_velocity] (v* stays in the feedforward), then w for that v;
+- `weighting`: rows weighted by the desired feature's depth uncertainty, or by
+  Huber's / Tukey's M-estimator (weights.py);
+- `smoothing_s`: a penalty mu (w - w_prev)^2 on w's least squares, with
+  mu = (tau / dt) sum(W L2^2), which makes w exactly a first-order low-pass of
+  the unpenalised w, with time constant tau at the control period dt;
+- latency compensation: S predicted forward, as static points, by the motion
+  the applied commands made since its image (the controller integrates it).
 """
 
 from dataclasses import dataclass
@@ -16,24 +29,40 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.math import RigidTransform
 
-from ts_drake.sensors.camera import CameraConfig, intrinsic_matrix, left_camera_pose
+from ts_drake.sensors.camera import CameraConfig, intrinsic_matrix, left_camera_pose, robot_pose_transform
 from ts_drake.servo.jacobian import feature_columns
 from ts_drake.servo.matching import Matched, match
+from ts_drake.servo.weights import (
+    IRLS_ITERATIONS,
+    depth_row_weights,
+    m_estimator_weights,
+    per_feature,
+    robust_scale,
+)
 
 
 @dataclass(frozen=True)
 class ServoLaw:
-    """What the law needs to know: the camera, where it is mounted, the gain and the variant."""
+    """What the law needs to know: the camera, where it is mounted, the gain, the variant and the options."""
 
     K: np.ndarray  # 3 x 3 intrinsics, Drake's pixel convention
     X_RC: RigidTransform  # the camera's optical frame in the robot frame
     gain: float  # lambda [1/s]
     feedforward: bool = True  # eq. (13); False: the authors' no-feedforward variant
     min_features: int = 2  # with fewer matched ids the command is the feedforward (v*, w*)
+    linear_velocity: bool = False  # regulate v from the image too
+    max_linear_velocity: float = 0.7  # [m/s], the bound of a regulated v (Kobuki: 0.7)
+    weighting: str = "none"  # "none", "depth", "huber" or "tukey"
+    smoothing_s: float = 0.0  # tau of the penalty on the change of w [s]; 0: none
+    period_s: float = 1.0 / 30.0  # the control period dt [s]
+    baseline: float = 0.07  # stereo baseline B [m], for the depth weights
+    pixel_sigma: float = 1.0  # std of a tracked pixel [px]
+    disparity_sigma: float = 0.15  # std of a stereo disparity [px]
 
     @staticmethod
-    def for_camera(camera: CameraConfig, gain, feedforward=True, min_features=2):
-        return ServoLaw(intrinsic_matrix(camera), left_camera_pose(camera), gain, feedforward, min_features)
+    def for_camera(camera: CameraConfig, gain, feedforward=True, min_features=2, **options):
+        return ServoLaw(intrinsic_matrix(camera), left_camera_pose(camera), gain, feedforward, min_features,
+                        baseline=camera.baseline, period_s=1.0 / camera.rate_hz, **options)
 
 
 @dataclass(frozen=True)
@@ -42,30 +71,102 @@ class ServoCommand:
     w: float
     fallback: bool  # True when too few features: the command is the feedforward (v*, w*)
     match: Matched  # the features in both S and S*
+    downweighted: int = 0  # matched features an M-estimator gave a weight below 0.5
 
     @property
     def matched(self):
         return len(self.match)
 
 
-def trajectory_servoing_law(tracked, desired, desired_twist, law: ServoLaw):
+def trajectory_servoing_law(tracked, desired, desired_twist, law: ServoLaw, previous_w=None, applied_motion=None):
     """(v, w) from tracked features S and desired ones S* (each with `ids`, `uv` N x 2 and `depth`) and
-    the desired twist (v*, w*); never divides by a singular L2."""
+    the desired twist (v*, w*); never divides by a singular least squares.
+
+    previous_w: the last command's w, for `smoothing_s`; applied_motion: the robot's planar motion
+    (x, y, theta) since S's image under the commands applied since, in the robot frame of the image,
+    for latency compensation."""
     v_d, w_d = desired_twist
     matched = match(tracked, desired)
     if len(matched) < law.min_features:
         return ServoCommand(v_d, w_d, True, matched)
     uv, depth = np.asarray(tracked.uv)[matched.tracked], np.asarray(tracked.depth)[matched.tracked]
     uv_d, depth_d = np.asarray(desired.uv)[matched.desired], np.asarray(desired.depth)[matched.desired]
+    if applied_motion is not None:
+        uv, depth = predict_features(uv, depth, applied_motion, law.K, law.X_RC)
     L1, L2 = feature_columns(uv[:, 0], uv[:, 1], depth, law.K, law.X_RC)
     error = (uv - uv_d).reshape(-1)
-    norm = L2 @ L2
-    if not np.isfinite(norm) or norm < 1e-12:
-        return ServoCommand(v_d, w_d, True, matched)
-    v = v_d
     if law.feedforward:
         L1_d, L2_d = feature_columns(uv_d[:, 0], uv_d[:, 1], depth_d, law.K, law.X_RC)
-        rhs = L1_d * v_d - L1 * v + L2_d * w_d - law.gain * error
+
+        def rhs(v):  # b for a given v
+            return L1_d * v_d - L1 * v + L2_d * w_d - law.gain * error
     else:
-        rhs = -(law.gain * error + v * L1)
-    return ServoCommand(v, float(L2 @ rhs / norm), False, matched)
+        def rhs(v):
+            return -(law.gain * error + v * L1)
+    target = rhs(0.0)
+    weights = np.ones_like(error)
+    if law.weighting == "depth":
+        weights = depth_row_weights(np.asarray(desired.depth_sensitivity)[matched.desired],
+                                    np.asarray(desired.pool_depth)[matched.desired], law.K[0, 0], law.baseline,
+                                    law.disparity_sigma, law.pixel_sigma)
+    smoothing = law.smoothing_s > 0 and previous_w is not None
+    prior = (law.smoothing_s / law.period_s, previous_w) if smoothing else None
+
+    def solve(row_weights):
+        # v from the joint least squares (bounded), then w for that v: the smoothing acts on w alone
+        # (a penalty inside the joint problem would shift the heading correction onto v).
+        v = v_d
+        if law.linear_velocity:
+            x = _weighted_least_squares(np.column_stack([L1, L2]), target, row_weights)
+            if x is not None:
+                v = float(np.clip(x[0], 0.0, law.max_linear_velocity))
+                if prior is None and v == x[0]:
+                    return x
+        x = _weighted_least_squares(L2[:, None], rhs(v), row_weights, prior)
+        return None if x is None else np.array([v, x[0]])
+
+    x = solve(weights)
+    if x is None:
+        return ServoCommand(v_d, w_d, True, matched)
+    downweighted = 0
+    if law.weighting in ("huber", "tukey"):
+        floor = law.gain * law.pixel_sigma  # the residual of a 1 px error
+        for _ in range(IRLS_ITERATIONS):
+            residual = L1 * x[0] + L2 * x[1] - target
+            weights = per_feature(m_estimator_weights(residual, robust_scale(residual, floor), law.weighting))
+            solved = solve(weights)
+            if solved is None:
+                break
+            x = solved
+        downweighted = int(np.sum(weights[::2] < 0.5))
+    return ServoCommand(float(x[0]), float(x[1]), False, matched, downweighted)
+
+
+def predict_features(uv, depth, applied_motion, K, X_RC):
+    """Pixels and depths of static points seen at (uv, depth), after the robot moved by `applied_motion`
+    (x, y, theta in the robot frame of the image)."""
+    fx, fy, cx, cy = K[0, 0], K[1, 1], K[0, 2], K[1, 2]
+    p_then = np.column_stack([(uv[:, 0] - cx) / fx * depth, (uv[:, 1] - cy) / fy * depth, depth])
+    X_then_now = X_RC.inverse() @ robot_pose_transform(applied_motion) @ X_RC  # camera now, in camera then
+    p_now = X_then_now.inverse().multiply(p_then.T).T
+    z = p_now[:, 2]
+    return np.column_stack([fx * p_now[:, 0] / z + cx, fy * p_now[:, 1] / z + cy]), z
+
+
+def _weighted_least_squares(A, b, row_weights, prior=None):
+    """argmin sum(W (A x - b)^2) (+ mu (x_w - w_prev)^2 for prior = (tau / dt, w_prev), with mu = tau / dt
+    times the data term's curvature in w, the last column); None when singular."""
+    if A.shape[1] == 1 and prior is None and np.all(row_weights == 1.0):
+        a = A[:, 0]  # the paper's pinv(L2) b, computed as it always was
+        norm = a @ a
+        return None if not np.isfinite(norm) or norm < 1e-12 else np.array([a @ b / norm])
+    Aw = A * row_weights[:, None]
+    H, g = Aw.T @ A, Aw.T @ b
+    if prior is not None:
+        ratio, w_prev = prior
+        mu = ratio * H[-1, -1]
+        H[-1, -1] += mu
+        g[-1] += mu * w_prev
+    if not np.all(np.isfinite(H)) or np.trace(H) < 1e-12 or np.linalg.cond(H) > 1e12:
+        return None
+    return np.linalg.solve(H, g)
