@@ -170,13 +170,13 @@ def test_latency_compensation_removes_the_lag_on_a_constant_twist():
     assert compensated.w == pytest.approx(w, abs=1e-9)
 
 
-def test_applied_motion_integrates_the_held_commands():
-    from ts_drake.servo.controller import applied_motion
+def test_the_motion_under_commands_integrates_the_held_commands():
+    from ts_drake.se2 import motion_under_commands
 
     history = np.array([[np.nan, np.nan, np.nan], [0.0, 0.3, 0.0], [0.1, 0.3, 0.5], [0.2, 0.0, 0.0]])
     expected = integrate_unicycle(integrate_unicycle(np.zeros(3), 0.3, 0.0, 0.05), 0.3, 0.5, 0.05)
-    np.testing.assert_allclose(applied_motion(history, 0.05, 0.15), expected, atol=1e-15)
-    np.testing.assert_allclose(applied_motion(history, 0.25, 0.3), np.zeros(3))
+    np.testing.assert_allclose(motion_under_commands(history, 0.05, 0.15), expected, atol=1e-15)
+    np.testing.assert_allclose(motion_under_commands(history, 0.25, 0.3), np.zeros(3))
 
 
 def test_ts_with_every_option_on_exact_features_and_slip():
@@ -194,3 +194,38 @@ def test_ts_with_every_option_on_exact_features_and_slip():
     assert not every["failed"] and every["ale_cm"] < 1.5 * paper["ale_cm"]
     assert every["te_cm"] < 0.6 * paper["te_cm"]
     assert "features_downweighted" in every and "features_downweighted" not in paper
+
+
+def test_the_commanded_motion_prior_predicts_a_known_arc_exactly():
+    from ts_drake.slam.system import SlamEstimatorSystem, SlamSystemConfig
+
+    system = SlamEstimatorSystem(CONFIG, SlamSystemConfig(motion_prior="commanded"), np.zeros(3), 0)
+    context = system.CreateDefaultContext()
+    # The plant's period is 5 ms: straight at 0.3 m/s, then from 10 ms an arc at 0.4 rad/s.
+    for k in range(8):
+        context.SetTime(0.005 * k)
+        system.command_input.FixValue(context, [0.3, 0.0 if k < 2 else 0.4])
+        system._record_command(context)
+    assert [c[0] for c in system._commands] == [0.0, 0.01]  # changes only
+    system.estimator.last_time = 0.0
+    predicted = system._commanded_motion(1 / 30)
+    poses = [np.zeros(3), integrate_unicycle(integrate_unicycle(np.zeros(3), 0.3, 0.0, 0.01), 0.3, 0.4, 1 / 30 - 0.01)]
+    X_WC = [(robot_pose_transform(p) @ X_RC).GetAsMatrix4() for p in poses]
+    np.testing.assert_allclose(predicted, np.linalg.inv(X_WC[0]) @ X_WC[1], atol=1e-12)
+    # The estimator's guess is the last pose moved by it.
+    system.estimator.T_last = X_WC[0]
+    np.testing.assert_allclose(system.estimator._predict(1 / 30, predicted), X_WC[1], atol=1e-12)
+
+
+def test_the_slam_in_the_loop_predicts_from_the_commands():
+    from pydrake.systems.analysis import Simulator
+
+    from ts_drake.diagram import build_loop
+    from ts_drake.scenario import load_scenario
+
+    loop = build_loop(load_scenario(None, "{method: ts, trajectory: {name: SS}, slam: {motion_prior: commanded}, "
+                                          "outputs: {replay: false}}"))
+    Simulator(loop.diagram).AdvanceTo(1.0)
+    errors = loop.slam.estimator.prediction_errors
+    assert len(errors) >= 25 and len(loop.slam._commands) > 1
+    assert np.median(errors) < 0.005  # the commands' motion, 1 cm per frame, is predicted to a few mm

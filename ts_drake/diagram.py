@@ -108,7 +108,7 @@ def add_camera_consumer(builder, scenario, method, geometry, start_pose):
     sensors = add_cameras(builder, geometry.scene_graph, geometry.base_frame_id, config)
     if method.runs_slam:
         consumer = builder.AddSystem(SlamEstimatorSystem(config, scenario.slam, start_pose, scenario.random_seed,
-                                                         scenario.disturbances))
+                                                         scenario.disturbances, scenario.plant.time_step))
         consumer.set_name("slam_estimator")
     elif method.feature_source == "frame_tracker" and scenario.servo.features == "tracker":
         consumer = builder.AddSystem(FrameTrackerSystem(config, scenario.frame_tracker, start_pose,
@@ -236,6 +236,8 @@ def build_loop(scenario: Scenario, meshcat=None):
     loop = CONTROL_LOOPS[method.controller](builder, scenario, method, trajectory, source, plant, camera_consumer,
                                             slam)
     builder.Connect(loop.controller.command_output, plant.command_input)
+    if getattr(camera_consumer, "command_input", None) is not None:  # the SLAM's commanded motion prior
+        builder.Connect(loop.controller.command_output, camera_consumer.command_input)
 
     log_period = scenario.outputs.log_period
     pose_log = LogVectorOutput(plant.pose_output, builder, log_period)

@@ -27,7 +27,7 @@ from ts_drake.sensors.x_display import NO_DISPLAY, x_display_available
 from ts_drake.servo.controller import ServoConfig, servo_gain
 from ts_drake.servo.supervisor import ReplenishmentConfig
 from ts_drake.servo.weights import WEIGHTINGS
-from ts_drake.slam.system import SlamSystemConfig
+from ts_drake.slam.system import MOTION_PRIORS, SlamSystemConfig
 from ts_drake.trajectory.desired import TrajectoryConfig, make_trajectory, path_length
 from ts_drake.trajectory.templates import TEMPLATES
 from ts_drake.world.floor_plan import WorldError, floor_plan
@@ -355,6 +355,8 @@ def _check_camera(s):
         if used and uses_camera(s):
             _require(0 <= latency < period, f"{name} must be in [0, {period:.4f}) s, below the frame period of "
                      f"camera.rate_hz {c.rate_hz:g} Hz, got {show(latency)}: lower {name} or camera.rate_hz")
+    _require(s.slam.motion_prior in MOTION_PRIORS,
+             f"slam.motion_prior must be one of {', '.join(MOTION_PRIORS)}, got {show(s.slam.motion_prior)}")
 
 
 def _check_servo(s, trajectory):

@@ -49,3 +49,18 @@ def integrate_unicycle(pose, v, w, dt):
     th1 = th + w * dt
     r = v / w
     return np.array([x + r * (np.sin(th1) - np.sin(th)), y - r * (np.cos(th1) - np.cos(th)), th1])
+
+
+def motion_under_commands(history, t_from, t_to):
+    """The planar motion (x, y, theta) over [t_from, t_to] of a unicycle that follows the commands of
+    `history` exactly (rows of start time, v, w, oldest first, each held until the next starts; NaN rows
+    unused), in its frame at t_from."""
+    pose = np.zeros(3)
+    history = np.asarray(history, float)
+    starts = history[:, 0]
+    ends = np.append(starts[1:], np.inf)
+    for start, end, (_, v, w) in zip(starts, ends, history):
+        dt = min(end, t_to) - max(start, t_from)
+        if np.isfinite(start) and dt > 0:
+            pose = integrate_unicycle(pose, v, w, dt)
+    return pose

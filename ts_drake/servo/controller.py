@@ -9,7 +9,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ts_drake.feature_set import empty_features
-from ts_drake.se2 import integrate_unicycle
+from ts_drake.se2 import motion_under_commands
 from ts_drake.servo.generator import NO_DESIRED_FEATURES
 from ts_drake.servo.law import ServoLaw, trajectory_servoing_law
 from ts_drake.servo.metrics import servo_metrics
@@ -55,19 +55,6 @@ def servo_gain(config: ServoConfig, trajectory_name, length_m):
 
 
 COMMAND_HISTORY = 16  # commands kept for latency compensation: 0.5 s at 30 Hz, beyond any stall
-
-
-def applied_motion(history, t_from, t_to):
-    """The robot's planar motion (x, y, theta) over [t_from, t_to] under the commands of `history` (rows of
-    start time, v, w, oldest first; each holds until the next starts), in its frame at t_from."""
-    pose = np.zeros(3)
-    starts = history[:, 0]
-    ends = np.append(starts[1:], np.inf)
-    for start, end, (_, v, w) in zip(starts, ends, history):
-        dt = min(end, t_to) - max(start, t_from)
-        if np.isfinite(start) and dt > 0:
-            pose = integrate_unicycle(pose, v, w, dt)
-    return pose
 
 
 @dataclass(frozen=True)
@@ -152,7 +139,7 @@ class TrajectoryServoController(LeafSystem):
         if self._latency_compensation:
             history = context.get_discrete_state(self._history).get_value().reshape(-1, 3)
         start = time.perf_counter()
-        motion = applied_motion(history, tracked.time, t) if history is not None and tracked.frame >= 0 else None
+        motion = motion_under_commands(history, tracked.time, t) if history is not None and tracked.frame >= 0 else None
         command = trajectory_servoing_law(tracked, desired, self.desired_twist_input.Eval(context), self.law,
                                           previous_w, motion)
         seconds = time.perf_counter() - start

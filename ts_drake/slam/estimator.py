@@ -126,9 +126,12 @@ class StereoSlam:
         self.lost = False
         self.losses = 0  # transitions to lost
         self.outliers_rejected = 0  # observations refused: by tracking's chi-square test and by bundle adjustment
+        self.prediction_errors = []  # metres between the predicted and the tracked pose, per frame tracked from one
 
     # -- per frame ------------------------------------------------------------------------
-    def process(self, frame, time_s, left, right=None, depth=None):
+    def process(self, frame, time_s, left, right=None, depth=None, motion=None):
+        """Tracks one image. `motion`: the camera's motion T_prev_curr (4 x 4) since the last frame, when known
+        (from the commands); otherwise the constant-velocity model predicts it."""
         timings = {}
         t0 = time.perf_counter()
         left = gray_image(left, "left", self.rig)
@@ -145,7 +148,7 @@ class StereoSlam:
         if self.T_last is None:
             result = self._initialise(frame, time_s, features, timings)
         else:
-            result = self._track(frame, time_s, features, timings)
+            result = self._track(frame, time_s, features, timings, motion)
         timings["tracking"] = time.perf_counter() - t1 - timings.get("backend", 0.0)
         timings["total"] = time.perf_counter() - t0
         return result
@@ -170,14 +173,16 @@ class StereoSlam:
         self.last_tracked_ids = ids
         return self._result(frame, time_s, "initialised", T, ids, features.uv[fi], timings)
 
-    def _predict(self, time_s):
+    def _predict(self, time_s, motion=None):
+        if motion is not None:
+            return self.T_last @ motion
         dt = time_s - self.last_time
         return self.T_last @ gtsam.Pose3.Expmap(self.velocity * dt).matrix()
 
-    def _track(self, frame, time_s, features, timings):
+    def _track(self, frame, time_s, features, timings, motion=None):
         cfg = self.config
         points = self.map.points
-        T_guess = self._predict(time_s)
+        T_guess = self._predict(time_s, motion)
         tree = feature_tree(features)
         relocalised = False
         # As ORB-SLAM2's TrackWithMotionModel: the first pose comes from the points of the last
@@ -216,6 +221,8 @@ class StereoSlam:
             timings["backend"] = time.perf_counter() - tb
             T = self.map.keyframes[-1].T_MC  # refined by bundle adjustment
         status = "relocalised" if (relocalised or self.lost) else "ok"
+        if not self.lost:
+            self.prediction_errors.append(float(np.linalg.norm(T[:3, 3] - T_guess[:3, 3])))
         dt = time_s - self.last_time
         # After a loss T_last is only the extrapolation: a velocity from it would be the error of
         # that guess, and throw the next prediction as far off. Keep the velocity from before.

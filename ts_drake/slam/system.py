@@ -13,6 +13,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 
 from ts_drake.disturbances import DisturbanceConfig
 from ts_drake.feature_set import FeatureSet, Published
+from ts_drake.se2 import motion_under_commands
 from ts_drake.sensors.camera import CameraConfig, left_camera_pose, robot_pose_transform
 from ts_drake.sensors.faults import miscalibrated
 from ts_drake.sensors.image_source import ImageFeatureSource
@@ -27,6 +28,13 @@ class SlamSystemConfig:
     latency: float = 0.028
     # The estimator: front end, tracking, mapping and back end.
     estimator: SlamConfig = field(default_factory=SlamConfig)
+    # How tracking predicts a frame's pose: "constant_velocity" (the last velocity, as ORB-SLAM2) or
+    # "commanded" (the motion of the robot's commands since the last frame, through the camera mount:
+    # TS+'s coupling of the controller to the SLAM).
+    motion_prior: str = "constant_velocity"
+
+
+MOTION_PRIORS = ("constant_velocity", "commanded")
 
 
 class SlamFrameRecord(typing.NamedTuple):
@@ -47,6 +55,9 @@ def planar(X):
     return np.array([X.translation()[0], X.translation()[1], np.arctan2(R[1, 0], R[0, 0])])
 
 
+COMMANDS_KEPT = 64  # command changes kept: 2 s at 30 Hz, beyond any time the estimator goes without a frame
+
+
 class SlamEstimatorSystem(ImageFeatureSource):
     """The stereo (or RGB-D) SLAM as an image feature source: tracked map points and the pose estimate.
 
@@ -58,6 +69,7 @@ class SlamEstimatorSystem(ImageFeatureSource):
         - right_image (stereo)
         - depth_image (rgbd)
         - robot_twist (with motion blur)
+        - command (with the commanded motion prior)
         output_ports:
         - pose_estimate
         - features
@@ -68,8 +80,15 @@ class SlamEstimatorSystem(ImageFeatureSource):
     """
 
     def __init__(self, camera: CameraConfig, config: SlamSystemConfig, start_pose, seed,
-                 disturbances: DisturbanceConfig | None = None):
+                 disturbances: DisturbanceConfig | None = None, command_period_s=0.005):
         super().__init__(camera, config.latency, start_pose, seed, disturbances)
+        # With the commanded motion prior: the command the plant applies, read at the plant's period
+        # (it changes only there for the plant), kept as (start time, v, w) rows outside the context.
+        self.command_input = None
+        self._commands = []
+        if config.motion_prior == "commanded":
+            self.command_input = self.DeclareVectorInputPort("command", 2)
+            self.DeclarePeriodicPublishEvent(command_period_s, 0.0, self._record_command)
         rig = miscalibrated(stereo_rig(camera), disturbances or DisturbanceConfig(), seed)
         self.estimator = StereoSlam(rig, config.estimator, seed)
         self._X_RC = left_camera_pose(camera)
@@ -110,13 +129,29 @@ class SlamEstimatorSystem(ImageFeatureSource):
 
     def reset_source(self):
         self.estimator.reset()
+        self._commands.clear()
         self.frame_records.clear()
         self.estimates.clear()
         self.lost_images = 0
         self._X_WM = None
 
+    def _record_command(self, context):
+        v, w = self.command_input.Eval(context)
+        if not self._commands or (self._commands[-1][1], self._commands[-1][2]) != (v, w):
+            self._commands.append((context.get_time(), v, w))
+            del self._commands[:-COMMANDS_KEPT]
+
+    def _commanded_motion(self, time_s):
+        """T_prev_curr of the left camera from the estimator's last frame to `time_s` under the commands."""
+        last = self.estimator.last_time
+        if self.command_input is None or last is None or not self._commands:
+            return None
+        X_R = robot_pose_transform(motion_under_commands(self._commands, last, time_s))
+        return (self._X_RC.inverse() @ X_R @ self._X_RC).GetAsMatrix4()
+
     def process(self, frame, latest):
-        result = self.estimator.process(frame.index, frame.time, frame.left, frame.right, frame.depth)
+        result = self.estimator.process(frame.index, frame.time, frame.left, frame.right, frame.depth,
+                                        motion=self._commanded_motion(frame.time))
         self.lost_images += not result.tracking
         self.frame_records.append(SlamFrameRecord(result.time, result.timings, result.status))
         if self._X_WM is None and result.tracking:
@@ -168,6 +203,8 @@ def slam_metrics(system: SlamEstimatorSystem, log_times, true_poses, path_length
         "relocalisations": sum(r.status == "relocalised" for r in system.frame_records),
         "time_lost_s": time_lost(system.frame_records, float(log_times[-1])),
         "outliers_rejected": int(system.estimator.outliers_rejected),
+        # How far the motion prior's guess was from the tracked pose (frames tracked after a tracked one).
+        "slam_prediction_cm_median": 100.0 * float(np.median(system.estimator.prediction_errors or [0.0])),
         "slam_ms_median": 1e3 * float(np.median([t["total"] for t in timings])),
         "slam_s_total": float(np.sum([t["total"] for t in timings])),
         # Medians per stage; the back end runs on keyframes only, so also its mean per frame.
