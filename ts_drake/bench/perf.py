@@ -194,24 +194,34 @@ def growth(p: Profile, fraction=GROWTH_FRACTION):
     return out
 
 
-def law_ms(counts=(50, 100, 200, 300), repeats=2000):
+def law_ms(counts=(50, 100, 200, 300), repeats=2000, options=None):
     """{features: (median ms, p90 ms)} of the TS law (eq. 13) on real features.
 
     The features are exact projections of wall points seen along STT, with the desired set
     from the pose 0.2 s earlier, so ids, pixels and depths are those of a control step.
+    With TS+ `options` (ServoLaw fields), the desired set is a pool taken 2 s earlier seen from
+    that pose (so the depth weights have their sensitivities), and the law gets the previous w
+    and the motion applied since the image (smoothing and latency compensation).
     """
     from ts_drake import noise
     from ts_drake.features.ground_truth import visible_features, wall_points
     from ts_drake.scenario import load_scenario
+    from ts_drake.sensors.camera import left_camera_pose
+    from ts_drake.servo.generator import desired_feature_set, pool_from
     from ts_drake.servo.law import ServoLaw, trajectory_servoing_law
     from ts_drake.trajectory.desired import make_trajectory
 
     scenario = load_scenario(None, "{trajectory: {name: STT}}")
     g = make_trajectory(scenario.trajectory)
     points = wall_points(20000, seed=0)
-    law = ServoLaw.for_camera(scenario.camera, 7.0)
+    law = ServoLaw.for_camera(scenario.camera, 7.0, **(options or {}))
     tracked = visible_features(points, g.pose(5.0), scenario.camera)
     desired = visible_features(points, g.pose(4.8), scenario.camera)
+    extra = {}
+    if options:
+        pool = pool_from(visible_features(points, g.pose(2.8), scenario.camera), g.pose(2.8))
+        desired = desired_feature_set(pool, g, 4.8, left_camera_pose(scenario.camera), scenario.camera)
+        extra = {"previous_w": 0.1, "applied_motion": np.array([0.008, 0.0, 0.003])}
     out = {}
     for n in counts:
         keep = np.sort(noise.generator(n).choice(len(tracked), size=min(n, len(tracked)), replace=False))
@@ -219,8 +229,13 @@ def law_ms(counts=(50, 100, 200, 300), repeats=2000):
         seconds = []
         for _ in range(repeats):
             start = time.perf_counter()
-            command = trajectory_servoing_law(subset, desired, (0.3, 0.1), law)
+            command = trajectory_servoing_law(subset, desired, (0.3, 0.1), law, **extra)
             seconds.append(time.perf_counter() - start)
         ms = 1e3 * np.array(seconds)
         out[command.matched] = (float(np.median(ms)), float(np.percentile(ms, 90)))
     return out
+
+
+# TS+'s law with every option on, one row per weighting (bench-perf's "TS+ law" table).
+TS_PLUS_LAWS = {weighting: {"linear_velocity": True, "weighting": weighting, "smoothing_s": 0.05}
+                for weighting in ("depth", "huber", "tukey")}

@@ -14,7 +14,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ts_drake.bench.perf import STAGES, growth, law_ms, measure, profilable_scenario, stage_medians_ms
+from ts_drake.bench.perf import (
+    STAGES,
+    TS_PLUS_LAWS,
+    growth,
+    law_ms,
+    measure,
+    profilable_scenario,
+    stage_medians_ms,
+)
 from ts_drake.bench.provenance import provenance
 from ts_drake.bench.store import BenchError, read_csv, write_atomic
 
@@ -99,6 +107,8 @@ def bench_perf(args, command_line):
     protocol = protocol_time(args.bench_dir) if args.bench_dir else None
     print("bench-perf: TS law timing", file=sys.stderr)
     law = law_ms(repeats=args.law_repeats)
+    # Every option on (latency compensation and the previous w are passed), at 200 features.
+    ts_plus_law = {w: law_ms((200,), args.law_repeats, options) for w, options in TS_PLUS_LAWS.items()}
     print(f"bench-perf: main job {args.main}", file=sys.stderr)
     main = measure(args.main, args.scenario_text, Path(args.main).stem)
     long = None
@@ -125,9 +135,16 @@ def bench_perf(args, command_line):
               f"- the diagram beyond render + SLAM: {100 * overhead:+.1f} % of their time per frame "
               f"(target <= 10 %; over the whole run: wall time minus render and SLAM, the TS law included)",
               "", "## TS law per step", "", "| features | median ms | p90 ms |", "|---|---|---|",
-              *[f"| {n} | {a:.3f} | {b:.3f} |" for n, (a, b) in law.items()], "", "(target: <= 0.2 ms at 200)", ""]
+              *[f"| {n} | {a:.3f} | {b:.3f} |" for n, (a, b) in law.items()], "", "(target: <= 0.2 ms at 200)", "",
+              "## TS+ law per step, every option on", "",
+              "linear velocity, smoothing 0.05 s, latency compensation and the weighting of the row (docs/ts_plus.md)",
+              "", "| weighting | features | median ms | p90 ms |", "|---|---|---|---|",
+              *[f"| {w} | {n} | {a:.3f} | {b:.3f} |" for w, rows in ts_plus_law.items() for n, (a, b) in rows.items()],
+              "", "(target: <= 0.2 ms at 200)", ""]
     result = {"header": header, "stages_ms": stages, "real_time_factor": rtf, "overhead": overhead,
-              "law_ms": {str(k): v for k, v in law.items()}, "main_metrics": m}
+              "law_ms": {str(k): v for k, v in law.items()},
+              "ts_plus_law_ms": {w: {str(k): v for k, v in rows.items()} for w, rows in ts_plus_law.items()},
+              "main_metrics": m}
     if long is not None:
         g = growth(long)
         lm = long.metrics

@@ -43,7 +43,9 @@ def robot_to_camera_twist(X_RC):
     return M
 
 
-def feature_columns(u, v, Z, K, X_RC):
-    """Per-feature columns L1 = ds/dv and L2 = ds/dw, stacked as (u1, v1, u2, v2, ...): two (2N,) arrays."""
-    J = pixel_interaction_matrix(u, v, Z, K) @ robot_to_camera_twist(X_RC)  # (N, 2, 2)
+def feature_columns(u, v, Z, K, X_RC, twist_map=None):
+    """Per-feature columns L1 = ds/dv and L2 = ds/dw, stacked as (u1, v1, u2, v2, ...): two (2N,) arrays.
+    twist_map: robot_to_camera_twist(X_RC), when the caller keeps it."""
+    M = robot_to_camera_twist(X_RC) if twist_map is None else twist_map
+    J = pixel_interaction_matrix(u, v, Z, K) @ M  # (N, 2, 2)
     return J[:, :, 0].reshape(-1), J[:, :, 1].reshape(-1)

@@ -24,13 +24,14 @@ that least squares, and each is off by default:
   the applied commands made since its image (the controller integrates it).
 """
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 from pydrake.math import RigidTransform
 
 from ts_drake.sensors.camera import CameraConfig, intrinsic_matrix, left_camera_pose, robot_pose_transform
-from ts_drake.servo.jacobian import feature_columns
+from ts_drake.servo.jacobian import feature_columns, robot_to_camera_twist
 from ts_drake.servo.matching import Matched, match
 from ts_drake.servo.weights import (
     IRLS_ITERATIONS,
@@ -58,6 +59,11 @@ class ServoLaw:
     baseline: float = 0.07  # stereo baseline B [m], for the depth weights
     pixel_sigma: float = 1.0  # std of a tracked pixel [px]
     disparity_sigma: float = 0.15  # std of a stereo disparity [px]
+
+    @functools.cached_property
+    def twist_map(self):
+        """robot_to_camera_twist(X_RC), computed once: the mount does not move."""
+        return robot_to_camera_twist(self.X_RC)
 
     @staticmethod
     def for_camera(camera: CameraConfig, gain, feedforward=True, min_features=2, **options):
@@ -93,10 +99,10 @@ def trajectory_servoing_law(tracked, desired, desired_twist, law: ServoLaw, prev
     uv_d, depth_d = np.asarray(desired.uv)[matched.desired], np.asarray(desired.depth)[matched.desired]
     if applied_motion is not None:
         uv, depth = predict_features(uv, depth, applied_motion, law.K, law.X_RC)
-    L1, L2 = feature_columns(uv[:, 0], uv[:, 1], depth, law.K, law.X_RC)
+    L1, L2 = feature_columns(uv[:, 0], uv[:, 1], depth, law.K, law.X_RC, law.twist_map)
     error = (uv - uv_d).reshape(-1)
     if law.feedforward:
-        L1_d, L2_d = feature_columns(uv_d[:, 0], uv_d[:, 1], depth_d, law.K, law.X_RC)
+        L1_d, L2_d = feature_columns(uv_d[:, 0], uv_d[:, 1], depth_d, law.K, law.X_RC, law.twist_map)
 
         def rhs(v):  # b for a given v
             return L1_d * v_d - L1 * v + L2_d * w_d - law.gain * error
@@ -112,33 +118,39 @@ def trajectory_servoing_law(tracked, desired, desired_twist, law: ServoLaw, prev
     smoothing = law.smoothing_s > 0 and previous_w is not None
     prior = (law.smoothing_s / law.period_s, previous_w) if smoothing else None
 
-    def solve(row_weights):
+    def solve(row_weights, prior=None):
         # v from the joint least squares (bounded), then w for that v: the smoothing acts on w alone
         # (a penalty inside the joint problem would shift the heading correction onto v).
         v = v_d
         if law.linear_velocity:
-            x = _weighted_least_squares(np.column_stack([L1, L2]), target, row_weights)
+            x = _weighted_least_squares((L1, L2), target, row_weights)
             if x is not None:
                 v = float(np.clip(x[0], 0.0, law.max_linear_velocity))
                 if prior is None and v == x[0]:
                     return x
-        x = _weighted_least_squares(L2[:, None], rhs(v), row_weights, prior)
+        x = _weighted_least_squares((L2,), rhs(v), row_weights, prior)
         return None if x is None else np.array([v, x[0]])
 
-    x = solve(weights)
-    if x is None:
-        return ServoCommand(v_d, w_d, True, matched)
     downweighted = 0
     if law.weighting in ("huber", "tukey"):
+        # IRLS on the unpenalised fit; the smoothing enters the last solve only.
+        x = solve(weights)
+        if x is None:
+            return ServoCommand(v_d, w_d, True, matched)
         floor = law.gain * law.pixel_sigma  # the residual of a 1 px error
         for _ in range(IRLS_ITERATIONS):
             residual = L1 * x[0] + L2 * x[1] - target
-            weights = per_feature(m_estimator_weights(residual, robust_scale(residual, floor), law.weighting))
+            new = per_feature(m_estimator_weights(residual, robust_scale(residual, floor), law.weighting))
+            settled = np.max(np.abs(new - weights)) < 1e-3
+            weights = new
             solved = solve(weights)
-            if solved is None:
+            if solved is None or settled:
                 break
             x = solved
         downweighted = int(np.sum(weights[::2] < 0.5))
+    x = solve(weights, prior)
+    if x is None:
+        return ServoCommand(v_d, w_d, True, matched)
     return ServoCommand(float(x[0]), float(x[1]), False, matched, downweighted)
 
 
@@ -153,20 +165,28 @@ def predict_features(uv, depth, applied_motion, K, X_RC):
     return np.column_stack([fx * p_now[:, 0] / z + cx, fy * p_now[:, 1] / z + cy]), z
 
 
-def _weighted_least_squares(A, b, row_weights, prior=None):
-    """argmin sum(W (A x - b)^2) (+ mu (x_w - w_prev)^2 for prior = (tau / dt, w_prev), with mu = tau / dt
-    times the data term's curvature in w, the last column); None when singular."""
-    if A.shape[1] == 1 and prior is None and np.all(row_weights == 1.0):
-        a = A[:, 0]  # the paper's pinv(L2) b, computed as it always was
-        norm = a @ a
-        return None if not np.isfinite(norm) or norm < 1e-12 else np.array([a @ b / norm])
-    Aw = A * row_weights[:, None]
-    H, g = Aw.T @ A, Aw.T @ b
+def _weighted_least_squares(columns, b, row_weights, prior=None):
+    """argmin sum(W (A x - b)^2) for A's `columns` (one or two), (+ mu (x_w - w_prev)^2 for prior =
+    (tau / dt, w_prev), with mu = tau / dt times the data term's curvature in w, the last column);
+    None when singular. Closed forms: np.linalg costs more than these problems."""
+    if len(columns) == 1:
+        a = columns[0]
+        if prior is None and np.all(row_weights == 1.0):
+            norm = a @ a  # the paper's pinv(L2) b, computed as it always was
+            return None if not np.isfinite(norm) or norm < 1e-12 else np.array([a @ b / norm])
+        aw = a * row_weights
+        h, g = aw @ a, aw @ b
+        if prior is not None:
+            mu = prior[0] * h
+            h, g = h + mu, g + mu * prior[1]
+        return None if not np.isfinite(h) or h < 1e-12 else np.array([g / h])
+    a1, a2 = columns
+    a1w, a2w = a1 * row_weights, a2 * row_weights
+    h00, h01, h11, g0, g1 = a1w @ a1, a1w @ a2, a2w @ a2, a1w @ b, a2w @ b
     if prior is not None:
-        ratio, w_prev = prior
-        mu = ratio * H[-1, -1]
-        H[-1, -1] += mu
-        g[-1] += mu * w_prev
-    if not np.all(np.isfinite(H)) or np.trace(H) < 1e-12 or np.linalg.cond(H) > 1e12:
+        mu = prior[0] * h11
+        h11, g1 = h11 + mu, g1 + mu * prior[1]
+    det = h00 * h11 - h01 * h01
+    if not np.isfinite(det) or abs(det) < 1e-12 * max(h00 * h11, 1e-300):
         return None
-    return np.linalg.solve(H, g)
+    return np.array([h11 * g0 - h01 * g1, h00 * g1 - h01 * g0]) / det

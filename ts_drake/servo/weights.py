@@ -31,9 +31,19 @@ def depth_row_weights(sensitivity, pool_depth, fx, baseline, disparity_sigma, pi
     return (1.0 / np.sqrt(pixel_sigma**2 + np.square(spread))).reshape(-1)
 
 
+def _median(x):
+    """np.median of a 1-D array, by one partition (np.median's checks cost more than the work here)."""
+    n = len(x)
+    k = n // 2
+    if n % 2:
+        return np.partition(x, k)[k]
+    part = np.partition(x, (k - 1, k))
+    return 0.5 * (part[k - 1] + part[k])
+
+
 def robust_scale(residuals, floor):
     """MAD scale of residuals, at least `floor` (a perfect fit must not make every feature an outlier)."""
-    mad = np.median(np.abs(residuals - np.median(residuals)))
+    mad = _median(np.abs(residuals - _median(residuals)))
     return max(MAD_TO_SIGMA * mad, floor)
 
 
