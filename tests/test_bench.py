@@ -369,7 +369,7 @@ def test_the_robustness_report_gives_ratios_to_the_undisturbed_seeds(tmp_path):
     from ts_drake.bench.disturbance_suite import ratio, robustness_chart, robustness_md
 
     def row(method, seed, condition, ale, failed=False):
-        return {"trajectory": "STT", "method": method, "seed": float(seed), "disturbance": condition,
+        return {"trajectory": "STT", "method": method, "seed": float(seed), "condition": condition,
                 "status": "done", "failed": failed, "failure_reason": "lost" if failed else "", "ale_cm": ale,
                 "te_cm": 2 * ale, "time_lost_s": 0.5, "relocalisations": 1.0}
 
@@ -382,4 +382,43 @@ def test_the_robustness_report_gives_ratios_to_the_undisturbed_seeds(tmp_path):
     text = robustness_md(rows, ["command: test"])
     assert "| walkers | 4.00 |" in text and "| walkers | 1/3 |" in text and "seed 1.0 `walkers`: lost" in text
     (chart,) = robustness_chart(rows, tmp_path, ["command: test"])
+    assert chart.stat().st_size > 10_000
+
+
+def test_the_ablation_runs_each_option_alone_on_development_seeds_only():
+    from ts_drake.bench.ablation_suite import DEV_SEED, REFERENCE, VARIANTS, suite_trials
+    from ts_drake.bench.trials import trial_scenario
+
+    trials = suite_trials(None, 5)
+    assert len(trials) == 5 * 9 * len(VARIANTS) and len({t.key for t in trials}) == len(trials)
+    assert {t.seed for t in trials} == set(range(DEV_SEED, DEV_SEED + 5)) and min(t.seed for t in trials) >= 100
+    assert {t.method for t in trials} == {"ts"} and {t.condition for t in trials} == set(VARIANTS)
+    by_variant = {t.condition: trial_scenario(t) for t in trials if t.trajectory == "STT" and t.seed == DEV_SEED}
+    paper = by_variant[REFERENCE]
+    assert not paper.servo.linear_velocity and paper.servo.weighting == "none" and paper.slam.motion_prior == \
+        "constant_velocity"
+    assert by_variant["linear_velocity"].servo.linear_velocity
+    assert by_variant["weighting_tukey"].servo.weighting == "tukey"
+    assert by_variant["frame_drops_commanded"].slam.motion_prior == "commanded"
+    assert by_variant["frame_drops_commanded"].disturbances.frame_drop_prob == 0.1
+
+
+def test_the_ablation_report_gives_ratios_to_ts_on_the_same_seeds(tmp_path):
+    from ts_drake.bench.ablation_suite import ablation_chart, ablation_md
+
+    def row(template, seed, condition, ale, failed=False):
+        return {"trajectory": template, "method": "ts", "seed": float(seed), "condition": condition, "status": "done",
+                "failed": failed, "failure_reason": "lost" if failed else "", "ale_cm": ale, "te_cm": 2 * ale,
+                "acs": 0.2}
+
+    rows = [row("STT", 100, "ts", 1.0), row("STT", 101, "ts", 3.0), row("LRU", 100, "ts", 2.0),
+            row("STT", 100, "linear_velocity", 0.5), row("STT", 101, "linear_velocity", 1.5),
+            row("LRU", 100, "linear_velocity", 3.0, failed=True),
+            row("STT", 100, "frame_drops", 2.0), row("STT", 100, "frame_drops_commanded", 1.0)]
+    text = ablation_md(rows, ["command: test"])
+    # Short suite: (0.5 + 1.5) / (1 + 3); long: LRU failed, no pair. The commanded prior is compared with
+    # the same drops under the constant-velocity one.
+    assert "| linear_velocity | 0.50 | — | 0.50 | — |" in text and "| frame_drops | 2.00 |" in text
+    assert "| frame_drops_commanded | 0.50 |" in text and "`linear_velocity`: lost" in text
+    (chart,) = ablation_chart(rows, tmp_path, ["command: test"])
     assert chart.stat().st_size > 10_000

@@ -2,8 +2,8 @@
 
     ts-drake run [SCENARIO_FILE] [--scenario-text YAML] [--seed N] [--out DIR]
     ts-drake diagram [SCENARIO_FILE] [--scenario-text YAML] --out FILE.svg
-    ts-drake bench [--suite short|long|all|disturbances] [--methods ...] [--trials N] [--jobs N] [--executor local|ray]
-                   [--ray-address ADDR] [--scenario-text YAML] [--out DIR] [--resume]
+    ts-drake bench [--suite short|long|all|disturbances|ablation] [--methods ...] [--trials N] [--jobs N]
+                   [--executor local|ray] [--ray-address ADDR] [--scenario-text YAML] [--out DIR] [--resume]
     ts-drake bench-perf [--main SCENARIO] [--long SCENARIO] [--bench-dir DIR ...] [--out DIR]
 """
 
@@ -153,16 +153,19 @@ def _parser():
     diagram.add_argument("--out", required=True, help="output file (.svg, .png or .pdf)")
     diagram.set_defaults(func=cmd_diagram)
 
+    from ts_drake.bench.ablation_suite import SUITE as ABLATION
     from ts_drake.bench.disturbance_suite import SUITE as DISTURBANCES
     from ts_drake.bench.protocol import SUITES
 
     bench = sub.add_parser("bench", formatter_class=formatter,
                            help="run the paper's protocol as independent trials and write its report")
-    bench.add_argument("--suite", choices=(*SUITES, DISTURBANCES), default="short",
+    bench.add_argument("--suite", choices=(*SUITES, DISTURBANCES, ABLATION), default="short",
                        help="templates to run; 'disturbances': STT and LRU undisturbed, under each disturbance "
-                            "and under the mild ones together (docs/disturbances.md)")
+                            "and under the mild ones together (docs/disturbances.md); 'ablation': ts with each "
+                            "TS+ option alone, all nine templates, on development seeds 100 + k (docs/ts_plus.md)")
     bench.add_argument("--methods", nargs="+", help="methods (default: the paper's for each suite: short po slam "
-                                                   "ts vs_plus, long po slam ts ts_po; disturbances slam ts ts_po)")
+                                                   "ts vs_plus, long po slam ts ts_po; disturbances slam ts ts_po; "
+                                                   "ablation ts)")
     bench.add_argument("--templates", nargs="+", help="only these templates of the suite")
     bench.add_argument("--trials", type=int, default=5, help="trials per template and method; trial k uses seed k")
     bench.add_argument("--first-trial", type=int, default=0, help="run trials first..N-1 only (to split a protocol)")

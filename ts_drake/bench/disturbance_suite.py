@@ -99,25 +99,28 @@ def suite_trials(methods=None, trials=3, first_trial=0, templates=None, scenario
 # -- the report -------------------------------------------------------------------------------------------
 
 
-def ratio(rows, method, template, condition, key):
-    """mean(key, disturbed) / mean(key, undisturbed) over the seeds where both completed; nan without any."""
-    def by_seed(c):
-        return {r["seed"]: r[key] for r in completed(rows) if r["method"] == method
-                and r["trajectory"] == template and r.get("disturbance") == c and r.get(key) is not None}
+def ratio(rows, method, template, condition, key, reference=UNDISTURBED):
+    """mean(key, condition) / mean(key, reference) over the (template, seed) pairs where both completed; nan
+    without any. `template`: one name or a list of them."""
+    templates = [template] if isinstance(template, str) else list(template)
 
-    disturbed, base = by_seed(condition), by_seed(UNDISTURBED)
-    seeds = sorted(set(disturbed) & set(base))
-    if not seeds:
+    def by_run(c):
+        return {(r["trajectory"], r["seed"]): r[key] for r in completed(rows) if r["method"] == method
+                and r["trajectory"] in templates and r.get("condition") == c and r.get(key) is not None}
+
+    disturbed, base = by_run(condition), by_run(reference)
+    runs = sorted(set(disturbed) & set(base))
+    if not runs:
         return np.nan
-    return float(np.mean([disturbed[s] for s in seeds]) / np.mean([base[s] for s in seeds]))
+    return float(np.mean([disturbed[k] for k in runs]) / np.mean([base[k] for k in runs]))
 
 
 def _cells(rows):
     """(condition order, [(method, template)] columns) present in the rows."""
     conditions_ = []
     for r in rows:
-        if r.get("disturbance") and r["disturbance"] not in conditions_:
-            conditions_.append(r["disturbance"])
+        if r.get("condition") and r["condition"] not in conditions_:
+            conditions_.append(r["condition"])
     order = [UNDISTURBED, *ORDER, COMBINED]
     conditions_.sort(key=lambda c: order.index(c) if c in order else len(order))
     columns = [(m, t) for t in TEMPLATES for m in METHODS
@@ -137,7 +140,7 @@ def robustness_md(rows, header):
         return lines + [""]
 
     def mine(m, t, c):
-        return [r for r in rows if r["method"] == m and r["trajectory"] == t and r.get("disturbance") == c]
+        return [r for r in rows if r["method"] == m and r["trajectory"] == t and r.get("condition") == c]
 
     def fmt(x):
         return "—" if not np.isfinite(x) else f"{x:.2f}"
@@ -162,8 +165,8 @@ def robustness_md(rows, header):
     out += table("Failed trials", failures)
     out += table("Time lost [s] (mean)", lambda m, t, c: mean_of(m, t, c, "time_lost_s"))
     out += table("Relocalisations (mean)", lambda m, t, c: mean_of(m, t, c, "relocalisations"))
-    reasons = [f"- {r['trajectory']} {r['method']} seed {r['seed']} `{r['disturbance']}`: {r['failure_reason']}"
-               for r in rows if r["failed"] and r.get("disturbance")]
+    reasons = [f"- {r['trajectory']} {r['method']} seed {r['seed']} `{r['condition']}`: {r['failure_reason']}"
+               for r in rows if r["failed"] and r.get("condition")]
     if reasons:
         out += ["## Why the failed trials failed", "", *reasons, ""]
     return "\n".join(out)
@@ -186,7 +189,7 @@ def robustness_chart(rows, folder, header):
     image = ax.imshow(shown, cmap="RdYlGn_r", norm=LogNorm(vmin=0.5, vmax=8.0), aspect="auto")
     for i, c in enumerate(conditions_):
         for j, (m, t) in enumerate(columns):
-            trials = [r for r in rows if r["method"] == m and r["trajectory"] == t and r.get("disturbance") == c]
+            trials = [r for r in rows if r["method"] == m and r["trajectory"] == t and r.get("condition") == c]
             failed = sum(bool(r["failed"]) or r["status"] != "done" for r in trials)
             text = "—" if not np.isfinite(values_[i, j]) else f"{values_[i, j]:.2f}"
             if failed:

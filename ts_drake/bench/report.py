@@ -150,7 +150,13 @@ def write_report(store, command_line):
     """Writes summary.md, stats.md and the plots from DIR/results.csv; returns the files written."""
     rows = read_csv(store.dir / "results.csv")
     header = provenance(command_line)
-    if any(r.get("disturbance") for r in rows):  # --suite disturbances: ratios to the undisturbed runs
+    from ts_drake.bench import ablation_suite
+
+    if any(r.get("condition") in ablation_suite.VARIANTS for r in rows):  # --suite ablation: ratios to ts
+        files = [store.dir / "ablation.md"]
+        write_atomic(files[0], ablation_suite.ablation_md(rows, header))
+        return files + ablation_suite.ablation_chart(rows, store.dir, header)
+    if any(r.get("condition") for r in rows):  # --suite disturbances: ratios to the undisturbed runs
         from ts_drake.bench.disturbance_suite import robustness_chart, robustness_md
 
         files = [store.dir / "robustness.md"]

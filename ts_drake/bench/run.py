@@ -8,7 +8,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from ts_drake.bench import disturbance_suite
+from ts_drake.bench import ablation_suite, disturbance_suite
 from ts_drake.bench.executors import check_ray_address, run_local, run_ray
 from ts_drake.bench.protocol import protocol_trials
 from ts_drake.bench.store import DONE, BenchError, ResultStore
@@ -52,16 +52,19 @@ def _check(args):
 
 
 def suite_templates(suite):
-    """The templates of a --suite: the paper's suites', or the disturbance suite's."""
+    """The templates of a --suite: the paper's suites', the disturbance suite's or the ablation's (all nine)."""
     from ts_drake.bench.protocol import templates_of
 
-    return list(disturbance_suite.TEMPLATES) if suite == disturbance_suite.SUITE else templates_of(suite)
+    if suite == disturbance_suite.SUITE:
+        return list(disturbance_suite.TEMPLATES)
+    return ablation_suite.templates() if suite == ablation_suite.SUITE else templates_of(suite)
 
 
 def suite_trials(args):
     """The trials of the --suite the arguments ask for."""
-    make = disturbance_suite.suite_trials if args.suite == disturbance_suite.SUITE else (
-        lambda *a: protocol_trials(args.suite, *a))
+    makers = {disturbance_suite.SUITE: disturbance_suite.suite_trials,
+              ablation_suite.SUITE: ablation_suite.suite_trials}
+    make = makers.get(args.suite, lambda *a: protocol_trials(args.suite, *a))
     return make(args.methods, args.trials, args.first_trial, args.templates, args.scenario_text)
 
 

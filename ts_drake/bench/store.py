@@ -125,7 +125,7 @@ class ResultStore:
         # The labels are those of the run's own metrics (what actually ran), the trial's when it has none
         # (a crash); trial k is meant to run with seed k.
         labels = {"trajectory": trial.trajectory, "method": trial.method, "seed": trial.seed,
-                  **({"disturbance": trial.condition} if trial.condition else {})}
+                  **({"condition": trial.condition} if trial.condition else {})}
         record = {"trial": asdict(trial), "status": status,
                   "row": {**labels, **row, "trial": trial.seed, "status": status}}
         if worker is not None:

@@ -1,0 +1,154 @@
+"""`ts-drake bench --suite ablation`: TS+'s options, each alone, against the paper's TS, on development seeds.
+
+Every variant is `ts` with one option layered on (VARIANTS), on all nine templates. Trial k uses seed
+DEV_SEED + k, so `--trials 5` runs seeds 100-104: the options and the combination of `ts_plus` are chosen on
+these seeds, never on the protocol's 0-4. It writes ablation.md (ALE, TE and ACS as ratios to `ts` on the
+same seeds, per template and per suite) and ablation.png (a heat map of the ALE ratios).
+"""
+
+import json
+
+import numpy as np
+
+from ts_drake.bench.disturbance_suite import ratio
+from ts_drake.bench.rows import completed
+
+SUITE = "ablation"  # its name for --suite
+DEV_SEED = 100  # trial k runs seed DEV_SEED + k
+REFERENCE = "ts"  # the paper's law: the reference of every ratio
+METHODS = ("ts",)
+# name: scenario overrides. The smoothing's two time constants bracket the wheel response (0.1 s).
+VARIANTS = {
+    REFERENCE: {},
+    "linear_velocity": {"servo": {"linear_velocity": True}},
+    "weighting_depth": {"servo": {"weighting": "depth"}},
+    "weighting_huber": {"servo": {"weighting": "huber"}},
+    "weighting_tukey": {"servo": {"weighting": "tukey"}},
+    "smoothing_0.05": {"servo": {"smoothing_s": 0.05}},
+    "smoothing_0.15": {"servo": {"smoothing_s": 0.15}},
+    "latency_compensation": {"servo": {"latency_compensation": True}},
+    "motion_prior_commanded": {"slam": {"motion_prior": "commanded"}},
+    # The commanded prior's case: frames dropped (as the disturbance suite's 10 %), with either prior.
+    "frame_drops": {"disturbances": {"frame_drop_prob": 0.1}},
+    "frame_drops_commanded": {"disturbances": {"frame_drop_prob": 0.1}, "slam": {"motion_prior": "commanded"}},
+}
+# Each variant's ratios are to this one (the frame-drop pair compares the priors under drops).
+REFERENCE_OF = {"frame_drops_commanded": "frame_drops"}
+
+
+def templates():
+    from ts_drake.bench.protocol import templates_of
+
+    return list(templates_of("all"))
+
+
+def suite_trials(methods=None, trials=5, first_trial=0, templates_=None, scenario_text=""):
+    """The suite's trials (ts_drake.bench.trials.Trial), trial index outermost."""
+    from ts_drake.bench.trials import Trial
+
+    out = []
+    names = [n for n in templates() if not templates_ or n in templates_]
+    for k in range(first_trial, trials):
+        for name in names:
+            for variant, overrides in VARIANTS.items():
+                layers = tuple(t for t in (scenario_text, json.dumps(overrides) if overrides else "") if t)
+                for method in methods or METHODS:
+                    out.append(Trial(method, name, DEV_SEED + k,
+                                     layers if len(layers) > 1 else (layers[0] if layers else ""), variant))
+    return out
+
+
+# -- the report -------------------------------------------------------------------------------------------
+
+
+def _present(rows):
+    variants = [v for v in VARIANTS if any(r.get("condition") == v for r in rows)]
+    variants += sorted({r["condition"] for r in rows if r.get("condition")} - set(variants))
+    names = [n for n in templates() if any(r["trajectory"] == n for r in rows)]
+    return variants, names
+
+
+def _suites(names):
+    from ts_drake.bench.protocol import templates_of
+
+    return [(suite, [n for n in templates_of(suite) if n in names]) for suite in ("short", "long")]
+
+
+def ablation_md(rows, header):
+    variants, names = _present(rows)
+    suites = [(s, t) for s, t in _suites(names) if t]
+    methods = sorted({r["method"] for r in rows})
+
+    def fmt(x):
+        return "—" if not np.isfinite(x) else f"{x:.2f}"
+
+    out = [*(f"<!-- {h} -->" for h in header), "# TS+ ablation on the development seeds", "",
+           f"Each option alone, layered on `{REFERENCE}` (the paper's law). Ratios are the mean over the (template, "
+           f"seed) runs where both completed, of the variant, to the mean of `{REFERENCE}` on the same runs "
+           f"(`frame_drops_commanded` is compared with `frame_drops`). Seeds: {DEV_SEED} and up.", ""]
+    for method in methods:
+        for key, title in (("ale_cm", "ALE"), ("te_cm", "TE"), ("acs", "ACS")):
+            head = ["variant", *[f"{s} suite" for s, _ in suites], *names]
+            out += [f"## {title} ratio ({method})", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+            for v in variants:
+                ref = REFERENCE_OF.get(v, REFERENCE)
+                cells = [fmt(ratio(rows, method, t, v, key, ref)) for _, t in suites]
+                cells += [fmt(ratio(rows, method, n, v, key, ref)) for n in names]
+                out.append("| " + " | ".join([v, *cells]) + " |")
+            out.append("")
+        out += [f"## Means of the completed runs ({method})", "",
+                "| variant | " + " | ".join(f"{s} ALE cm | {s} TE cm | {s} ACS" for s, _ in suites)
+                + " | failed | features downweighted | SLAM prediction cm |",
+                "|" + "---|" * (2 + 3 * len(suites) + 2)]
+        for v in variants:
+            mine = [r for r in rows if r["method"] == method and r.get("condition") == v]
+            cells = []
+            for _, t in suites:
+                done = [r for r in completed(mine) if r["trajectory"] in t]
+                for key in ("ale_cm", "te_cm", "acs"):
+                    values = [r[key] for r in done if r.get(key) is not None]
+                    cells.append(fmt(float(np.mean(values))) if values else "—")
+            failed = sum(bool(r["failed"]) or r["status"] != "done" for r in mine)
+            extra = []
+            for key in ("features_downweighted", "slam_prediction_cm_median"):
+                values = [r[key] for r in completed(mine) if r.get(key) is not None]
+                extra.append(fmt(float(np.mean(values))) if values else "—")
+            out.append("| " + " | ".join([v, *cells, f"{failed}/{len(mine)}", *extra]) + " |")
+        out.append("")
+    reasons = [f"- {r['trajectory']} {r['method']} seed {r['seed']} `{r['condition']}`: {r['failure_reason']}"
+               for r in rows if r["failed"] and r.get("condition")]
+    if reasons:
+        out += ["## Why the failed trials failed", "", *reasons, ""]
+    return "\n".join(out)
+
+
+def ablation_chart(rows, folder, header):
+    """ablation.png: the ALE ratio of each variant to `ts` per template (log colour scale)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import LogNorm
+
+    from ts_drake.bench.plots import footer
+
+    variants, names = _present(rows)
+    method = METHODS[0] if any(r["method"] == METHODS[0] for r in rows) else rows[0]["method"]
+    values = np.array([[ratio(rows, method, n, v, "ale_cm", REFERENCE_OF.get(v, REFERENCE)) for n in names]
+                       for v in variants])
+    fig, ax = plt.subplots(figsize=(1.0 * len(names) + 3.5, 0.45 * len(variants) + 1.8))
+    image = ax.imshow(values, cmap="RdYlGn_r", norm=LogNorm(vmin=0.5, vmax=2.0), aspect="auto")
+    for i in range(len(variants)):
+        for j in range(len(names)):
+            ax.text(j, i, "—" if not np.isfinite(values[i, j]) else f"{values[i, j]:.2f}", ha="center", va="center",
+                    fontsize=7)
+    ax.set_xticks(range(len(names)), names, fontsize=8)
+    ax.set_yticks(range(len(variants)), variants, fontsize=8)
+    ax.set_title(f"ALE of each option / {REFERENCE} ({method}, development seeds)")
+    fig.colorbar(image, ax=ax, label="ALE ratio")
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    footer(fig, header)
+    path = folder / "ablation.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return [path]
