@@ -386,11 +386,12 @@ def test_the_robustness_report_gives_ratios_to_the_undisturbed_seeds(tmp_path):
 
 
 def test_the_ablation_runs_each_option_alone_on_development_seeds_only():
-    from ts_drake.bench.ablation_suite import DEV_SEED, REFERENCE, VARIANTS, suite_trials
+    from ts_drake.bench.ablation_suite import DEV_SEED, ONLY_ON, REFERENCE, VARIANTS, suite_trials
     from ts_drake.bench.trials import trial_scenario
 
     trials = suite_trials(None, 5)
-    assert len(trials) == 5 * 9 * len(VARIANTS) and len({t.key for t in trials}) == len(trials)
+    assert len(trials) == 5 * (9 * (len(VARIANTS) - len(ONLY_ON)) + 2 * len(ONLY_ON))
+    assert len({t.key for t in trials}) == len(trials)
     assert {t.seed for t in trials} == set(range(DEV_SEED, DEV_SEED + 5)) and min(t.seed for t in trials) >= 100
     assert {t.method for t in trials} == {"ts"} and {t.condition for t in trials} == set(VARIANTS)
     by_variant = {t.condition: trial_scenario(t) for t in trials if t.trajectory == "STT" and t.seed == DEV_SEED}

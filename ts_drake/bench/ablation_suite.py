@@ -17,15 +17,15 @@ SUITE = "ablation"  # its name for --suite
 DEV_SEED = 100  # trial k runs seed DEV_SEED + k
 REFERENCE = "ts"  # the paper's law: the reference of every ratio
 METHODS = ("ts",)
-# name: scenario overrides. The smoothing's two time constants bracket the wheel response (0.1 s).
+# name: scenario overrides. The smoothing's time constant is the wheels' response time (0.1 s), set
+# before any run.
 VARIANTS = {
     REFERENCE: {},
     "linear_velocity": {"servo": {"linear_velocity": True}},
     "weighting_depth": {"servo": {"weighting": "depth"}},
     "weighting_huber": {"servo": {"weighting": "huber"}},
     "weighting_tukey": {"servo": {"weighting": "tukey"}},
-    "smoothing_0.05": {"servo": {"smoothing_s": 0.05}},
-    "smoothing_0.15": {"servo": {"smoothing_s": 0.15}},
+    "smoothing_0.1": {"servo": {"smoothing_s": 0.1}},
     "latency_compensation": {"servo": {"latency_compensation": True}},
     "motion_prior_commanded": {"slam": {"motion_prior": "commanded"}},
     # The commanded prior's case: frames dropped (as the disturbance suite's 10 %), with either prior.
@@ -34,6 +34,8 @@ VARIANTS = {
 }
 # Each variant's ratios are to this one (the frame-drop pair compares the priors under drops).
 REFERENCE_OF = {"frame_drops_commanded": "frame_drops"}
+# Variants run on the disturbance suite's templates only (the rest run on all nine).
+ONLY_ON = {"frame_drops": ("STT", "LRU"), "frame_drops_commanded": ("STT", "LRU")}
 
 
 def templates():
@@ -51,6 +53,8 @@ def suite_trials(methods=None, trials=5, first_trial=0, templates_=None, scenari
     for k in range(first_trial, trials):
         for name in names:
             for variant, overrides in VARIANTS.items():
+                if name not in ONLY_ON.get(variant, (name,)):
+                    continue
                 layers = tuple(t for t in (scenario_text, json.dumps(overrides) if overrides else "") if t)
                 for method in methods or METHODS:
                     out.append(Trial(method, name, DEV_SEED + k,
