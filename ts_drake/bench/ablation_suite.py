@@ -128,31 +128,13 @@ def ablation_md(rows, header):
 
 def ablation_chart(rows, folder, header):
     """ablation.png: the ALE ratio of each variant to `ts` per template (log colour scale)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import LogNorm
-
-    from ts_drake.bench.plots import footer
+    from ts_drake.bench.plots import ratio_heat_map
 
     variants, names = _present(rows)
     method = METHODS[0] if any(r["method"] == METHODS[0] for r in rows) else rows[0]["method"]
     values = np.array([[ratio(rows, method, n, v, "ale_cm", REFERENCE_OF.get(v, REFERENCE)) for n in names]
                        for v in variants])
-    fig, ax = plt.subplots(figsize=(1.0 * len(names) + 3.5, 0.45 * len(variants) + 1.8))
-    image = ax.imshow(values, cmap="RdYlGn_r", norm=LogNorm(vmin=0.5, vmax=2.0), aspect="auto")
-    for i in range(len(variants)):
-        for j in range(len(names)):
-            ax.text(j, i, "—" if not np.isfinite(values[i, j]) else f"{values[i, j]:.2f}", ha="center", va="center",
-                    fontsize=7)
-    ax.set_xticks(range(len(names)), names, fontsize=8)
-    ax.set_yticks(range(len(variants)), variants, fontsize=8)
-    ax.set_title(f"ALE of each option / {REFERENCE} ({method}, development seeds)")
-    fig.colorbar(image, ax=ax, label="ALE ratio")
-    fig.tight_layout(rect=(0, 0.04, 1, 1))
-    footer(fig, header)
-    path = folder / "ablation.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return [path]
+    texts = [["—" if not np.isfinite(x) else f"{x:.2f}" for x in row] for row in values]
+    return ratio_heat_map(values, texts, variants, names,
+                          f"ALE of each option / {REFERENCE} ({method}, development seeds)", folder / "ablation.png",
+                          header, vmax=2.0, cell_width=1.0, dpi=120)

@@ -174,34 +174,18 @@ def robustness_md(rows, header):
 
 def robustness_chart(rows, folder, header):
     """robustness.png: a heat map of the ALE ratios (log colour scale), failed trials marked."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import LogNorm
-
-    from ts_drake.bench.plots import footer
+    from ts_drake.bench.plots import ratio_heat_map
 
     conditions_, columns = _cells(rows)
     values_ = np.array([[ratio(rows, m, t, c, "ale_cm") for m, t in columns] for c in conditions_])
-    fig, ax = plt.subplots(figsize=(1.4 * len(columns) + 3, 0.45 * len(conditions_) + 1.8))
-    shown = np.where(np.isfinite(values_), values_, np.nan)
-    image = ax.imshow(shown, cmap="RdYlGn_r", norm=LogNorm(vmin=0.5, vmax=8.0), aspect="auto")
+    texts = []
     for i, c in enumerate(conditions_):
+        texts.append([])
         for j, (m, t) in enumerate(columns):
             trials = [r for r in rows if r["method"] == m and r["trajectory"] == t and r.get("condition") == c]
             failed = sum(bool(r["failed"]) or r["status"] != "done" for r in trials)
             text = "—" if not np.isfinite(values_[i, j]) else f"{values_[i, j]:.2f}"
-            if failed:
-                text += f"\n{failed}/{len(trials)} failed"
-            ax.text(j, i, text, ha="center", va="center", fontsize=7)
-    ax.set_xticks(range(len(columns)), [f"{m}\n{t}" for m, t in columns], fontsize=8)
-    ax.set_yticks(range(len(conditions_)), conditions_, fontsize=8)
-    ax.set_title("ALE, disturbed / undisturbed (same method and seeds)")
-    fig.colorbar(image, ax=ax, label="ALE ratio")
-    fig.tight_layout(rect=(0, 0.04, 1, 1))
-    footer(fig, header)
-    out = folder / "robustness.png"
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return [out]
+            texts[-1].append(text + (f"\n{failed}/{len(trials)} failed" if failed else ""))
+    return ratio_heat_map(values_, texts, conditions_, [f"{m}\n{t}" for m, t in columns],
+                          "ALE, disturbed / undisturbed (same method and seeds)", folder / "robustness.png", header,
+                          vmax=8.0)

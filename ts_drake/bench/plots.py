@@ -1,4 +1,5 @@
-"""The bench's pictures: confidence-interval charts like the paper's Figs. 6 and 10, and the paths."""
+"""The bench's pictures: confidence-interval charts like the paper's Figs. 6 and 10, the paths, and the
+heat maps of ratios (the disturbance suite's and the ablation's)."""
 
 from pathlib import Path
 
@@ -15,6 +16,28 @@ from ts_drake.bench.stats import mean_ci  # noqa: E402
 def footer(fig, header):
     """The command, commit and machine, in small print at the foot of a figure."""
     fig.text(0.01, 0.005, " | ".join(h.replace("`", "") for h in header), fontsize=6, color="0.4", va="bottom")
+
+
+def ratio_heat_map(values, texts, rows, columns, title, path, header, vmax, cell_width=1.4, dpi=110,
+                   label="ALE ratio"):
+    """A heat map of ratios (rows x columns, nan where there is none) on a log colour scale from 1/vmax..vmax
+    around 1 (red: worse), each cell with its text, saved to `path`; returns [path]."""
+    from matplotlib.colors import LogNorm
+
+    fig, ax = plt.subplots(figsize=(max(cell_width * len(columns) + 3, 7.0), 0.45 * len(rows) + 1.8))
+    image = ax.imshow(values, cmap="RdYlGn_r", norm=LogNorm(vmin=min(0.5, 1 / vmax), vmax=vmax), aspect="auto")
+    for i in range(len(rows)):
+        for j in range(len(columns)):
+            ax.text(j, i, texts[i][j], ha="center", va="center", fontsize=7)
+    ax.set_xticks(range(len(columns)), columns, fontsize=8)
+    ax.set_yticks(range(len(rows)), rows, fontsize=8)
+    ax.set_title(title)
+    fig.colorbar(image, ax=ax, label=label)
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    footer(fig, header)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return [path]
 
 
 def _colours(methods):
