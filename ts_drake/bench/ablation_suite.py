@@ -10,7 +10,7 @@ import json
 
 import numpy as np
 
-from ts_drake.bench.disturbance_suite import ratio
+from ts_drake.bench.disturbance_suite import failure_reasons, ratio
 from ts_drake.bench.rows import completed
 
 SUITE = "ablation"  # its name for --suite
@@ -119,11 +119,7 @@ def ablation_md(rows, header):
                 extra.append(fmt(float(np.mean(values))) if values else "—")
             out.append("| " + " | ".join([v, *cells, f"{failed}/{len(mine)}", *extra]) + " |")
         out.append("")
-    reasons = [f"- {r['trajectory']} {r['method']} seed {r['seed']} `{r['condition']}`: {r['failure_reason']}"
-               for r in rows if r["failed"] and r.get("condition")]
-    if reasons:
-        out += ["## Why the failed trials failed", "", *reasons, ""]
-    return "\n".join(out)
+    return "\n".join(out + failure_reasons(rows))
 
 
 def ablation_chart(rows, folder, header):

@@ -129,6 +129,13 @@ def _cells(rows):
     return conditions_, columns + extra
 
 
+def failure_reasons(rows):
+    """Markdown lines naming each failed trial of a condition and its reason (none: no lines)."""
+    reasons = [f"- {r['trajectory']} {r['method']} seed {r['seed']} `{r['condition']}`: {r['failure_reason']}"
+               for r in rows if r["failed"] and r.get("condition")]
+    return ["## Why the failed trials failed", "", *reasons, ""] if reasons else []
+
+
 def robustness_md(rows, header):
     conditions_, columns = _cells(rows)
     head = ["disturbance", *[f"{m} {t}" for m, t in columns]]
@@ -165,11 +172,7 @@ def robustness_md(rows, header):
     out += table("Failed trials", failures)
     out += table("Time lost [s] (mean)", lambda m, t, c: mean_of(m, t, c, "time_lost_s"))
     out += table("Relocalisations (mean)", lambda m, t, c: mean_of(m, t, c, "relocalisations"))
-    reasons = [f"- {r['trajectory']} {r['method']} seed {r['seed']} `{r['condition']}`: {r['failure_reason']}"
-               for r in rows if r["failed"] and r.get("condition")]
-    if reasons:
-        out += ["## Why the failed trials failed", "", *reasons, ""]
-    return "\n".join(out)
+    return "\n".join(out + failure_reasons(rows))
 
 
 def robustness_chart(rows, folder, header):
