@@ -12,7 +12,7 @@ from ts_drake.report.files import read_tum
 from ts_drake.scenario import load_scenario
 from ts_drake.simulation import run
 
-NO_OUTPUT = "outputs: {replay: false, plots: false}"
+NO_OUTPUT = "outputs: {replay: false, plots: false, mcap: false}"
 
 
 def metrics_of(text, seed=0):

@@ -51,7 +51,7 @@ def test_kept_ids_are_the_same_points_and_a_missed_frame_breaks_every_track(came
 
 
 def _servo_run(method, seed=0):
-    text = f"{{method: {method}, trajectory: {{name: SS}}, outputs: {{replay: false, plots: false}}}}"
+    text = f"{{method: {method}, trajectory: {{name: SS}}, outputs: {{replay: false, plots: false, mcap: false}}}}"
     return run(load_scenario(None, text, seed), progress=False).metrics
 
 

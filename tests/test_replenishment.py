@@ -12,7 +12,7 @@ from ts_drake.servo.generator import NO_POOL, DesiredFeatures, FeaturePool
 from ts_drake.servo.supervisor import ReplenishmentConfig, decide
 from ts_drake.simulation import run
 
-EXACT = "servo: {features: ground_truth}, outputs: {replay: false, plots: false}"
+EXACT = "servo: {features: ground_truth}, outputs: {replay: false, plots: false, mcap: false}"
 
 
 def _features(ids, time=5.0, tracking=True):
@@ -140,8 +140,8 @@ def test_the_horizon_sets_the_segment_length():
 
 def test_ts_po_with_exact_features_tracks_lru_within_twice_po():
     ts_po = run(load_scenario(None, "{method: ts_po, trajectory: {name: LRU}, " + EXACT + "}"), progress=False)
-    po = run(load_scenario(None, "{method: po, trajectory: {name: LRU}, outputs: {replay: false, plots: false}}"),
-             progress=False)
+    po = run(load_scenario(None, "{method: po, trajectory: {name: LRU}, "
+                                 "outputs: {replay: false, plots: false, mcap: false}}"), progress=False)
     assert not ts_po.metrics["failed"] and ts_po.metrics["replenishments"] >= 2
     assert ts_po.metrics["ale_cm"] < 2.0 * po.metrics["ale_cm"]
     assert ts_po.metrics["pose_queries_per_m"] < 1.0 < po.metrics["pose_queries_per_m"]

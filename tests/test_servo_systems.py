@@ -150,7 +150,7 @@ def test_default_gains_follow_the_paper():
 def test_ts_with_exact_features_tracks_stt_to_half_a_centimetre():
     # Exact features and a noise-free plant: what is left is the law's own tracking error.
     text = ("{method: ts, trajectory: {name: STT}, servo: {features: ground_truth}, plant: {slip_std: 0.0}, "
-            "outputs: {replay: false, plots: false}}")
+            "outputs: {replay: false, plots: false, mcap: false}}")
     m = run(load_scenario(None, text), progress=False).metrics
     assert not m["failed"]
     assert m["ale_cm"] < 0.5 and m["te_cm"] < 1.0
@@ -166,7 +166,7 @@ def test_ts_with_exact_features_rejects_the_plant_slip():
     # With the calibrated wheel slip the feedback must do the work: a wrong sign or frame would
     # diverge, and a near-zero gain leaves the slip uncorrected.
     text = ("{method: ts, trajectory: {name: STT}, servo: {features: ground_truth, gain: %s}, "
-            "outputs: {replay: false, plots: false}}")
+            "outputs: {replay: false, plots: false, mcap: false}}")
     servoed = run(load_scenario(None, text % 7.0), progress=False).metrics
     open_loop = run(load_scenario(None, text % 0.01), progress=False).metrics
     assert not servoed["failed"] and servoed["ale_cm"] < 1.5

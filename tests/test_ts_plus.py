@@ -186,7 +186,7 @@ def test_ts_with_every_option_on_exact_features_and_slip():
     from ts_drake.simulation import run
 
     text = ("{method: ts, trajectory: {name: STT}, servo: {features: ground_truth%s}, "
-            "outputs: {replay: false, plots: false}}")
+            "outputs: {replay: false, plots: false, mcap: false}}")
     paper = run(load_scenario(None, text % ""), progress=False).metrics
     every = run(load_scenario(None, text % ", linear_velocity: true, weighting: huber, smoothing_s: 0.05, "
                               "latency_compensation: true"), progress=False).metrics

@@ -208,8 +208,9 @@ def add_meshcat(builder, scenario, geometry, meshcat):
     return MeshcatVisualizer.AddToBuilder(builder, geometry.scene_graph, meshcat, params)
 
 
-def build_loop(scenario: Scenario, meshcat=None):
-    """Wires the scenario's diagram; reads like the block diagrams above."""
+def build_loop(scenario: Scenario, meshcat=None, recording=None):
+    """Wires the scenario's diagram; reads like the block diagrams above. `recording`, a RunRecording,
+    is handed to the system that samples the cameras (for the MCAP log)."""
     method = METHODS[scenario.method]
     builder = DiagramBuilder()
     trajectory = make_trajectory(scenario.trajectory)
@@ -227,6 +228,7 @@ def build_loop(scenario: Scenario, meshcat=None):
         builder.Connect(plant.pose_output, geometry.robot_pose_input)
         if uses_camera(scenario):
             camera_consumer = add_camera_consumer(builder, scenario, method, geometry, trajectory.pose(0.0))
+            camera_consumer.recording = recording
         if meshcat is not None:
             visualizer = add_meshcat(builder, scenario, geometry, meshcat)
     slam = camera_consumer if camera_consumer is not None and method.runs_slam else None

@@ -8,6 +8,7 @@ with override text, as in Drake's hardware_sim. Every field has a comment;
 import dataclasses
 import math
 import re
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -61,6 +62,11 @@ class OutputConfig:
     plots: bool = True
     # Period of the logged poses used for the metrics and the TUM files [s].
     log_period: float = 0.01
+    # Write run.mcap: the run as an MCAP log for Foxglove (camera images with S and S*, poses, map,
+    # commands, status), stamped in simulation time (docs/logging.md). Bench trials write none unless asked.
+    mcap: bool = True
+    # Rate of the logged camera images [Hz]; null: every frame (camera.rate_hz). Must divide camera.rate_hz.
+    mcap_image_rate_hz: typing.Optional[float] = None
 
 
 @dataclass
@@ -394,6 +400,23 @@ def _check_servo(s, trajectory):
         _positive(r.horizon_s, "replenishment.horizon_s", " [s]")
 
 
+def mcap_image_stride(s: Scenario):
+    """Every how many camera frames the MCAP log keeps an image."""
+    rate = s.outputs.mcap_image_rate_hz
+    return 1 if rate is None else max(1, round(s.camera.rate_hz / rate))
+
+
+def _check_mcap(s):
+    rate = s.outputs.mcap_image_rate_hz
+    if rate is None:
+        return
+    _rate(rate, "outputs.mcap_image_rate_hz")
+    c = s.camera.rate_hz
+    stride = c / rate
+    _require(rate <= c and abs(stride - round(stride)) < 1e-9, f"outputs.mcap_image_rate_hz must divide "
+             f"camera.rate_hz {c:g} Hz (e.g. {c:g}, {c / 2:g}, {c / 3:g}), got {show(rate)}")
+
+
 def validate(s: Scenario):
     _require(isinstance(s.random_seed, int) and 0 <= s.random_seed <= MAX_SEED,
              f"random_seed must be an integer in [0, {MAX_SEED}] (OpenCV takes the seed as a C int), "
@@ -432,3 +455,4 @@ def validate(s: Scenario):
     _positive(s.outputs.log_period, "outputs.log_period", " [s]")
     _require(s.outputs.log_period >= 1e-3, f"outputs.log_period must be at least 0.001 s, got "
              f"{show(s.outputs.log_period)}")
+    _check_mcap(s)

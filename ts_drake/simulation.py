@@ -14,7 +14,8 @@ from pydrake.systems.framework import EventStatus
 
 from ts_drake.diagram import Loop, build_loop
 from ts_drake.disturbances import blackout_seconds
-from ts_drake.scenario import Scenario, world_sdf
+from ts_drake.report.run_recording import RunRecording
+from ts_drake.scenario import Scenario, mcap_image_stride, world_sdf
 from ts_drake.world.floor_plan import floor_plan
 
 ADVANCE_S = 0.5  # simulated seconds between progress updates (and `on_advance` calls)
@@ -36,6 +37,7 @@ class SimulationLog:
     sim_time_s: float
     wall_time_s: float
     failure_reason: str  # "" when the run reached the end of its trajectory
+    recording: object = None  # the RunRecording kept for the MCAP log; None when none was asked for
 
     @property
     def trajectory(self):
@@ -106,13 +108,14 @@ def _progress_bar(scenario, end):
                 bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]")
 
 
-def simulate(scenario: Scenario, meshcat=None, progress=True, on_advance=None):
+def simulate(scenario: Scenario, meshcat=None, progress=True, on_advance=None, recording=None):
     """Simulates the scenario to the end of its trajectory, or to a failure; returns its SimulationLog.
 
-    `meshcat`, if given, records the replay; `on_advance(loop, simulator)`, if given, is called after
-    every ADVANCE_S of simulated time (the performance benchmark samples wall time and memory there).
+    `meshcat`, if given, records the replay; `recording`, a RunRecording, keeps the images and features
+    for the MCAP log; `on_advance(loop, simulator)`, if given, is called after every ADVANCE_S of
+    simulated time (the performance benchmark samples wall time and memory there).
     """
-    loop = build_loop(scenario, meshcat)
+    loop = build_loop(scenario, meshcat, recording)
     simulator = Simulator(loop.diagram)
     reasons = []
     simulator.set_monitor(_failure_monitor(loop, scenario, reasons))
@@ -143,7 +146,7 @@ def simulate(scenario: Scenario, meshcat=None, progress=True, on_advance=None):
     command_log = loop.command_log.FindLog(context)
     return SimulationLog(scenario, loop, times, actual, loop.trajectory.poses_at(times), estimate,
                          command_log.sample_times(), command_log.data().T.copy(), float(context.get_time()),
-                         wall_time, reasons[0] if reasons else "")
+                         wall_time, reasons[0] if reasons else "", recording)
 
 
 @dataclass
@@ -163,12 +166,14 @@ class RunResult:
 
 
 def run(scenario: Scenario, replay=None, progress=True, on_advance=None):
-    """Simulates the scenario, measures it, and (with `outputs.replay`) makes the Meshcat replay."""
+    """Simulates the scenario, measures it, and (with `outputs.replay`) makes the Meshcat replay; with
+    `outputs.mcap` it keeps what the MCAP log needs (written with the other outputs)."""
     from ts_drake.measure import measure
 
     replay = scenario.outputs.replay if replay is None else replay
     meshcat = Meshcat(MeshcatParams(host="localhost", show_stats_plot=False)) if replay else None
-    log = simulate(scenario, meshcat, progress, on_advance)
+    recording = RunRecording(mcap_image_stride(scenario)) if scenario.outputs.mcap else None
+    log = simulate(scenario, meshcat, progress, on_advance, recording)
     html = None
     if meshcat is not None:
         from ts_drake.report.replay import make_replay

@@ -15,13 +15,14 @@ import dataclasses
 import os
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from ts_drake import se2
 from ts_drake.child_process import in_fresh_process
 
-STAGES = ("render", "slam_frontend", "slam_tracking", "slam_backend", "ts_law", "rest")
+STAGES = ("render", "slam_frontend", "slam_tracking", "slam_backend", "ts_law", "mcap_record", "rest")
 GROWTH_FRACTION = 0.10  # compare the last 10 % of the run with the first 10 %
 
 
@@ -106,7 +107,7 @@ def profile(scenario_file, scenario_text="", name=""):
         samples.append((simulator.get_context().get_time(), time.perf_counter(), resident_mb(), heap_in_use_mb()))
 
     result = run(scenario, replay=False, progress=True, on_advance=on_advance)
-    loop = handles["loop"]
+    loop, recording = handles["loop"], result.log.recording
     steps = loop.controller.steps if loop.method.controller == "servo" else []
     ends, walls, rss, heap = (np.array(x) for x in zip(*samples))
     walls[0] = walls[-1] - result.metrics["wall_time_s"]  # the simulation's start, after the diagram was built
@@ -124,18 +125,37 @@ def profile(scenario_file, scenario_text="", name=""):
         "slam_tracking": np.array([r.timings.get("tracking", 0.0) for r in slam]),
         "slam_backend": np.array([r.timings.get("backend", 0.0) for r in slam]),
         "ts_law": np.array([s.seconds for s in steps]),
+        "mcap_record": np.array(recording.image_seconds if recording else []),
     }
     times = {"render": frame_times, "slam_frontend": slam_t, "slam_tracking": slam_t, "slam_backend": slam_t,
-             "ts_law": [s.time for s in steps]}
+             "ts_law": [s.time for s in steps], "mcap_record": [i.time for i in recording.images] if recording else []}
     chunk_stage = {k: _binned(times[k], per_frame[k], edges) for k in per_frame}
     chunk_wall = np.diff(walls)
     chunk_stage["rest"] = chunk_wall - sum(chunk_stage.values())
     per_frame["rest"] = np.repeat(chunk_stage["rest"] / np.maximum(frames, 1), frames)
     distance = np.interp(ends[1:], loop.trajectory.times, se2.travelled(loop.trajectory.poses))
     pose = loop.trajectory.poses_at(ends[1:])
-    metrics = {**result.metrics, "slam_map_mb": loop.slam.estimator.map.nbytes() / 1e6}
+    metrics = {**result.metrics, "slam_map_mb": loop.slam.estimator.map.nbytes() / 1e6, **_time_mcap(result.log)}
     return Profile(name or str(scenario_file), metrics, ends[1:], chunk_wall, frames, chunk_stage, rss[1:], heap[1:],
                    distance, pose, per_frame)
+
+
+def _time_mcap(log):
+    """{"mcap_record_s", "mcap_write_s", "mcap_mb"} of the run's MCAP log (outputs.mcap), or {} without one."""
+    if log.recording is None:
+        return {}
+    import tempfile
+
+    from ts_drake.report.mcap_log import write_mcap
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "run.mcap"
+        start = time.perf_counter()
+        write_mcap(log, log.recording, path)
+        seconds = time.perf_counter() - start
+        size = path.stat().st_size
+    return {"mcap_record_s": float(np.sum(log.recording.image_seconds)), "mcap_write_s": seconds,
+            "mcap_mb": size / 1e6}
 
 
 def measure(scenario_file, scenario_text="", name=""):

@@ -28,14 +28,22 @@ from ts_drake.bench.store import BenchError, read_csv, write_atomic
 
 STAGE_LABELS = {"render": "render (stereo pair)", "slam_frontend": "SLAM front end (ORB + stereo)",
                 "slam_tracking": "SLAM tracking", "slam_backend": "SLAM back end (median / mean per frame)",
-                "ts_law": "TS law", "rest": "rest of the diagram", "total": "total per frame"}
+                "ts_law": "TS law", "mcap_record": "MCAP log: the image's JPEG", "rest": "rest of the diagram",
+                "total": "total per frame"}
 
 
 # (figure, comparison, target): the speed asked of the main job and of the protocol on 2 cores.
 TARGETS = (("main job real-time factor", ">=", 1.0), ("render, stereo pair [ms]", "<=", 15.0),
            ("SLAM per frame: front end + tracking + back end mean [ms]", "<=", 20.0),
            ("diagram beyond render + SLAM [ms per frame]", "<=", 3.0),
+           ("MCAP log: share of the main job's wall time [%]", "<=", 5.0),
            ("protocol wall [min]", "<=", 90.0), ("protocol wall / ((render + SLAM) / cores)", "<=", 1.05))
+
+
+def mcap_share(m):
+    """The MCAP log's share of the main job's wall time [%]: compression during the run and the writing after
+    it, over the run and the writing."""
+    return 100.0 * (m["mcap_record_s"] + m["mcap_write_s"]) / (m["wall_time_s"] + m["mcap_write_s"])
 
 
 def target_lines(figures):
@@ -134,6 +142,9 @@ def bench_perf(args, command_line):
               f"- ALE {m['ale_cm']:.2f} cm, TE {m['te_cm']:.2f} cm, {m.get('replenishments', 0)} replenishments",
               f"- the diagram beyond render + SLAM: {100 * overhead:+.1f} % of their time per frame "
               f"(target <= 10 %; over the whole run: wall time minus render and SLAM, the TS law included)",
+              *([f"- the MCAP log (outputs.mcap): {m['mcap_record_s']:.1f} s compressing images during the run + "
+                 f"{m['mcap_write_s']:.1f} s writing run.mcap ({m['mcap_mb']:.0f} MB) after it: "
+                 f"{mcap_share(m):.1f} % of the main job's wall time (target <= 5 %)"] if "mcap_write_s" in m else []),
               "", "## TS law per step", "", "| features | median ms | p90 ms |", "|---|---|---|",
               *[f"| {n} | {a:.3f} | {b:.3f} |" for n, (a, b) in law.items()], "", "(target: <= 0.2 ms at 200)", "",
               "## TS+ law per step, every option on", "",
@@ -180,6 +191,8 @@ def bench_perf(args, command_line):
                "SLAM per frame: front end + tracking + back end mean [ms]":
                    stages["slam_frontend"] + stages["slam_tracking"] + stages["slam_backend_mean"],
                "diagram beyond render + SLAM [ms per frame]": stages["rest"]}
+    if "mcap_write_s" in m:
+        figures["MCAP log: share of the main job's wall time [%]"] = mcap_share(m)
     if protocol is not None:
         figures["protocol wall [min]"] = protocol["wall_s"] / 60
         figures["protocol wall / ((render + SLAM) / cores)"] = protocol["ratio"]

@@ -103,7 +103,8 @@ def bench(args, command_line):
 
     def on_end(trial, status, value):
         if status == DONE:
-            store.record(trial, status, {**value["row"], "commit": checkout}, value["path"], value.get("worker"))
+            store.record(trial, status, {**value["row"], "commit": checkout}, value["path"], value.get("worker"),
+                         value.get("mcap"))
             if value["row"]["failed"]:
                 failures.append(f"{trial.key}: {value['row']['failure_reason']}")
         else:

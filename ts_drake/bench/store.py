@@ -4,6 +4,7 @@
     DIR/trials/KEY.json    one record per trial: the trial, its status and its metrics row
     DIR/paths/KEY.npz      the trial's true and desired path at 10 Hz
     DIR/logs/KEY.log       the worker's stderr (kept for crashed trials)
+    DIR/mcap/KEY.mcap      the trial's MCAP log, only when the scenario text asks for outputs.mcap
     DIR/runs.json          each invocation's command and wall time
     DIR/results.csv        one row per trial, every metric; rewritten from the records after each trial
 
@@ -117,7 +118,11 @@ class ResultStore:
     def finished(self):
         return {k for k, r in self.records().items() if r["status"] == DONE}
 
-    def record(self, trial: Trial, status: str, row: dict, path: dict | None = None, worker: dict | None = None):
+    def record(self, trial: Trial, status: str, row: dict, path: dict | None = None, worker: dict | None = None,
+               mcap: bytes | None = None):
+        if mcap is not None:
+            (self.dir / "mcap").mkdir(exist_ok=True)
+            write_atomic(self.dir / "mcap" / f"{trial.key}.mcap", mcap)
         if path is not None:
             buffer = io.BytesIO()
             np.savez_compressed(buffer, **path)

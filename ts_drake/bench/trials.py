@@ -24,11 +24,11 @@ class Trial:
 
 
 def trial_scenario(trial: Trial):
-    """The trial's Scenario: its method, template and seed, no replay or plots, then its scenario text."""
+    """The trial's Scenario: its method, template and seed, no replay, plots or MCAP log, then its scenario text."""
     from ts_drake.scenario import layer_text, load_scenario
 
     scenario = load_scenario(None, f"{{method: {trial.method}, trajectory: {{name: {trial.trajectory}}}, "
-                                   "outputs: {replay: false, plots: false}}", trial.seed)
+                                   "outputs: {replay: false, plots: false, mcap: false}}", trial.seed)
     texts = (trial.scenario_text,) if isinstance(trial.scenario_text, str) else trial.scenario_text
     for text in texts:
         if text:

@@ -1,4 +1,5 @@
-"""Run outputs: metrics.json, TUM trajectories, tracking.png (and features.png), replay.html; written atomically.
+"""Run outputs: metrics.json, TUM trajectories, tracking.png (and features.png), replay.html, run.mcap;
+written atomically.
 
 Everything is first written into a staging folder beside the output folder and
 moved in only when the whole set is ready, so a failed or interrupted run never
@@ -48,7 +49,7 @@ def read_tum(path):
 
 # Every file a run may write; a new run into a folder removes the ones it does not write again.
 RUN_OUTPUTS = ("metrics.json", "scenario.yaml", "desired.tum", "actual.tum", "estimate.tum", "tracking.png",
-               "features.png", "replay.html")
+               "features.png", "replay.html", "run.mcap")
 
 
 def write_run_outputs(out_dir, result, scenario_yaml, plots=True):
@@ -72,6 +73,9 @@ def write_run_outputs(out_dir, result, scenario_yaml, plots=True):
                 plot_features(result, staging / "features.png")
         if result.replay_html is not None:
             (staging / "replay.html").write_text(result.replay_html)
+        if result.log.recording is not None:
+            from ts_drake.report.mcap_log import write_mcap
+            write_mcap(result.log, result.log.recording, staging / "run.mcap")
         written = sorted(item.name for item in staging.iterdir())
         for name in written:
             os.replace(staging / name, out_dir / name)

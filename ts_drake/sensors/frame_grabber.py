@@ -107,6 +107,7 @@ class CameraFrameGrabber(LeafSystem):
         self._pixel_noise_std = pixel_noise_std
         self._seed = seed
         self.render_seconds = []
+        self.recording = None  # a ts_drake.report.run_recording.RunRecording, for the MCAP log (not state)
         self.left_input, self.right_input, self.depth_input = declare_image_inputs(self, mode)
         self._frame = self.DeclareAbstractState(AbstractValue.Make(EMPTY_FRAME))
         self.DeclarePeriodicUnrestrictedUpdateEvent(1.0 / rate_hz, 0.0, self._capture)
@@ -119,4 +120,6 @@ class CameraFrameGrabber(LeafSystem):
         frame, seconds = capture_frame(context, self.left_input, self.right_input, self.depth_input, self._rate_hz,
                                        self._pixel_noise_std, self._seed)
         self.render_seconds.append(seconds)
+        if self.recording is not None:
+            self.recording.add_image(frame.index, frame.time, frame.left)
         state.get_mutable_abstract_state(self._frame).set_value(frame)

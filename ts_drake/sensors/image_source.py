@@ -52,6 +52,7 @@ class ImageFeatureSource(LeafSystem):
         self._start = np.asarray(start_pose, float)
         self.render_seconds = []  # wall time of each frame's image evaluation (the rendering), for benchmarks
         self.fault_counts = {}  # frames dropped, skipped while stalled, stalled and dark (not state: metrics)
+        self.recording = None  # a ts_drake.report.run_recording.RunRecording, for the MCAP log (not state)
         self.left_input, self.right_input, self.depth_input = declare_image_inputs(self, camera.mode)
         # The robot's (v, w), for motion blur only: the camera turns with the robot's yaw rate.
         self.robot_twist_input = None
@@ -95,12 +96,16 @@ class ImageFeatureSource(LeafSystem):
         self.reset_source()
         self.render_seconds.clear()
         self.fault_counts.clear()
+        if self.recording is not None:
+            self.recording.clear()
         if self._disturbances.acts_on_sensors():  # then their counts go into the metrics
             self.fault_counts.update(frames_dropped=0, frames_skipped=0, latency_spikes=0, dark_frames=0)
         state.get_mutable_abstract_state(self._state).set_value(self._initial_state())
 
-    def _count(self, name):
+    def _count(self, name, t):
         self.fault_counts[name] = self.fault_counts.get(name, 0) + 1
+        if self.recording is not None:
+            self.recording.add_event(t, name)
 
     def _sample(self, context, state):
         t = context.get_time()
@@ -108,13 +113,13 @@ class ImageFeatureSource(LeafSystem):
         fate = faults.frame_fate(self._disturbances, self._seed, k, t)
         _, latest, publish_time = context.get_abstract_state(self._state).get_value()
         if fate.dropped:
-            self._count("frames_dropped")
+            self._count("frames_dropped", t)
             return
         if t < publish_time - 1e-9:  # still busy with a stalled frame
-            self._count("frames_skipped")
+            self._count("frames_skipped", t)
             return
         if fate.dark:
-            self._count("dark_frames")
+            self._count("dark_frames", t)
             frame = self._dark_frame(k, t)  # nothing to render: the lens is covered
         else:
             frame, seconds = capture_frame(context, self.left_input, self.right_input, self.depth_input,
@@ -129,10 +134,12 @@ class ImageFeatureSource(LeafSystem):
             frame = CameraFrame(frame.index, frame.time, faults.expose(left, fate), faults.expose(right, fate),
                                 frame.depth)
         if fate.stall_s > 0:
-            self._count("latency_spikes")
+            self._count("latency_spikes", t)
         result = self.process(frame, latest)
-        state.get_mutable_abstract_state(self._state).set_value(
-            (self._published(context), result, t + self._latency + fate.stall_s))
+        publish_time = t + self._latency + fate.stall_s
+        if self.recording is not None:
+            self.record(frame, result, publish_time)
+        state.get_mutable_abstract_state(self._state).set_value((self._published(context), result, publish_time))
 
     def _dark_frame(self, k, t):
         black = np.zeros((self._camera.height, self._camera.width, 3), np.uint8)
@@ -142,6 +149,11 @@ class ImageFeatureSource(LeafSystem):
         no_depth = np.full((self._camera.height, self._camera.width), np.inf, np.float32)
         no_depth.setflags(write=False)
         return CameraFrame(k, t, black, None, no_depth)
+
+    def record(self, frame, result: Published, publish_time):
+        """Keeps the image as the source received it, and the features it publishes, in `recording`."""
+        self.recording.add_image(frame.index, frame.time, frame.left)
+        self.recording.add_features(publish_time, result.features)
 
     def reset_source(self):
         raise NotImplementedError

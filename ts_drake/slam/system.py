@@ -96,6 +96,7 @@ class SlamEstimatorSystem(ImageFeatureSource):
         self.frame_records = []  # a SlamFrameRecord of every frame, for metrics and benchmarks (not state)
         self.estimates = []  # (image time, planar pose estimate) of every image
         self.lost_images = 0  # images reported lost (not state: for the failure monitor and metrics)
+        self._recorded_keyframes = 0  # keyframes in the last map snapshot of `recording`
 
     def map_points_in_world(self):
         """Positions of the live map points in the world frame (N x 3)."""
@@ -133,7 +134,16 @@ class SlamEstimatorSystem(ImageFeatureSource):
         self.frame_records.clear()
         self.estimates.clear()
         self.lost_images = 0
+        self._recorded_keyframes = 0
         self._X_WM = None
+
+    def record(self, frame, result, publish_time):
+        """The image and its features, and the map as it stands whenever this image added a keyframe."""
+        super().record(frame, result, publish_time)
+        keyframes = len(self.estimator.map.keyframes)
+        if keyframes != self._recorded_keyframes and self._X_WM is not None:
+            self._recorded_keyframes = keyframes
+            self.recording.add_map(publish_time, keyframes, self.map_points_in_world())
 
     def _record_command(self, context):
         v, w = self.command_input.Eval(context)

@@ -1,0 +1,143 @@
+#!/usr/bin/env python3
+"""One moment of a run.mcap as a picture, read with the `mcap` package alone (no Foxglove needed).
+
+Usage: scripts/mcap_preview.py RUN_MCAP [--time 37.0] [--out preview.png]
+
+Draws what docs/foxglove_layout.json shows at --time: the left image with S (green: matched by the
+TS law, orange: not) and S* (blue rings) and the line from each matched S to its S*; the true,
+estimated and desired paths over the walls and the SLAM map; and y~, nF, v and w over the whole
+run with a cursor at --time. It is also an example of reading the log in Python: every message is
+decoded with the schema stored in the file.
+"""
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import cv2
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from mcap.decoder import DecoderFactory  # noqa: E402
+from mcap.reader import make_reader  # noqa: E402
+from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoders  # noqa: E402
+
+NS = 1e9
+
+
+class JsonDecoders(DecoderFactory):
+    def decoder_for(self, message_encoding, schema):
+        return json.loads if message_encoding == "json" else None
+
+
+def read(path):
+    """{topic: [(log time s, decoded message)]}."""
+    messages = {}
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[ProtobufDecoders(), JsonDecoders()])
+        for _, channel, message, decoded in reader.iter_decoded_messages():
+            messages.setdefault(channel.topic, []).append((message.log_time / NS, decoded))
+    return messages
+
+
+def at_or_before(items, t):
+    """The last (time, message) of `items` at or before t (the first if none)."""
+    times = [s for s, _ in items]
+    return items[max(0, np.searchsorted(times, t + 1e-9) - 1)]
+
+
+def draw_image(ax, messages, t):
+    t_image, image = at_or_before(messages["/camera/left/image"], t)
+    rgb = cv2.cvtColor(cv2.imdecode(np.frombuffer(image.data, np.uint8), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
+    ax.imshow(rgb, extent=(0, rgb.shape[1], rgb.shape[0], 0))
+    stamp = image.timestamp.seconds + image.timestamp.nanos / NS
+    drawn = [a for s, a in messages.get("/camera/left/features", [])
+             if a.points and abs(a.points[0].timestamp.seconds + a.points[0].timestamp.nanos / NS - stamp) < 1e-6]
+    for annotations in drawn:
+        for c in annotations.circles:
+            ax.add_patch(plt.Circle((c.position.x, c.position.y), c.diameter / 2, fill=False, color="#00ccff", lw=1))
+        for p in annotations.points:
+            uv = np.array([[q.x, q.y] for q in p.points])
+            if p.type == 4:  # LINE_LIST
+                for a, b in zip(uv[0::2], uv[1::2]):
+                    ax.plot([a[0], b[0]], [a[1], b[1]], "-", color="yellow", lw=0.8)
+            else:
+                colours = [(c.r, c.g, c.b) for c in p.outline_colors]
+                ax.scatter(uv[:, 0], uv[:, 1], s=9, c=colours)
+        for text in annotations.texts:
+            ax.text(text.position.x, text.position.y, text.text, color="white", fontsize=9,
+                    bbox={"facecolor": "black", "alpha": 0.6, "lw": 0})
+    ax.set_title(f"/camera/left/image at t = {t_image:.2f} s with /camera/left/features", fontsize=9)
+    ax.set_axis_off()
+
+
+def draw_scene(ax, messages, t):
+    for update in (m for _, m in messages.get("/world", [])):
+        for entity in update.entities:
+            for triangles in entity.triangles:
+                p = np.array([[q.x, q.y] for q in triangles.points])
+                for quad in p.reshape(-1, 6, 2):
+                    ax.plot(quad[:2, 0], quad[:2, 1], "-", color="0.6", lw=0.8)
+    if messages.get("/map"):
+        _, cloud = at_or_before(messages["/map"], t)
+        xyz = np.frombuffer(cloud.data, np.float32).reshape(-1, 3)
+        ax.plot(xyz[:, 0], xyz[:, 1], ".", color="0.2", ms=0.5, alpha=0.4, label="/map")
+    for topic, colour in (("/pose/desired", "#4363d8"), ("/pose/true", "#3cb44b"), ("/pose/estimate", "#e6194b")):
+        xy = np.array([[m.pose.position.x, m.pose.position.y] for s, m in messages.get(topic, []) if s <= t])
+        if len(xy):
+            ax.plot(xy[:, 0], xy[:, 1], "-", color=colour, lw=1.2, label=topic)
+            ax.plot(*xy[-1], "o", color=colour, ms=4)
+    true = np.array([[m.pose.position.x, m.pose.position.y] for _, m in messages["/pose/true"]])
+    lo, hi = true.min(axis=0) - 2.0, true.max(axis=0) + 2.0
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_aspect("equal")
+    ax.legend(fontsize=7, loc="best")
+    ax.set_title("/world, /map and the poses (top view)", fontsize=9)
+
+
+def draw_series(axes, messages, t):
+    status, control = messages.get("/status", []), messages["/control"]
+    rows = ((axes[0], status, [("lateral_error_m", "y~ [m]")]),
+            (axes[1], status, [("nF", "nF"), ("matched", "matched")]),
+            (axes[2], control, [("v", "v [m/s]"), ("v_desired", "v*")]),
+            (axes[3], control, [("w", "w [rad/s]"), ("w_desired", "w*")]))
+    for ax, items, fields in rows:
+        for field, label in fields:
+            xy = np.array([(s, m[field]) for s, m in items if m.get(field) is not None], float).reshape(-1, 2)
+            ax.plot(xy[:, 0], xy[:, 1], lw=0.9, label=label)
+        ax.axvline(t, color="k", lw=0.8)
+        ax.legend(fontsize=7, loc="upper right")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("simulation time [s]")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("mcap", help="a run's run.mcap")
+    parser.add_argument("--time", type=float, default=None, help="the moment to draw [s] (default: the middle)")
+    parser.add_argument("--out", default="preview.png", help="the picture")
+    args = parser.parse_args()
+    if not Path(args.mcap).is_file():
+        sys.exit(f"mcap_preview: {args.mcap} is not a file")
+    messages = read(args.mcap)
+    if "/camera/left/image" not in messages:
+        sys.exit(f"mcap_preview: {args.mcap} holds no camera images (a method without cameras)")
+    end = messages["/pose/true"][-1][0]
+    t = end / 2 if args.time is None else min(max(args.time, 0.0), end)
+    fig = plt.figure(figsize=(15, 8.5))
+    grid = fig.add_gridspec(4, 3, width_ratios=[1.4, 1.0, 1.2])
+    draw_image(fig.add_subplot(grid[:2, 0]), messages, t)
+    draw_scene(fig.add_subplot(grid[2:, 0]), messages, t)
+    draw_series([fig.add_subplot(grid[i, 1:]) for i in range(4)], messages, t)
+    fig.suptitle(f"{args.mcap} at t = {t:.2f} s", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(args.out, dpi=100)
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
