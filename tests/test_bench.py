@@ -423,3 +423,16 @@ def test_the_ablation_report_gives_ratios_to_ts_on_the_same_seeds(tmp_path):
     assert "| frame_drops_commanded | 0.50 |" in text and "`linear_velocity`: lost" in text
     (chart,) = ablation_chart(rows, tmp_path, ["command: test"])
     assert chart.stat().st_size > 10_000
+
+
+def test_a_bench_writes_no_mcap_log_unless_its_scenario_text_asks(tiny, tmp_path):
+    assert not (tiny / "mcap").exists()
+    out = tmp_path / "asked"
+    bench("--suite", "short", "--templates", "SS", "--methods", "po", "--trials", "1", "--scenario-text",
+          "{outputs: {mcap: true}}", "--out", str(out))
+    from mcap.reader import make_reader
+
+    with open(out / "mcap" / "SS-po-0.mcap", "rb") as f:
+        counts = make_reader(f).get_summary().statistics.channel_message_counts
+    row = read_csv(out / "results.csv")[0]
+    assert sum(counts.values()) > 3 * round(float(row["sim_time_s"]) / 0.01)  # the poses, at least
