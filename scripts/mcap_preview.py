@@ -84,7 +84,7 @@ def draw_scene(ax, messages, t):
     if messages.get("/map"):
         _, cloud = at_or_before(messages["/map"], t)
         xyz = np.frombuffer(cloud.data, np.float32).reshape(-1, 3)
-        ax.plot(xyz[:, 0], xyz[:, 1], ".", color="0.2", ms=0.5, alpha=0.4, label="/map")
+        ax.plot(xyz[:, 0], xyz[:, 1], ".", color="0.35", ms=1.0, alpha=0.6, label="/map")
     for topic, colour in (("/pose/desired", "#4363d8"), ("/pose/true", "#3cb44b"), ("/pose/estimate", "#e6194b")):
         xy = np.array([[m.pose.position.x, m.pose.position.y] for s, m in messages.get(topic, []) if s <= t])
         if len(xy):

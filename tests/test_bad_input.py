@@ -180,15 +180,15 @@ def test_a_slam_without_a_trusted_pose_is_a_failed_run_exit_3(tmp_path, camera, 
 def test_a_folder_holds_exactly_the_files_of_the_last_run(tmp_path):
     out = tmp_path / "out"
     first = cli("run", "--quiet", "diagrams/po_short.yaml", "--out", str(out))
-    assert first.returncode == 0 and {"estimate.tum", "replay.html"} <= {p.name for p in out.iterdir()}
+    assert first.returncode == 0 and {"estimate.tum", "replay.html", "run.mcap"} <= {p.name for p in out.iterdir()}
     (out / "notes.txt").write_text("mine")
     second = cli("run", "--quiet", "--scenario-text", "{method: ts, trajectory: {name: SS}, servo: {features: "
-                 "ground_truth}, outputs: {replay: false}}", "--out", str(out))
+                 "ground_truth}, outputs: {replay: false, mcap: false}}", "--out", str(out))
     assert second.returncode == 0, second.stderr[-2000:]
     names = {p.name for p in out.iterdir()}
     assert names == {"actual.tum", "desired.tum", "features.png", "metrics.json", "scenario.yaml", "tracking.png",
                      "notes.txt"}
-    assert "estimate.tum" not in second.stdout and "replay.html" not in second.stdout
+    assert not any(name in second.stdout for name in ("estimate.tum", "replay.html", "run.mcap"))
 
 
 # The bench.

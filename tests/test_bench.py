@@ -196,8 +196,12 @@ def test_profile_accounts_for_every_frame_and_the_wall_time():
     assert abs(frames - p.metrics["sim_time_s"] * 10) <= 1
     assert p.chunk_frames.sum() == frames == len(p.frame_stage["rest"])
     assert len(p.frame_stage["slam_frontend"]) == frames and len(p.frame_stage["ts_law"]) > 0.9 * frames
-    timed = sum(p.chunk_stage[k] for k in ("render", "slam_frontend", "slam_tracking", "slam_backend", "ts_law"))
+    timed = sum(p.chunk_stage[k] for k in ("render", "slam_frontend", "slam_tracking", "slam_backend", "ts_law",
+                                           "mcap_record"))
     assert np.allclose(timed + p.chunk_stage["rest"], p.chunk_wall)
+    # The MCAP log (on by default): one JPEG per frame, and its writing timed after the run.
+    assert len(p.frame_stage["mcap_record"]) == frames
+    assert p.metrics["mcap_write_s"] > 0 and p.metrics["mcap_mb"] > 0.1
     assert np.sum(p.chunk_stage["rest"]) > 0 and np.all(p.chunk_rss_mb > 100)
     # Live allocations (touched, so resident) are less than the resident set; the map is part of them.
     assert np.all((p.chunk_heap_mb > 10) & (p.chunk_heap_mb < p.chunk_rss_mb))
