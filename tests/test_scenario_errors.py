@@ -102,3 +102,28 @@ def test_cli_unwritable_output_folder(tmp_path):
 def test_every_shipped_scenario_loads(path):
     scenario = load_scenario(path)
     assert scenario.method in METHODS
+
+
+def test_a_methods_own_scenario_is_layered_under_the_file_and_the_text(tmp_path):
+    from ts_drake.methods import Method, register
+
+    implied = "{servo: {weighting: depth, smoothing_s: 0.05}}"
+    register(Method("ts_test_options", "TS with options", "servo", True, feature_source="slam",
+                    replenish_from="slam", scenario=implied))
+    register(Method("ts_test_bad", "TS with a bad option", "servo", True, feature_source="slam",
+                    replenish_from="slam", scenario="{servo: {weighting: nope}}"))
+    try:
+        s = load_scenario(None, "{method: ts_test_options}")
+        assert (s.servo.weighting, s.servo.smoothing_s) == ("depth", 0.05)
+        path = tmp_path / "s.yaml"
+        path.write_text("method: ts_test_options\nservo: {weighting: huber}\n")
+        s = load_scenario(path, "{servo: {smoothing_s: 0.1}}")
+        assert (s.servo.weighting, s.servo.smoothing_s) == ("huber", 0.1)  # the file and the text win
+        assert load_scenario(None, "{method: ts}").servo.weighting == "none"  # other methods untouched
+        with pytest.raises(ScenarioError, match=r"servo.weighting .* \(set in method ts_test_bad's own scenario"):
+            load_scenario(None, "{method: ts_test_bad}")
+        with pytest.raises(ValueError, match="other than the method"):
+            register(Method("ts_test_loop", "x", "servo", True, feature_source="slam", scenario="{method: ts}"))
+    finally:
+        for name in ("ts_test_options", "ts_test_bad", "ts_test_loop"):
+            METHODS.pop(name, None)

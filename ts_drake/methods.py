@@ -10,6 +10,8 @@ example.
 
 from dataclasses import dataclass
 
+import yaml
+
 FEATURE_SOURCES = ("slam", "frame_tracker")
 
 
@@ -30,6 +32,9 @@ class Method:
     # Servo: the pose a replenishment queries, "slam" or "ground_truth"; None: it never replenishes
     # (its first pool is taken with the feature source's own pose).
     replenish_from: str | None = None
+    # Scenario YAML the method implies (TS+'s options of the law, say), layered over the Scenario
+    # defaults before the scenario file and text, which still override it; "" for none.
+    scenario: str = ""
 
     @property
     def runs_slam(self):
@@ -45,6 +50,10 @@ def register(method: Method):
         raise ValueError(f"method {method.name}: a pose-based method needs a pose_source")
     if method.controller == "servo" and method.feature_source not in FEATURE_SOURCES:
         raise ValueError(f"method {method.name}: feature_source must be one of {', '.join(FEATURE_SOURCES)}")
+    implied = yaml.safe_load(method.scenario) if method.scenario else {}
+    if not isinstance(implied, dict) or "method" in implied:
+        raise ValueError(f"method {method.name}: its scenario must be a YAML mapping of scenario fields other "
+                         "than the method")
     METHODS[method.name] = method
     return method
 

@@ -169,13 +169,28 @@ def layer_text(scenario, scenario_text, source="--scenario-text"):
     return _validated(_layer(scenario, scenario_text, source, provenance), provenance)
 
 
+def _layered(scenario, layers, provenance):
+    for text, source in layers:
+        scenario = _layer(scenario, text, source, provenance)
+    return scenario
+
+
 def load_scenario(filename=None, scenario_text="", seed=None):
-    """Scenario defaults, then the file, then the override text, then the seed."""
-    scenario, provenance = Scenario(), {}
+    """Scenario defaults, then the method's own (Method.scenario), then the file, then the override text,
+    then the seed."""
+    layers = []
     if filename is not None:
-        scenario = _layer(scenario, _read_file(filename), str(filename), provenance)
+        layers.append((_read_file(filename), str(filename)))
     if scenario_text:
-        scenario = _layer(scenario, scenario_text, "--scenario-text", provenance)
+        layers.append((scenario_text, "--scenario-text"))
+    provenance = {}
+    scenario = _layered(Scenario(), layers, provenance)
+    implied = METHODS[scenario.method].scenario if scenario.method in METHODS else ""
+    if implied:  # the layers again, over the defaults of the method they chose
+        provenance = {}
+        base = _layer(Scenario(), implied, f"method {scenario.method}'s own scenario (ts_drake/methods.py)",
+                      provenance)
+        scenario = _layered(base, layers, provenance)
     if seed is not None:
         scenario.random_seed = seed
         provenance["random_seed"] = "--seed"
