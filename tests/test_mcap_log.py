@@ -233,3 +233,35 @@ def test_the_foxglove_layout_is_committed_and_names_only_what_the_log_holds():
 
     walk(json.loads(text))
     assert set(named) <= set(TOPICS) and len(set(named)) >= 8
+
+
+def _annotations_read_back(message, folder):
+    """An ImageAnnotations message as the `mcap` reader decodes it from a one-message file."""
+    import foxglove
+    import foxglove.channels as fc
+
+    context = foxglove.Context()
+    channel = fc.ImageAnnotationsChannel("/a", context=context)
+    writer = foxglove.open_mcap(folder / "a.mcap", allow_overwrite=True, context=context)
+    channel.log(message, log_time=1)
+    writer.close()
+    with open(folder / "a.mcap", "rb") as f:
+        return next(make_reader(f, decoder_factories=[ProtobufDecoders()]).iter_decoded_messages())[3]
+
+
+def test_features_without_a_pool_are_drawn_unmatched_and_flags_must_match_the_features(tmp_path):
+    from ts_drake.report import foxglove_messages as fm
+
+    uv = np.array([[10.5, 20.5], [30.5, 40.5], [50.5, 60.5]])
+    none = (np.zeros((0, 2)), np.zeros((0, 2)))
+    slam_only = _annotations_read_back(fm.feature_annotations(1.0, uv, None, np.zeros((0, 2)), none), tmp_path)
+    (dots,) = slam_only.points  # `slam`: no pool, no law
+    assert len(dots.points) == len(dots.outline_colors) == 3
+    assert all(c.r > 0.9 and c.g < 0.6 for c in dots.outline_colors)  # orange: not servoed on
+    servoed = _annotations_read_back(fm.feature_annotations(1.0, uv, [True, False, True], uv[[0, 2]] + 1.0,
+                                                            (uv[[0, 2]], uv[[0, 2]] + 1.0)), tmp_path)
+    dots, lines = servoed.points
+    assert [c.r < 0.5 for c in dots.outline_colors] == [True, False, True] and len(lines.points) == 4  # green, orange
+    assert len(servoed.circles) == 2
+    with pytest.raises(ValueError, match="2 matched flags for 3 features"):
+        fm.feature_annotations(1.0, uv, [True, False], np.zeros((0, 2)), none)

@@ -90,8 +90,12 @@ def feature_annotations(t, uv, matched, desired_uv, pairs, text=""):
     """S as filled points (MATCHED or UNMATCHED), S* as hollow circles, a line from each matched S to its
     S*, and `text` (the replenishment, the tracking status) in the top-left corner.
 
-    uv: S (N x 2); matched: (N,) bool; desired_uv: S* (M x 2); pairs: (matched S, its S*), each K x 2.
+    uv: S (N x 2); matched: (N,) bool, or None when nothing is matched (no pool, or no servo law);
+    desired_uv: S* (M x 2); pairs: (matched S, its S*), each K x 2.
     """
+    matched = np.zeros(len(uv), bool) if matched is None else np.asarray(matched, bool)
+    if len(matched) != len(uv):
+        raise ValueError(f"feature_annotations: {len(matched)} matched flags for {len(uv)} features")
     s = stamp(t)
     points = []
     if len(uv):

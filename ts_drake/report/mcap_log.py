@@ -137,7 +137,7 @@ def _image_messages(out, log, recording, steps, pools, replenishment_times):
         if features is None or features.publish_time > log.sim_time_s + 1e-9:
             continue  # published after the run ended
         step = _step_at(steps, step_times, features.publish_time) if steps else None
-        desired_uv, pairs, matched = np.zeros((0, 2)), (np.zeros((0, 2)), np.zeros((0, 2))), np.zeros(0, bool)
+        desired_uv, pairs, matched = np.zeros((0, 2)), (np.zeros((0, 2)), np.zeros((0, 2))), None
         text = "" if features.tracking else "lost"
         if step is not None and step.pool >= 0:
             desired = desired_feature_set(pools[step.pool], log.trajectory, step.time, X_RC, camera)
