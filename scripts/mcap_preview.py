@@ -105,12 +105,21 @@ def draw_series(axes, messages, t):
             (axes[1], status, [("nF", "nF"), ("matched", "matched")]),
             (axes[2], control, [("v", "v [m/s]"), ("v_desired", "v*")]),
             (axes[3], control, [("w", "w [rad/s]"), ("w_desired", "w*")]))
+    end = messages["/pose/true"][-1][0]
     for ax, items, fields in rows:
+        drawn = False
         for field, label in fields:
             xy = np.array([(s, m[field]) for s, m in items if m.get(field) is not None], float).reshape(-1, 2)
-            ax.plot(xy[:, 0], xy[:, 1], lw=0.9, label=label)
+            if len(xy):
+                ax.plot(xy[:, 0], xy[:, 1], lw=0.9, label=label)
+                drawn = True
+        if not drawn:  # e.g. nF of a method without a pool
+            ax.text(0.5, 0.5, f"no {' or '.join(f for f, _ in fields)} in this log", transform=ax.transAxes,
+                    ha="center", va="center", color="0.4")
+        ax.set_xlim(0, end)
         ax.axvline(t, color="k", lw=0.8)
-        ax.legend(fontsize=7, loc="upper right")
+        if drawn:
+            ax.legend(fontsize=7, loc="upper right")
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("simulation time [s]")
 
