@@ -15,7 +15,6 @@ import dataclasses
 import os
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -144,17 +143,11 @@ def _time_mcap(log):
     """{"mcap_record_s", "mcap_write_s", "mcap_mb"} of the run's MCAP log (outputs.mcap), or {} without one."""
     if log.recording is None:
         return {}
-    import tempfile
+    from ts_drake.report.mcap_log import mcap_bytes
 
-    from ts_drake.report.mcap_log import write_mcap
-
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "run.mcap"
-        start = time.perf_counter()
-        write_mcap(log, log.recording, path)
-        seconds = time.perf_counter() - start
-        size = path.stat().st_size
-    return {"mcap_record_s": float(np.sum(log.recording.image_seconds)), "mcap_write_s": seconds,
+    start = time.perf_counter()
+    size = len(mcap_bytes(log))
+    return {"mcap_record_s": float(np.sum(log.recording.image_seconds)), "mcap_write_s": time.perf_counter() - start,
             "mcap_mb": size / 1e6}
 
 

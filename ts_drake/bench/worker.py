@@ -32,24 +32,11 @@ def where():
     return {"node": node, "code": str(Path(ts_drake.__file__).resolve().parent)}
 
 
-def mcap_bytes(log):
-    """The run's MCAP log as bytes (outputs.mcap asked for in the trial's scenario text), or None."""
-    if log.recording is None:
-        return None
-    import tempfile
-
-    from ts_drake.report.mcap_log import write_mcap
-
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "run.mcap"
-        write_mcap(log, log.recording, path)
-        return path.read_bytes()
-
-
 def execute(trial: Trial):
     """Runs the trial; returns {"row": metrics and the node, "path": {"t", "actual", "desired"},
     "worker": where(), "mcap": the MCAP log's bytes or None}."""
     from ts_drake.bench.trials import trial_scenario
+    from ts_drake.report.mcap_log import mcap_bytes
     from ts_drake.simulation import run
 
     scenario = trial_scenario(trial)

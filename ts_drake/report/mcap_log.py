@@ -23,6 +23,7 @@ image), the log time otherwise.
 """
 
 import bisect
+import io
 import json
 
 import foxglove
@@ -182,8 +183,18 @@ def _status_messages(out, log, recording, steps, supervisor, slam):
         status["failure"] = log.failure_reason  # the last one
 
 
+def mcap_bytes(log):
+    """The run's log as bytes (a bench trial's, or for timing it), or None when it kept no RunRecording."""
+    if log.recording is None:
+        return None
+    buffer = io.BytesIO()
+    write_mcap(log, log.recording, buffer)
+    return buffer.getvalue()
+
+
 def write_mcap(log, recording, path):
-    """Writes the run (a SimulationLog and its RunRecording) to `path`; returns the message count per topic."""
+    """Writes the run (a SimulationLog and its RunRecording) to `path` (or a binary file object); returns the
+    message count per topic."""
     scenario = log.scenario
     loop = log.loop
     X_RC = left_camera_pose(scenario.camera)
