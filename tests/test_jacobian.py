@@ -6,7 +6,7 @@ from pydrake.math import RigidTransform, RollPitchYaw
 
 from ts_drake.se2 import integrate_unicycle
 from ts_drake.sensors.camera import R_RC_LEVEL, CameraConfig, intrinsic_matrix, project_points, robot_pose_transform
-from ts_drake.servo.jacobian import feature_columns, interaction_matrix, robot_to_camera_twist
+from ts_drake.servo.jacobian import feature_columns, interaction_matrix, pixel_interaction_matrix, robot_to_camera_twist
 
 
 def test_visp_check_value():
@@ -47,3 +47,15 @@ def test_columns_are_the_derivative_of_the_projection(seed):
                                atol=1e-4)
     np.testing.assert_allclose((image_after(0.0, 1.0, h) - image_after(0.0, 1.0, -h)) / (2 * h), L2, rtol=1e-5,
                                atol=1e-4)
+
+
+def test_columns_are_the_interaction_matrix_times_the_twist_map():
+    # feature_columns fills one buffer for speed; it must give pixel_interaction_matrix @ M to the bit.
+    rng = np.random.default_rng(7)
+    K = intrinsic_matrix(CameraConfig())
+    X_RC = RigidTransform(RollPitchYaw(0.05, -0.1, 0.2).ToRotationMatrix() @ R_RC_LEVEL, [0.1, -0.05, 0.3])
+    M = robot_to_camera_twist(X_RC)
+    u, v, Z = rng.uniform(0, 640, 50), rng.uniform(0, 480, 50), rng.uniform(0.3, 10.0, 50)
+    J = pixel_interaction_matrix(u, v, Z, K) @ M
+    L1, L2 = feature_columns(u, v, Z, K, X_RC)
+    assert np.array_equal(L1, J[:, :, 0].reshape(-1)) and np.array_equal(L2, J[:, :, 1].reshape(-1))

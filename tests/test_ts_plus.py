@@ -15,8 +15,9 @@ from ts_drake.sensors.camera import (
     robot_pose_transform,
 )
 from ts_drake.servo.feature_trajectory import desired_depth_sensitivity, desired_features
+from ts_drake.servo.jacobian import feature_columns
 from ts_drake.servo.law import ServoLaw, trajectory_servoing_law
-from ts_drake.servo.weights import depth_sigma
+from ts_drake.servo.weights import depth_row_weights, depth_sigma
 
 CONFIG = CameraConfig()
 K = intrinsic_matrix(CONFIG)
@@ -136,6 +137,36 @@ def test_depth_weights_trust_near_points_more():
     at = S(desired.ids, desired.uv, desired.depth)
     command = trajectory_servoing_law(at, desired, (0.3, 0.1), replace(LAW, weighting="depth"))
     assert command.w == pytest.approx(0.1, abs=1e-9)
+
+
+@pytest.mark.parametrize("weighting", ["none", "depth"])
+def test_the_options_solve_their_least_squares(weighting):
+    # The law solves from weighted sums of per-row products; here the same problems by np.linalg.lstsq:
+    # (v, w) jointly, then w for the bounded v with the smoothing penalty mu (w - w_prev)^2.
+    uv, z = features((0.02, 0.01, 0.03))
+    desired = S(IDS, *features(np.zeros(3)), depth_sensitivity=rng.normal(0, 30, (80, 2)),
+                pool_depth=rng.uniform(1, 8, 80))
+    law = replace(LAW, linear_velocity=True, weighting=weighting, smoothing_s=0.1, period_s=1 / 30)
+    L1, L2 = feature_columns(uv[:, 0], uv[:, 1], z, K, X_RC)
+    L1_d, L2_d = feature_columns(desired.uv[:, 0], desired.uv[:, 1], desired.depth, K, X_RC)
+    target = 0.3 * L1_d + 0.1 * L2_d - LAW.gain * (uv - desired.uv).reshape(-1)
+    root_w = np.ones_like(target)
+    if weighting == "depth":
+        root_w = np.sqrt(depth_row_weights(desired.depth_sensitivity, desired.pool_depth, K[0, 0], law.baseline,
+                                           law.disparity_sigma, law.pixel_sigma))
+    v, w = np.linalg.lstsq(np.column_stack([L1, L2]) * root_w[:, None], target * root_w)[0]
+    unpenalised = trajectory_servoing_law(S(IDS, uv, z), desired, (0.3, 0.1), replace(law, smoothing_s=0.0))
+    assert (unpenalised.v, unpenalised.w) == pytest.approx((v, w), rel=1e-9)
+    mu = law.smoothing_s / law.period_s * np.sum(np.square(L2 * root_w))
+    a = np.append(L2 * root_w, np.sqrt(mu))
+    b = np.append((target - L1 * v) * root_w, np.sqrt(mu) * -0.2)
+    smoothed = trajectory_servoing_law(S(IDS, uv, z), desired, (0.3, 0.1), law, previous_w=-0.2)
+    assert (smoothed.v, smoothed.w) == pytest.approx((v, np.linalg.lstsq(a[:, None], b)[0][0]), rel=1e-9)
+    # Bounded: the same w least squares at v = the bound.
+    bounded = trajectory_servoing_law(S(IDS, uv, z), desired, (0.3, 0.1), replace(law, max_linear_velocity=0.9 * v),
+                                      previous_w=-0.2)
+    b = np.append((target - L1 * 0.9 * v) * root_w, np.sqrt(mu) * -0.2)
+    assert (bounded.v, bounded.w) == pytest.approx((0.9 * v, np.linalg.lstsq(a[:, None], b)[0][0]), rel=1e-9)
 
 
 def test_smoothing_is_a_first_order_low_pass_and_lowers_the_total_variation():

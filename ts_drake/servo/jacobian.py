@@ -45,7 +45,20 @@ def robot_to_camera_twist(X_RC):
 
 def feature_columns(u, v, Z, K, X_RC, twist_map=None):
     """Per-feature columns L1 = ds/dv and L2 = ds/dw, stacked as (u1, v1, u2, v2, ...): two (2N,) arrays.
-    twist_map: robot_to_camera_twist(X_RC), when the caller keeps it."""
+    twist_map: robot_to_camera_twist(X_RC), when the caller keeps it.
+
+    The same numbers as pixel_interaction_matrix(u, v, Z, K) @ twist_map, to the bit, written into
+    one buffer: np.stack's bookkeeping cost more than the arithmetic at a few hundred features."""
     M = robot_to_camera_twist(X_RC) if twist_map is None else twist_map
-    J = pixel_interaction_matrix(u, v, Z, K) @ M  # (N, 2, 2)
-    return J[:, :, 0].reshape(-1), J[:, :, 1].reshape(-1)
+    fx, fy, cx, cy = K[0, 0], K[1, 1], K[0, 2], K[1, 2]
+    x, y, Z = (np.asarray(u, float) - cx) / fx, (np.asarray(v, float) - cy) / fy, np.asarray(Z, float)
+    L = np.empty((len(x), 2, 6))
+    inverse_depth, xy = 1.0 / Z, x * y
+    L[:, 0, 0], L[:, 0, 1], L[:, 0, 2], L[:, 0, 3], L[:, 0, 4], L[:, 0, 5] = (
+        -inverse_depth, 0.0, x / Z, xy, -(1.0 + x * x), y)
+    L[:, 1, 0], L[:, 1, 1], L[:, 1, 2], L[:, 1, 3], L[:, 1, 4], L[:, 1, 5] = (
+        0.0, -inverse_depth, y / Z, 1.0 + y * y, -xy, -x)
+    L[:, 0] *= fx
+    L[:, 1] *= fy
+    J = L.reshape(-1, 6) @ M  # (2N, 2)
+    return J[:, 0].copy(), J[:, 1].copy()

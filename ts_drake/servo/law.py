@@ -25,19 +25,19 @@ that least squares, and each is off by default:
 """
 
 import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from pydrake.math import RigidTransform
 
-from ts_drake.sensors.camera import CameraConfig, intrinsic_matrix, left_camera_pose, robot_pose_transform
+from ts_drake.sensors.camera import CameraConfig, intrinsic_matrix, left_camera_pose
 from ts_drake.servo.jacobian import feature_columns, robot_to_camera_twist
 from ts_drake.servo.matching import Matched, match
 from ts_drake.servo.weights import (
     IRLS_ITERATIONS,
     depth_row_weights,
-    m_estimator_weights,
-    per_feature,
+    feature_weights,
     robust_scale,
 )
 
@@ -99,94 +99,111 @@ def trajectory_servoing_law(tracked, desired, desired_twist, law: ServoLaw, prev
     uv_d, depth_d = np.asarray(desired.uv)[matched.desired], np.asarray(desired.depth)[matched.desired]
     if applied_motion is not None:
         uv, depth = predict_features(uv, depth, applied_motion, law.K, law.X_RC)
-    L1, L2 = feature_columns(uv[:, 0], uv[:, 1], depth, law.K, law.X_RC, law.twist_map)
     error = (uv - uv_d).reshape(-1)
-    if law.feedforward:
-        L1_d, L2_d = feature_columns(uv_d[:, 0], uv_d[:, 1], depth_d, law.K, law.X_RC, law.twist_map)
+    if law.feedforward:  # the columns at S and at S*, in one call
+        both, depths = np.concatenate((uv, uv_d)), np.concatenate((depth, depth_d))
+        L1, L2 = feature_columns(both[:, 0], both[:, 1], depths, law.K, law.X_RC, law.twist_map)
+        rows = 2 * len(matched)
+        L1, L1_d, L2, L2_d = L1[:rows], L1[rows:], L2[:rows], L2[rows:]
 
         def rhs(v):  # b for a given v
             return L1_d * v_d - L1 * v + L2_d * w_d - law.gain * error
     else:
+        L1, L2 = feature_columns(uv[:, 0], uv[:, 1], depth, law.K, law.X_RC, law.twist_map)
+
         def rhs(v):
             return -(law.gain * error + v * L1)
+    if not (law.linear_velocity or law.weighting != "none" or law.smoothing_s > 0):
+        # The paper's law: w = pinv(L2) b at v = v*.
+        b = rhs(v_d)
+        norm = L2 @ L2
+        if not np.isfinite(norm) or norm < 1e-12:
+            return ServoCommand(v_d, w_d, True, matched)
+        return ServoCommand(float(v_d), float(L2 @ b / norm), False, matched)
     target = rhs(0.0)
-    weights = np.ones_like(error)
+    # Every least squares below is a weighted sum of the same per-row products (the normal equations'
+    # terms), so each is one matrix-vector product: IRLS re-solves the problem several times per step.
+    products = np.stack([L1 * L1, L1 * L2, L2 * L2, L1 * target, L2 * target])
+    robust = law.weighting in ("huber", "tukey")
     if law.weighting == "depth":
         weights = depth_row_weights(np.asarray(desired.depth_sensitivity)[matched.desired],
                                     np.asarray(desired.pool_depth)[matched.desired], law.K[0, 0], law.baseline,
                                     law.disparity_sigma, law.pixel_sigma)
+    elif robust:
+        # An M-estimator weighs features, not rows: sum each feature's two rows once.
+        products = products[:, 0::2] + products[:, 1::2]
+        weights = np.ones(len(matched))
+    else:
+        weights = np.ones_like(error)
     smoothing = law.smoothing_s > 0 and previous_w is not None
     prior = (law.smoothing_s / law.period_s, previous_w) if smoothing else None
 
-    def solve(row_weights, prior=None):
-        # v from the joint least squares (bounded), then w for that v: the smoothing acts on w alone
-        # (a penalty inside the joint problem would shift the heading correction onto v).
-        v = v_d
-        if law.linear_velocity:
-            x = _weighted_least_squares((L1, L2), target, row_weights)
-            if x is not None:
-                v = float(np.clip(x[0], 0.0, law.max_linear_velocity))
-                if prior is None and v == x[0]:
-                    return x
-        x = _weighted_least_squares((L2,), rhs(v), row_weights, prior)
-        return None if x is None else np.array([v, x[0]])
+    def solve(prior=None):
+        return _solve_normal_equations((products @ weights).tolist(), v_d, law, prior)
 
     downweighted = 0
-    if law.weighting in ("huber", "tukey"):
+    if robust:
         # IRLS on the unpenalised fit; the smoothing enters the last solve only.
-        x = solve(weights)
+        x = solve()
         if x is None:
             return ServoCommand(v_d, w_d, True, matched)
         floor = law.gain * law.pixel_sigma  # the residual of a 1 px error
         for _ in range(IRLS_ITERATIONS):
             residual = L1 * x[0] + L2 * x[1] - target
-            new = per_feature(m_estimator_weights(residual, robust_scale(residual, floor), law.weighting))
-            settled = np.max(np.abs(new - weights)) < 1e-3
+            new = feature_weights(residual, robust_scale(residual, floor), law.weighting)
+            settled = np.abs(new - weights).max() < 1e-3
             weights = new
-            solved = solve(weights)
-            if solved is None or settled:
+            if settled:
                 break
-            x = solved
-        downweighted = int(np.sum(weights[::2] < 0.5))
-    x = solve(weights, prior)
+            x = solve()
+            if x is None:
+                break
+        downweighted = int(np.sum(weights < 0.5))
+    x = solve(prior)
     if x is None:
         return ServoCommand(v_d, w_d, True, matched)
     return ServoCommand(float(x[0]), float(x[1]), False, matched, downweighted)
 
 
+def _solve_normal_equations(moments, v_d, law, prior=None):
+    """(v, w) from the weighted sums (h00, h01, h11, g0, g1) of (L1 L1, L1 L2, L2 L2, L1 t, L2 t) over the
+    rows, t the target; None when singular.
+
+    v: the joint least squares [L1 L2] (v, w) ~ t, bounded to [0, max_linear_velocity], with
+    `linear_velocity`; v* otherwise. w: the least squares L2 w ~ t - L1 v for that v, plus
+    mu (w - w_prev)^2 for prior = (tau / dt, w_prev), with mu = tau / dt times its curvature h11.
+    The smoothing acts on w alone: a penalty inside the joint problem would shift the heading
+    correction onto v."""
+    h00, h01, h11, g0, g1 = moments
+    v = v_d
+    if law.linear_velocity:
+        det = h00 * h11 - h01 * h01
+        if np.isfinite(det) and abs(det) >= 1e-12 * max(h00 * h11, 1e-300):
+            v_joint = (h11 * g0 - h01 * g1) / det
+            v = min(max(v_joint, 0.0), law.max_linear_velocity)
+            if prior is None and v == v_joint:
+                return v, (h00 * g1 - h01 * g0) / det
+    h, g = h11, g1 - h01 * v
+    if prior is not None:
+        mu = prior[0] * h
+        h, g = h + mu, g + mu * prior[1]
+    return None if not np.isfinite(h) or h < 1e-12 else (v, g / h)
+
+
 def predict_features(uv, depth, applied_motion, K, X_RC):
     """Pixels and depths of static points seen at (uv, depth), after the robot moved by `applied_motion`
     (x, y, theta in the robot frame of the image)."""
-    fx, fy, cx, cy = K[0, 0], K[1, 1], K[0, 2], K[1, 2]
-    p_then = np.column_stack([(uv[:, 0] - cx) / fx * depth, (uv[:, 1] - cy) / fy * depth, depth])
-    X_then_now = X_RC.inverse() @ robot_pose_transform(applied_motion) @ X_RC  # camera now, in camera then
-    p_now = X_then_now.inverse().multiply(p_then.T).T
+    focal, centre = K.diagonal()[:2], K[:2, 2]
+    p_then = np.empty((len(depth), 3))
+    p_then[:, :2] = (uv - centre) / focal * depth[:, None]
+    p_then[:, 2] = depth
+    # p_now = R_CR (R_z(theta)^T (R_RC p_then + p_RC - t) - p_RC), as one affine map of the points.
+    x, y, theta = applied_motion
+    c, s = math.cos(theta), math.sin(theta)
+    R_now_then = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+    R_RC, p_RC = X_RC.rotation().matrix(), X_RC.translation()
+    A = R_RC.T @ R_now_then @ R_RC
+    b = R_RC.T @ (R_now_then @ (p_RC - [x, y, 0.0]) - p_RC)
+    p_now = p_then @ A.T + b
     z = p_now[:, 2]
-    return np.column_stack([fx * p_now[:, 0] / z + cx, fy * p_now[:, 1] / z + cy]), z
-
-
-def _weighted_least_squares(columns, b, row_weights, prior=None):
-    """argmin sum(W (A x - b)^2) for A's `columns` (one or two), (+ mu (x_w - w_prev)^2 for prior =
-    (tau / dt, w_prev), with mu = tau / dt times the data term's curvature in w, the last column);
-    None when singular. Closed forms: np.linalg costs more than these problems."""
-    if len(columns) == 1:
-        a = columns[0]
-        if prior is None and np.all(row_weights == 1.0):
-            norm = a @ a  # the paper's pinv(L2) b, computed as it always was
-            return None if not np.isfinite(norm) or norm < 1e-12 else np.array([a @ b / norm])
-        aw = a * row_weights
-        h, g = aw @ a, aw @ b
-        if prior is not None:
-            mu = prior[0] * h
-            h, g = h + mu, g + mu * prior[1]
-        return None if not np.isfinite(h) or h < 1e-12 else np.array([g / h])
-    a1, a2 = columns
-    a1w, a2w = a1 * row_weights, a2 * row_weights
-    h00, h01, h11, g0, g1 = a1w @ a1, a1w @ a2, a2w @ a2, a1w @ b, a2w @ b
-    if prior is not None:
-        mu = prior[0] * h11
-        h11, g1 = h11 + mu, g1 + mu * prior[1]
-    det = h00 * h11 - h01 * h01
-    if not np.isfinite(det) or abs(det) < 1e-12 * max(h00 * h11, 1e-300):
-        return None
-    return np.array([h11 * g0 - h01 * g1, h00 * g1 - h01 * g0]) / det
+    return p_now[:, :2] / z[:, None] * focal + centre, z

@@ -32,32 +32,35 @@ def depth_row_weights(sensitivity, pool_depth, fx, baseline, disparity_sigma, pi
 
 
 def _median(x):
-    """np.median of a 1-D array, by one partition (np.median's checks cost more than the work here)."""
-    n = len(x)
+    """np.median of a 1-D array, by one in-place partition of a copy (np.median's and np.partition's
+    checks cost more than the work at a few hundred values)."""
+    n, a = len(x), np.array(x, float)
     k = n // 2
     if n % 2:
-        return np.partition(x, k)[k]
-    part = np.partition(x, (k - 1, k))
-    return 0.5 * (part[k - 1] + part[k])
+        a.partition(k)
+        return a[k]
+    a.partition((k - 1, k))
+    return 0.5 * (a[k - 1] + a[k])
 
 
 def robust_scale(residuals, floor):
     """MAD scale of residuals, at least `floor` (a perfect fit must not make every feature an outlier)."""
-    mad = _median(np.abs(residuals - _median(residuals)))
-    return max(MAD_TO_SIGMA * mad, floor)
+    deviation = np.abs(residuals - _median(residuals))
+    return max(MAD_TO_SIGMA * _median(deviation), floor)
 
 
 def m_estimator_weights(residuals, scale, kind):
     """Huber's or Tukey's biweight weights of residuals at `scale`."""
     r = np.abs(residuals) / scale
-    if kind == "huber":
-        return np.where(r <= HUBER_K, 1.0, HUBER_K / np.maximum(r, 1e-12))
-    if kind == "tukey":
-        return np.where(r <= TUKEY_C, np.square(1.0 - np.square(r / TUKEY_C)), 0.0)
+    if kind == "huber":  # 1 up to k, k / r beyond
+        return np.minimum(1.0, HUBER_K / np.maximum(r, 1e-12))
+    if kind == "tukey":  # (1 - (r / c)^2)^2 up to c, 0 beyond
+        return np.square(1.0 - np.square(np.minimum(r / TUKEY_C, 1.0)))
     raise ValueError(f"unknown M-estimator {kind!r}")
 
 
-def per_feature(row_weights):
-    """The smaller weight of each feature's two rows, for both rows (2N,)."""
-    w = np.asarray(row_weights).reshape(-1, 2).min(axis=1)
-    return np.repeat(w, 2)
+def feature_weights(row_residuals, scale, kind):
+    """Per-feature weights (N,) from the residuals of its rows (u1, v1, u2, ...): the smaller weight of
+    the two rows, which (both weight functions fall with |r|) is the weight of the larger |r|."""
+    r = np.abs(row_residuals)
+    return m_estimator_weights(np.maximum(r[0::2], r[1::2]), scale, kind)
