@@ -385,6 +385,11 @@ def test_the_robustness_report_gives_ratios_to_the_undisturbed_seeds(tmp_path):
     assert np.isnan(ratio(rows, "slam", "STT", "walkers", "ale_cm"))
     text = robustness_md(rows, ["command: test"])
     assert "| walkers | 4.00 |" in text and "| walkers | 1/3 |" in text and "seed 1.0 `walkers`: lost" in text
+    assert "points made on walkers" not in text  # rows without the walker figures: no walker table
+    for r, made in zip(rows[2:], (300, 100, 200)):
+        r.update(walker_points=made, walker_outliers_rejected=4, walker_points_left=0)
+    text = robustness_md(rows, ["command: test"])
+    assert "| points made on walkers | 200.00 |" in text and "| left in the map at the end | 0.00 |" in text
     (chart,) = robustness_chart(rows, tmp_path, ["command: test"])
     assert chart.stat().st_size > 10_000
 

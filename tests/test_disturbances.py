@@ -7,13 +7,16 @@ from pydrake.systems.analysis import Simulator
 from ts_drake.diagram import build_loop
 from ts_drake.disturbances import DisturbanceConfig, blackout_seconds
 from ts_drake.feature_set import FeatureSet
-from ts_drake.scenario import Scenario, ScenarioError, load_scenario
+from ts_drake.scenario import Scenario, ScenarioError, load_scenario, world_sdf
 from ts_drake.sensors.faults import calibration_scales, expose, frame_fate, miscalibrated, rotation_blur
 from ts_drake.servo.controller import TrajectoryServoController
 from ts_drake.servo.generator import DesiredFeatures
 from ts_drake.servo.law import ServoLaw
 from ts_drake.slam.camera_model import stereo_rig
 from ts_drake.slam.system import time_lost
+from ts_drake.trajectory.desired import make_trajectory
+from ts_drake.world.floor_plan import floor_plan
+from ts_drake.world.walkers import walker_paths
 
 
 @pytest.mark.parametrize("text, message", [
@@ -222,3 +225,14 @@ def test_after_a_blackout_ts_replenishes_from_the_recovered_pose():
     pool = supervisor.pools[k + 1]
     assert pool.time == image_time
     np.testing.assert_array_equal(pool.pose, after.pose)
+
+
+def test_the_slam_judges_its_map_points_by_the_scenes_walkers():
+    # The SLAM system holds the walkers that the cameras render (for metrics.json's walker_points).
+    scenario = load_scenario(None, "{method: ts, trajectory: {name: STT}, outputs: {replay: false}, "
+                                   "disturbances: {walkers: 2}}")
+    walkers = build_loop(scenario).slam.walkers
+    again = walker_paths(make_trajectory(scenario.trajectory), floor_plan(world_sdf(scenario)), 2,
+                         scenario.random_seed)
+    assert [w.crossing_time for w in walkers] == [w.crossing_time for w in again]
+    assert build_loop(load_scenario(None, "{method: ts, trajectory: {name: STT}}")).slam.walkers == []

@@ -7,12 +7,16 @@ from pydrake.systems.analysis import Simulator
 from scipy.spatial import cKDTree
 
 from ts_drake.diagram import build_loop
-from ts_drake.scenario import Scenario, load_scenario
+from ts_drake.scenario import Scenario, load_scenario, world_sdf
 from ts_drake.sensors.camera import left_camera_pose, robot_pose_transform
 from ts_drake.slam.camera_model import stereo_rig
 from ts_drake.slam.estimator import SlamConfig, StereoSlam
 from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
+from ts_drake.slam.system import walker_point_metrics
 from ts_drake.trajectory.desired import make_trajectory
+from ts_drake.world.floor_plan import floor_plan
+from ts_drake.world.views import CameraViews
+from ts_drake.world.walkers import walker_paths
 
 
 @pytest.fixture(scope="module")
@@ -372,3 +376,33 @@ def test_back_at_the_start_of_a_loop_place_recognition_finds_its_first_keyframes
     rotation = results[found].T_MC[:3, :3].T @ truth[found][:3, :3]
     assert np.degrees(np.arccos(np.clip((np.trace(rotation) - 1) / 2, -1, 1))) < 1.0
     assert error(found) < 0.15 and max(error(k) for k in range(found + 1, len(times))) < 0.08
+
+
+def test_points_made_on_a_walker_leave_the_map_and_do_not_move_the_pose(rig):
+    # LRU's first walker crosses the corridor ahead (ts_drake.world.walkers), seen at 15 Hz from the
+    # desired poses, from 0.5 s before it sets off to 0.5 s after it stops; and the same views without it.
+    scenario = load_scenario(None, "{trajectory: {name: LRU}, disturbances: {walkers: 3}}")
+    g = make_trajectory(scenario.trajectory)
+    walker = walker_paths(g, floor_plan(world_sdf(scenario)), 3, scenario.random_seed)[0]
+    times = np.arange(walker.crossing_time - walker.reach - 0.5, walker.crossing_time + walker.reach + 0.5, 1 / 15)
+    poses = np.array([g.pose(t) for t in times])
+    truth = _truth_in_map(poses[0], poses)
+    runs = {}
+    for walkers in ([walker], []):
+        views, slam = CameraViews(world_sdf(scenario), walkers=walkers), StereoSlam(rig)
+        errors = []
+        for k, (t, T) in enumerate(zip(times, truth)):
+            views.set_time(t)
+            views.set_pose(poses[k])
+            result = slam.process(k, t, views.color(), views.color("right"))
+            assert result.tracking
+            errors.append(np.linalg.norm(result.T_MC[:3, 3] - T[:3, 3]))
+        counts = walker_point_metrics(slam, left_camera_pose(scenario.camera), times, poses, [walker])
+        runs[bool(walkers)] = counts, max(errors)
+    (seen, error), (unseen, error_without) = runs[True], runs[False]
+    # The SLAM makes points on the walker, and the test finds them (and next to none without it) ...
+    assert seen["walker_points"] > 100 and unseen["walker_points"] <= 2
+    # ... but the walker has moved on from each before the next frames: none is left in the map, and
+    # the poses are as good as without the walker.
+    assert seen["walker_points_left"] == 0
+    assert error < error_without + 0.01

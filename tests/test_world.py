@@ -11,7 +11,7 @@ from ts_drake.trajectory.templates import TEMPLATES
 from ts_drake.world import layout
 from ts_drake.world.floor_plan import floor_plan
 from ts_drake.world.views import CameraViews
-from ts_drake.world.walkers import LEAD_S, walker_paths
+from ts_drake.world.walkers import LEAD_S, WalkerPath, on_walkers, walker_paths
 
 # The paper's SLAM front end: ORB, 800 features, scale 1.15, 12 levels.
 ORB = cv2.ORB_create(nfeatures=800, scaleFactor=1.15, nlevels=12)
@@ -119,3 +119,19 @@ def test_walkers_cross_the_path_ahead_of_the_robot_and_are_seen():
     assert nearer.mean() > 0.01  # part of the view is the walker, in front of what was there
     distance = np.linalg.norm(path.pose(t)[:2] - pose[:2])
     assert np.median(depth[nearer]) == pytest.approx(distance, abs=0.8)
+
+
+def test_on_walkers_finds_the_points_on_a_walker_where_it_stood_then():
+    # A walker crossing x = 3 along +y from y = -1 (t <= 9) to y = 1 (t >= 11); the camera at the origin, 1 m up.
+    walker = WalkerPath(np.array([3.0, 0.0]), np.array([0.0, 1.0]), 1.0, 10.0)
+    origins = np.tile([0.0, 0.0, 1.0], (6, 1))
+    points = np.array([[3.0, 0.0, 1.0],  # its centre at t = 10
+                       [6.0, 0.0, 1.0],  # the wall behind it, along the same ray
+                       [3.0, 0.0, 1.0],  # its centre, at t = 0, when it stood at y = -1
+                       [3.0, -1.0, 1.7],  # there, near the top of its head (1.8 m)
+                       [3.1, -1.0, 1.9],  # there, above its head
+                       [2.7, -0.9, 1.0]])  # on the ray to its centre, 5 cm short of its front face (x = 2.75)
+    times = np.array([10.0, 10.0, 0.0, 0.0, 0.0, 0.0])
+    np.testing.assert_array_equal(on_walkers(origins, points, times, [walker], np.full(6, 0.1)),
+                                  [True, False, False, True, False, True])
+    assert not on_walkers(origins[-1:], points[-1:], times[-1:], [walker], np.full(1, 0.01))[0]

@@ -232,6 +232,8 @@ def build_loop(scenario: Scenario, meshcat=None, recording=None):
         if meshcat is not None:
             visualizer = add_meshcat(builder, scenario, geometry, meshcat)
     slam = camera_consumer if camera_consumer is not None and method.runs_slam else None
+    if slam is not None:
+        slam.walkers = walkers  # to report its map points on walkers against the scene
     if getattr(camera_consumer, "robot_twist_input", None) is not None:  # motion blur follows the yaw rate
         builder.Connect(plant.twist_output, camera_consumer.robot_twist_input)
 

@@ -172,7 +172,25 @@ def robustness_md(rows, header):
     out += table("Failed trials", failures)
     out += table("Time lost [s] (mean)", lambda m, t, c: mean_of(m, t, c, "time_lost_s"))
     out += table("Relocalisations (mean)", lambda m, t, c: mean_of(m, t, c, "relocalisations"))
+    walkers = [(key, title) for key, title in WALKER_FIGURES if any(r.get(key) is not None for r in mine_of(rows))]
+    if walkers:
+        out += ["## The walkers' points in the SLAM's map (mean per trial)", "",
+                "Map points made on a walker, judged against the scene (`walker_point_metrics`), the observations of "
+                "them refused as outliers, and those left in the map at the end.", "",
+                "| figure | " + " | ".join(f"{m} {t}" for m, t in columns) + " |", "|" + "---|" * (len(columns) + 1)]
+        out += ["| " + " | ".join([title, *[mean_of(m, t, "walkers", key) for m, t in columns]]) + " |"
+                for key, title in walkers] + [""]
     return "\n".join(out + failure_reasons(rows))
+
+
+# metrics.json's figures of the SLAM's points on walkers (ts_drake.slam.system.walker_point_metrics)
+WALKER_FIGURES = (("walker_points", "points made on walkers"),
+                  ("walker_outliers_rejected", "their observations refused as outliers"),
+                  ("walker_points_left", "left in the map at the end"))
+
+
+def mine_of(rows, condition="walkers"):
+    return [r for r in rows if r.get("condition") == condition]
 
 
 def robustness_chart(rows, folder, header):

@@ -119,5 +119,6 @@ def _drop_outliers(slam_map, keyframes, rig, config, scale_factor):
         bad = ids[(chi2 > CHI2_STEREO_95) | (p_C[:, 2] <= 0)]
         for pid in bad:
             slam_map.remove_observation(kf.index, pid)
+        points.rejected[bad] += 1
         dropped += len(bad)
     return dropped

@@ -166,7 +166,7 @@ class StereoSlam:
             self._mark_lost()
             return self._result(frame, time_s, "lost", np.eye(4), empty, np.zeros((0, 2)), timings)
         T = np.eye(4)
-        fi, ids = self._new_keyframe(frame, T, features, empty, empty)
+        fi, ids = self._new_keyframe(frame, time_s, T, features, empty, empty)
         self.T_last = self.T_good = T
         self.last_time = self.last_good_time = time_s
         self.velocity = np.zeros(6)
@@ -217,7 +217,7 @@ class StereoSlam:
         close_tracked = int(close[fi].sum())
         if self._needs_keyframe(frame, len(pids), close_tracked, int(close.sum()) - close_tracked):
             tb = time.perf_counter()
-            self._new_keyframe(frame, T, features, fi, pids)
+            self._new_keyframe(frame, time_s, T, features, fi, pids)
             timings["backend"] = time.perf_counter() - tb
             T = self.map.keyframes[-1].T_MC  # refined by bundle adjustment
         status = "relocalised" if (relocalised or self.lost) else "ok"
@@ -280,6 +280,7 @@ class StereoSlam:
         if inliers.sum() < cfg.min_tracked:
             return None, None, None
         self.outliers_rejected += int((~inliers).sum())
+        np.add.at(points.rejected, ids[pi[~inliers]], 1)
         return T, fi[inliers], ids[pi[inliers]]
 
     def _relocalise(self, features, tree):
@@ -354,7 +355,7 @@ class StereoSlam:
                 or (since >= cfg.keyframe_min_interval
                     and (tracked < cfg.keyframe_ratio * self.last_keyframe_tracked or needs_close)))
 
-    def _new_keyframe(self, frame, T, features, tracked_fi, tracked_ids):
+    def _new_keyframe(self, frame, time_s, T, features, tracked_fi, tracked_ids):
         """Keyframe with the tracked points and new points from unmatched features with depth.
 
         Returns the keyframe's feature indices and their map point ids, aligned."""
@@ -366,7 +367,7 @@ class StereoSlam:
         n_new = max(n_close, self.config.keyframe_target_points - len(tracked_fi))
         new_fi = np.sort(candidates[:n_new])
         p_C = self.rig.backproject(features.uv[new_fi, 0], features.uv[new_fi, 1], features.depth[new_fi])
-        new_ids = points.add(transform(T, p_C), features.descriptors[new_fi], index)
+        new_ids = points.add(transform(T, p_C), features.descriptors[new_fi], index, time_s, p_C)
         fi = np.concatenate([tracked_fi, new_fi]).astype(int)
         ids = np.concatenate([tracked_ids, new_ids]).astype(int)
         slam_map.add_keyframe(Keyframe(index, frame, T.copy(), ids, features.uv[fi, 0].copy(),

@@ -35,6 +35,11 @@ class MapPoints:
         self.found = np.zeros(capacity, np.int64)  # frames it was tracked in
         self.observations = np.zeros(capacity, np.int64)  # keyframes observing it
         self.tracked_frames = np.zeros(capacity, np.int64)  # total frames tracked (its lifetime)
+        self.rejected = np.zeros(capacity, np.int64)  # its observations refused as outliers
+        # Where it was made (for evaluation against the scene, never used by the estimator): the time of
+        # the keyframe's image and the point in that camera's frame.
+        self.created_s = np.zeros(capacity)
+        self.created_p_C = np.zeros((capacity, 3))
 
     def _grow(self, needed):
         capacity = len(self.alive)
@@ -42,14 +47,15 @@ class MapPoints:
             return
         new = max(needed, 2 * capacity)
         for name in ("position", "descriptor", "alive", "first_keyframe", "visible", "found", "observations",
-                     "tracked_frames"):
+                     "tracked_frames", "rejected", "created_s", "created_p_C"):
             old = getattr(self, name)
             grown = np.zeros((new, *old.shape[1:]), old.dtype)
             grown[:capacity] = old
             setattr(self, name, grown)
 
-    def add(self, positions, descriptors, keyframe):
-        """Creates points; returns their ids."""
+    def add(self, positions, descriptors, keyframe, time_s=np.nan, p_C=None):
+        """Creates points (`positions` in the map frame; `p_C` the same in the camera of the keyframe's image,
+        taken at `time_s`); returns their ids."""
         n = len(positions)
         self._grow(self.count + n)
         ids = np.arange(self.count, self.count + n)
@@ -61,6 +67,9 @@ class MapPoints:
         self.found[ids] = 1
         self.observations[ids] = 1
         self.tracked_frames[ids] = 1
+        self.rejected[ids] = 0
+        self.created_s[ids] = time_s
+        self.created_p_C[ids] = np.nan if p_C is None else p_C
         self.count += n
         return ids
 

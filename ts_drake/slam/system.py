@@ -97,6 +97,7 @@ class SlamEstimatorSystem(ImageFeatureSource):
         self.estimates = []  # (image time, planar pose estimate) of every image
         self.lost_images = 0  # images reported lost (not state: for the failure monitor and metrics)
         self._recorded_keyframes = 0  # keyframes in the last map snapshot of `recording`
+        self.walkers = ()  # the scene's WalkerPaths, to judge its map points by (metrics only, never estimation)
 
     def map_points_in_world(self):
         """Positions of the live map points in the world frame (N x 3)."""
@@ -126,6 +127,8 @@ class SlamEstimatorSystem(ImageFeatureSource):
 
     def metrics(self, log):
         slam = slam_metrics(self, log.times, log.actual, log.trajectory.length) if self.estimates else {}
+        if self.walkers and self.estimates:
+            slam.update(walker_point_metrics(self.estimator, self._X_RC, log.times, log.actual, self.walkers))
         return {**slam, **super().metrics(log)}
 
     def reset_source(self):
@@ -226,3 +229,30 @@ def slam_metrics(system: SlamEstimatorSystem, log_times, true_poses, path_length
         "map_points": int(points.count),
         "keyframes": len(system.estimator.map.keyframes),
     }
+
+
+def walker_point_metrics(estimator: StereoSlam, X_RC, log_times, true_poses, walkers):
+    """The map points made on walkers, judged against the scene: each point as seen from the true camera
+    pose of its keyframe's image, against the walkers as they stood then (ts_drake.world.walkers.on_walkers,
+    with a margin of 0.1 m plus three stereo depth stds along the ray); how many observations of them were
+    refused as outliers, and how many are still in the map at the end."""
+    from ts_drake.world.walkers import on_walkers
+
+    points = estimator.map.points
+    ids = np.flatnonzero(np.isfinite(points.created_s[: points.count]))
+    t = points.created_s[ids]
+    x, y, theta = (np.interp(t, log_times, a) for a in (true_poses[:, 0], true_poses[:, 1],
+                                                          np.unwrap(true_poses[:, 2])))
+    c, s = np.cos(theta), np.sin(theta)
+
+    def in_world(p_R):  # robot-frame points (N x 3), one per pose
+        return np.column_stack([x + c * p_R[:, 0] - s * p_R[:, 1], y + s * p_R[:, 0] + c * p_R[:, 1], p_R[:, 2]])
+
+    R_RC, p_RC = X_RC.rotation().matrix(), X_RC.translation()
+    p_C = points.created_p_C[ids]
+    rig, sigma_d = estimator.rig, estimator.config.backend.disparity_sigma
+    margin = 0.1 + 3.0 * np.square(p_C[:, 2]) * sigma_d / rig.fx_baseline
+    on = ids[on_walkers(in_world(np.tile(p_RC, (len(ids), 1))), in_world(p_C @ R_RC.T + p_RC), t, walkers, margin)]
+    return {"walker_points": len(on), "walker_points_left": int(points.alive[on].sum()),
+            "walker_outliers_rejected": int(points.rejected[on].sum())}
+

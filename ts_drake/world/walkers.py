@@ -36,9 +36,41 @@ class WalkerPath:
 
     def pose(self, t):
         """(x, y, heading) at time t: standing, crossing, then standing again."""
-        s = float(np.clip(WALKER_SPEED * (t - self.crossing_time), -self.reach, self.reach))
-        x, y = self.centre + s * self.direction
+        x, y = self.positions(np.array([t]))[0]
         return np.array([x, y, np.arctan2(self.direction[1], self.direction[0])])
+
+    def positions(self, times):
+        """(x, y) at each of `times` (N x 2); the heading is always `direction`."""
+        s = np.clip(WALKER_SPEED * (np.asarray(times, float) - self.crossing_time), -self.reach, self.reach)
+        return self.centre + s[:, None] * self.direction
+
+
+def on_walkers(origins, points, times, walkers, margin):
+    """Whether each point, seen along the ray from `origins` to `points` (N x 3, world) at `times`, is on
+    one of the `walkers`: the ray meets the walker's box as it stood then, and the point lies where the
+    ray is inside the box, give or take `margin` (N,) [m] along the ray."""
+    origins, points = np.asarray(origins, float), np.asarray(points, float)
+    ray = points - origins
+    reach = np.linalg.norm(ray, axis=1)
+    ray = ray / np.maximum(reach, 1e-12)[:, None]
+    half = np.array([WALKER_SIZE[0] / 2, WALKER_SIZE[1] / 2, WALKER_SIZE[2] / 2])
+    hit = np.zeros(len(points), bool)
+    for walker in walkers:
+        forward = walker.direction
+        left = np.array([-forward[1], forward[0]])
+        offset = origins[:, :2] - walker.positions(times)
+        # The ray in the walker's box frame (centred, x along its heading), then the slab test.
+        o = np.column_stack([offset @ forward, offset @ left, origins[:, 2] - half[2]])
+        d = np.column_stack([ray[:, :2] @ forward, ray[:, :2] @ left, ray[:, 2]])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t1, t2 = (-half - o) / d, (half - o) / d
+        # A ray parallel to a slab is inside it all along, or never.
+        inside = np.abs(o) <= half
+        lo = np.where(d == 0, np.where(inside, -np.inf, np.inf), np.minimum(t1, t2))
+        hi = np.where(d == 0, np.where(inside, np.inf, -np.inf), np.maximum(t1, t2))
+        enter, leave = lo.max(axis=1), hi.min(axis=1)
+        hit |= (enter <= leave) & (leave > 0) & (reach >= enter - margin) & (reach <= leave + margin)
+    return hit
 
 
 def walker_paths(trajectory, plan, count, seed):
