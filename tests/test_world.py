@@ -133,5 +133,10 @@ def test_on_walkers_finds_the_points_on_a_walker_where_it_stood_then():
                        [2.7, -0.9, 1.0]])  # on the ray to its centre, 5 cm short of its front face (x = 2.75)
     times = np.array([10.0, 10.0, 0.0, 0.0, 0.0, 0.0])
     np.testing.assert_array_equal(on_walkers(origins, points, times, [walker], np.full(6, 0.1)),
-                                  [True, False, False, True, False, True])
-    assert not on_walkers(origins[-1:], points[-1:], times[-1:], [walker], np.full(1, 0.01))[0]
+                                  [0, -1, -1, 0, -1, 0])
+    assert on_walkers(origins[-1:], points[-1:], times[-1:], [walker], np.full(1, 0.01))[0] == -1
+    # With a second walker standing at x = 5 on the ray to the wall, that point is on it (index 1).
+    other = WalkerPath(np.array([5.0, 0.0]), np.array([0.0, 1.0]), 1.0, 100.0)
+    other_at = other.positions([10.0])[0]
+    wall = np.array([[6.0, other_at[1] * 6.0 / 5.0, 1.0], [5.0, other_at[1], 1.0]])
+    np.testing.assert_array_equal(on_walkers(origins[:2], wall, times[:2], [walker, other], np.full(2, 0.1)), [-1, 1])

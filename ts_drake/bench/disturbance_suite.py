@@ -176,7 +176,8 @@ def robustness_md(rows, header):
     if walkers:
         out += ["## The walkers' points in the SLAM's map (mean per trial)", "",
                 "Map points made on a walker, judged against the scene (`walker_point_metrics`), the observations of "
-                "them refused as outliers, and those left in the map at the end.", "",
+                "them refused as outliers, those left in the map at the end, and of those the stale ones (their "
+                "walker has moved on since they were made).", "",
                 "| figure | " + " | ".join(f"{m} {t}" for m, t in columns) + " |", "|" + "---|" * (len(columns) + 1)]
         out += ["| " + " | ".join([title, *[mean_of(m, t, "walkers", key) for m, t in columns]]) + " |"
                 for key, title in walkers] + [""]
@@ -186,7 +187,8 @@ def robustness_md(rows, header):
 # metrics.json's figures of the SLAM's points on walkers (ts_drake.slam.system.walker_point_metrics)
 WALKER_FIGURES = (("walker_points", "points made on walkers"),
                   ("walker_outliers_rejected", "their observations refused as outliers"),
-                  ("walker_points_left", "left in the map at the end"))
+                  ("walker_points_left", "left in the map at the end"),
+                  ("walker_points_stale", "of those, on a walker that has moved since"))
 
 
 def mine_of(rows, condition="walkers"):

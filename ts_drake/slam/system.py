@@ -235,7 +235,8 @@ def walker_point_metrics(estimator: StereoSlam, X_RC, log_times, true_poses, wal
     """The map points made on walkers, judged against the scene: each point as seen from the true camera
     pose of its keyframe's image, against the walkers as they stood then (ts_drake.world.walkers.on_walkers,
     with a margin of 0.1 m plus three stereo depth stds along the ray); how many observations of them were
-    refused as outliers, and how many are still in the map at the end."""
+    refused as outliers, how many are still in the map at the end, and how many of those are stale: their
+    walker has moved on since."""
     from ts_drake.world.walkers import on_walkers
 
     points = estimator.map.points
@@ -252,7 +253,15 @@ def walker_point_metrics(estimator: StereoSlam, X_RC, log_times, true_poses, wal
     p_C = points.created_p_C[ids]
     rig, sigma_d = estimator.rig, estimator.config.backend.disparity_sigma
     margin = 0.1 + 3.0 * np.square(p_C[:, 2]) * sigma_d / rig.fx_baseline
-    on = ids[on_walkers(in_world(np.tile(p_RC, (len(ids), 1))), in_world(p_C @ R_RC.T + p_RC), t, walkers, margin)]
-    return {"walker_points": len(on), "walker_points_left": int(points.alive[on].sum()),
-            "walker_outliers_rejected": int(points.rejected[on].sum())}
+    walker = on_walkers(in_world(np.tile(p_RC, (len(ids), 1))), in_world(p_C @ R_RC.T + p_RC), t, walkers, margin)
+    on, left = walker >= 0, points.alive[ids]
+    # A point left in the map is stale when its walker has since moved away from where it was made.
+    end = float(log_times[-1])
+    moved = np.zeros(len(ids), bool)
+    for i, path in enumerate(walkers):
+        mine = walker == i
+        moved[mine] = np.linalg.norm(path.positions(np.full(mine.sum(), end)) - path.positions(t[mine]), axis=1) > 0.05
+    return {"walker_points": int(on.sum()), "walker_points_left": int((on & left).sum()),
+            "walker_points_stale": int((on & left & moved).sum()),
+            "walker_outliers_rejected": int(points.rejected[ids[on]].sum())}
 

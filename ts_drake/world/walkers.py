@@ -46,16 +46,16 @@ class WalkerPath:
 
 
 def on_walkers(origins, points, times, walkers, margin):
-    """Whether each point, seen along the ray from `origins` to `points` (N x 3, world) at `times`, is on
-    one of the `walkers`: the ray meets the walker's box as it stood then, and the point lies where the
-    ray is inside the box, give or take `margin` (N,) [m] along the ray."""
+    """Which of the `walkers` each point, seen along the ray from `origins` to `points` (N x 3, world) at
+    `times`, is on (its index; -1: none): the ray meets the walker's box as it stood then, and the point
+    lies where the ray is inside the box, give or take `margin` (N,) [m] along the ray."""
     origins, points = np.asarray(origins, float), np.asarray(points, float)
     ray = points - origins
     reach = np.linalg.norm(ray, axis=1)
     ray = ray / np.maximum(reach, 1e-12)[:, None]
     half = np.array([WALKER_SIZE[0] / 2, WALKER_SIZE[1] / 2, WALKER_SIZE[2] / 2])
-    hit = np.zeros(len(points), bool)
-    for walker in walkers:
+    hit = np.full(len(points), -1)
+    for i, walker in enumerate(walkers):
         forward = walker.direction
         left = np.array([-forward[1], forward[0]])
         offset = origins[:, :2] - walker.positions(times)
@@ -69,7 +69,8 @@ def on_walkers(origins, points, times, walkers, margin):
         lo = np.where(d == 0, np.where(inside, -np.inf, np.inf), np.minimum(t1, t2))
         hi = np.where(d == 0, np.where(inside, np.inf, -np.inf), np.maximum(t1, t2))
         enter, leave = lo.max(axis=1), hi.min(axis=1)
-        hit |= (enter <= leave) & (leave > 0) & (reach >= enter - margin) & (reach <= leave + margin)
+        on = (enter <= leave) & (leave > 0) & (reach >= enter - margin) & (reach <= leave + margin)
+        hit[on & (hit < 0)] = i
     return hit
 
 
