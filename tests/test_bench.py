@@ -148,7 +148,11 @@ def test_bad_arguments_give_one_line_errors(tmp_path):
     for args, message in ((["--methods", "pose"], "--methods: unknown method 'pose' (accepted: po, ro, slam"),
                           (["--templates", "XX"], "--templates: unknown template 'XX'"),
                           (["--trials", "2", "--first-trial", "2"], "--first-trial must be in 0..1"),
-                          (["--scenario-text", "{camera: {widht: 3}}"], "widht")):
+                          (["--scenario-text", "{camera: {widht: 3}}"], "widht"),
+                          (["--conditions", "walkers"], "--conditions: only --suite disturbances or ablation"),
+                          (["--suite", "disturbances", "--conditions", "snow"],
+                           "--conditions: unknown condition 'snow' of --suite disturbances (accepted: none, "
+                           "frame_drops")):
         done = bench(*args, "--out", str(tmp_path / "bad"), check=False)
         assert done.returncode == 2 and message in done.stderr, done.stderr
         assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
@@ -356,6 +360,8 @@ def test_the_disturbance_suite_runs_every_condition_on_the_same_seeds():
     trials = suite_trials(None, 3)
     assert len(trials) == 3 * 2 * 12 * 3 and len({t.key for t in trials}) == len(trials)
     assert {t.condition for t in trials} == {UNDISTURBED, *ORDER, COMBINED}
+    walkers = suite_trials(None, 3, only=["walkers"])  # --conditions walkers: the same trials, only those
+    assert walkers == [t for t in trials if t.condition == "walkers"] and len(walkers) == 3 * 2 * 3
     assert {t.method for t in trials} == {"slam", "ts", "ts_po"} and {t.trajectory for t in trials} == {"STT", "LRU"}
     for template in ("STT", "LRU"):
         texts = conditions(template)
@@ -403,6 +409,8 @@ def test_the_ablation_runs_each_option_alone_on_development_seeds_only():
     assert len({t.key for t in trials}) == len(trials)
     assert {t.seed for t in trials} == set(range(DEV_SEED, DEV_SEED + 5)) and min(t.seed for t in trials) >= 100
     assert {t.method for t in trials} == {"ts"} and {t.condition for t in trials} == set(VARIANTS)
+    assert suite_trials(None, 5, only=["ts", "frame_drops"]) == [t for t in trials
+                                                                if t.condition in ("ts", "frame_drops")]
     by_variant = {t.condition: trial_scenario(t) for t in trials if t.trajectory == "STT" and t.seed == DEV_SEED}
     paper = by_variant[REFERENCE]
     assert not paper.servo.linear_velocity and paper.servo.weighting == "none" and paper.slam.motion_prior == \

@@ -167,6 +167,8 @@ def _parser():
                                                    "ts vs_plus, long po slam ts ts_po; disturbances slam ts ts_po; "
                                                    "ablation ts)")
     bench.add_argument("--templates", nargs="+", help="only these templates of the suite")
+    bench.add_argument("--conditions", nargs="+", help="only these of the disturbance suite's conditions or the "
+                                                      "ablation's variants (default: all)")
     bench.add_argument("--trials", type=int, default=5, help="trials per template and method; trial k uses seed k")
     bench.add_argument("--first-trial", type=int, default=0, help="run trials first..N-1 only (to split a protocol)")
     bench.add_argument("--jobs", type=int, help="trials at a time (default: 2 local, the cluster's CPUs on Ray)")

@@ -44,8 +44,13 @@ def templates():
     return list(templates_of("all"))
 
 
-def suite_trials(methods=None, trials=5, first_trial=0, templates_=None, scenario_text=""):
-    """The suite's trials (ts_drake.bench.trials.Trial), trial index outermost."""
+def condition_names():
+    """The suite's variants, in the report's order."""
+    return list(VARIANTS)
+
+
+def suite_trials(methods=None, trials=5, first_trial=0, templates_=None, scenario_text="", only=None):
+    """The suite's trials (ts_drake.bench.trials.Trial), trial index outermost; `only`: these variants."""
     from ts_drake.bench.trials import Trial
 
     out = []
@@ -53,7 +58,7 @@ def suite_trials(methods=None, trials=5, first_trial=0, templates_=None, scenari
     for k in range(first_trial, trials):
         for name in names:
             for variant, overrides in VARIANTS.items():
-                if name not in ONLY_ON.get(variant, (name,)):
+                if name not in ONLY_ON.get(variant, (name,)) or (only and variant not in only):
                     continue
                 layers = tuple(t for t in (scenario_text, json.dumps(overrides) if overrides else "") if t)
                 for method in methods or METHODS:

@@ -79,8 +79,13 @@ def conditions(template):
             COMBINED: json.dumps(combined)}
 
 
-def suite_trials(methods=None, trials=3, first_trial=0, templates=None, scenario_text=""):
-    """The suite's trials (ts_drake.bench.trials.Trial), trial index outermost."""
+def condition_names():
+    """The suite's conditions, in the report's order."""
+    return [UNDISTURBED, *ORDER, COMBINED]
+
+
+def suite_trials(methods=None, trials=3, first_trial=0, templates=None, scenario_text="", only=None):
+    """The suite's trials (ts_drake.bench.trials.Trial), trial index outermost; `only`: these conditions."""
     from ts_drake.bench.trials import Trial
 
     out = []
@@ -89,6 +94,8 @@ def suite_trials(methods=None, trials=3, first_trial=0, templates=None, scenario
     for k in range(first_trial, trials):
         for name in names:
             for condition, text in texts[name].items():
+                if only and condition not in only:
+                    continue
                 layers = tuple(t for t in (scenario_text, text) if t)
                 for method in methods or METHODS:
                     out.append(Trial(method, name, k, layers if len(layers) > 1 else (layers[0] if layers else ""),

@@ -32,6 +32,16 @@ def _check(args):
         if n not in suite_templates(args.suite):
             raise BenchError(f"--templates: {n} is not in --suite {args.suite} (its templates: "
                              f"{', '.join(suite_templates(args.suite))}; --suite all has every template)")
+    if getattr(args, "conditions", None):
+        suites = {disturbance_suite.SUITE: disturbance_suite, ablation_suite.SUITE: ablation_suite}
+        if args.suite not in suites:
+            raise BenchError(f"--conditions: only --suite {disturbance_suite.SUITE} or {ablation_suite.SUITE} has "
+                             f"conditions (got --suite {args.suite})")
+        names = suites[args.suite].condition_names()
+        for c in args.conditions:
+            if c not in names:
+                raise BenchError(f"--conditions: unknown condition '{c}' of --suite {args.suite} "
+                                 f"(accepted: {', '.join(names)})")
     if args.trials < 1:
         raise BenchError(f"--trials must be at least 1, got {args.trials}")
     if not 0 <= args.first_trial < args.trials:
@@ -64,8 +74,10 @@ def suite_trials(args):
     """The trials of the --suite the arguments ask for."""
     makers = {disturbance_suite.SUITE: disturbance_suite.suite_trials,
               ablation_suite.SUITE: ablation_suite.suite_trials}
-    make = makers.get(args.suite, lambda *a: protocol_trials(args.suite, *a))
-    return make(args.methods, args.trials, args.first_trial, args.templates, args.scenario_text)
+    if args.suite in makers:
+        return makers[args.suite](args.methods, args.trials, args.first_trial, args.templates, args.scenario_text,
+                                  getattr(args, "conditions", None))
+    return protocol_trials(args.suite, args.methods, args.trials, args.first_trial, args.templates, args.scenario_text)
 
 
 def _durations(trials):
