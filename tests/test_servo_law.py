@@ -14,6 +14,7 @@ from ts_drake.sensors.camera import (
     robot_pose_transform,
 )
 from ts_drake.servo.law import ServoLaw, trajectory_servoing_law
+from ts_drake.servo.matching import match
 
 CONFIG = CameraConfig()
 K = intrinsic_matrix(CONFIG)
@@ -52,6 +53,17 @@ def test_only_shared_ids_count_and_order_does_not_matter():
     b = trajectory_servoing_law(S(IDS[order], uv[order], z[order]),
                                 S(np.r_[IDS, 99], np.r_[uv + 1.0, [[1, 1]]], np.r_[z, 1.0]), (0.3, 0.0), law(5.0))
     assert a.w == pytest.approx(b.w) and b.matched == 60
+
+
+def test_matching_by_id_is_the_sorted_intersection():
+    # match's binary search gives np.intersect1d's ids and rows, whatever the order, sizes and overlap.
+    draw = np.random.default_rng(11)
+    for k in range(300):
+        a = draw.choice(500, draw.integers(0, 40), replace=False)
+        b = a[:0] if k % 10 == 0 else draw.choice(500, draw.integers(0, 40), replace=False)
+        found = match(SimpleNamespace(ids=a), SimpleNamespace(ids=b))
+        ids, i, j = np.intersect1d(a, b, assume_unique=True, return_indices=True)
+        assert np.array_equal(found.ids, ids) and np.array_equal(found.tracked, i) and np.array_equal(found.desired, j)
 
 
 @pytest.mark.parametrize("n", [0, 1])
