@@ -392,6 +392,10 @@ def test_the_robustness_report_gives_ratios_to_the_undisturbed_seeds(tmp_path):
     text = robustness_md(rows, ["command: test"])
     assert "| walkers | 4.00 |" in text and "| walkers | 1/3 |" in text and "seed 1.0 `walkers`: lost" in text
     assert "points made on walkers" not in text  # rows without the walker figures: no walker table
+    assert "## Time lost beyond the blackouts [s] (largest)" in text
+    blackout = [{**row("ts", seed, "blackout", 1.0), "time_lost_s": lost, "blackout_s": 2.0}
+                for seed, lost in ((0, 2.0), (1, 2.4))]
+    assert "| blackout | 0.40 |" in robustness_md(rows + blackout, ["command: test"])
     for r, made in zip(rows[2:], (300, 100, 200)):
         r.update(walker_points=made, walker_outliers_rejected=4, walker_points_left=0)
     text = robustness_md(rows, ["command: test"])

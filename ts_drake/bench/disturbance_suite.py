@@ -143,6 +143,12 @@ def failure_reasons(rows):
     return ["## Why the failed trials failed", "", *reasons, ""] if reasons else []
 
 
+def largest_loss(trials):
+    """The most seconds a trial lost outside its blackouts, formatted; "—" without any trial that reports it."""
+    losses = [r["time_lost_s"] - (r.get("blackout_s") or 0.0) for r in trials if r.get("time_lost_s") is not None]
+    return f"{max(losses):.2f}" if losses else "—"
+
+
 def robustness_md(rows, header):
     conditions_, columns = _cells(rows)
     head = ["disturbance", *[f"{m} {t}" for m, t in columns]]
@@ -178,6 +184,10 @@ def robustness_md(rows, header):
                  if completed(mine(m, t, c)) else "—")
     out += table("Failed trials", failures)
     out += table("Time lost [s] (mean)", lambda m, t, c: mean_of(m, t, c, "time_lost_s"))
+    out += ["Beyond the blackouts: the most time lost in one trial outside them (time lost minus blackout "
+            "seconds). After a blackout this bounds how long the SLAM took to find itself once the light was back.",
+            ""]
+    out += table("Time lost beyond the blackouts [s] (largest)", lambda m, t, c: largest_loss(mine(m, t, c)))
     out += table("Relocalisations (mean)", lambda m, t, c: mean_of(m, t, c, "relocalisations"))
     walkers = [(key, title) for key, title in WALKER_FIGURES if any(r.get(key) is not None for r in mine_of(rows))]
     if walkers:
