@@ -1,6 +1,7 @@
 """ts-drake bench: a tiny suite end to end, resume after a kill, identical seeds, the statistics, Ray."""
 
 import json
+import os
 import re
 import signal
 import subprocess
@@ -457,3 +458,24 @@ def test_a_bench_writes_no_mcap_log_unless_its_scenario_text_asks(tiny, tmp_path
         counts = make_reader(f).get_summary().statistics.channel_message_counts
     row = read_csv(out / "results.csv")[0]
     assert sum(counts.values()) > 3 * round(float(row["sim_time_s"]) / 0.01)  # the poses, at least
+
+
+def test_report_only_rewrites_a_disturbance_folders_report_from_its_records(tmp_path):
+    # A disturbance folder's conditions include frame_drops, also an ablation variant's name: its report is
+    # still the robustness one. --report-only runs nothing and needs a bench folder.
+    from ts_drake.bench.store import ResultStore
+    from ts_drake.bench.trials import Trial
+
+    store = ResultStore(tmp_path / "dist")
+    store.open("", resume=False)
+    for condition, ale in (("none", 1.0), ("frame_drops", 1.5)):
+        store.record(Trial("ts", "STT", 0, "", condition), "done",
+                     {"failed": False, "failure_reason": "", "ale_cm": ale, "te_cm": 2 * ale})
+    os.close(store._lock_fd)  # the lock is held until its process ends; the CLI below is another process
+    done = bench("--report-only", "--out", str(tmp_path / "dist"))
+    assert (tmp_path / "dist" / "robustness.md").exists() and not (tmp_path / "dist" / "ablation.md").exists()
+    assert "| frame_drops | 1.50 |" in (tmp_path / "dist" / "robustness.md").read_text()
+    assert "ts,STT" not in done.stderr and (tmp_path / "dist" / "results.csv").exists()
+    refused = bench("--report-only", "--out", str(tmp_path / "empty"), check=False)
+    assert refused.returncode == 2 and "holds no bench results" in refused.stderr
+    assert len(refused.stderr.strip().splitlines()) == 1 and not (tmp_path / "empty").exists()

@@ -178,6 +178,8 @@ def _parser():
     bench.add_argument("--scenario-text", default="", help="YAML layered over every trial's scenario")
     bench.add_argument("--out", default=str(Path("out") / "bench"), help="results folder")
     bench.add_argument("--resume", action="store_true", help="keep the folder's finished trials and run the rest")
+    bench.add_argument("--report-only", action="store_true",
+                       help="run nothing: rewrite --out's results.csv and report from its trial records")
     bench.set_defaults(func=cmd_bench)
 
     perf = sub.add_parser("bench-perf", formatter_class=formatter,

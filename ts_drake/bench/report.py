@@ -150,9 +150,11 @@ def write_report(store, command_line):
     """Writes summary.md, stats.md and the plots from DIR/results.csv; returns the files written."""
     rows = read_csv(store.dir / "results.csv")
     header = provenance(command_line)
-    from ts_drake.bench import ablation_suite
+    from ts_drake.bench import ablation_suite, disturbance_suite
 
-    if any(r.get("condition") in ablation_suite.VARIANTS for r in rows):  # --suite ablation: ratios to ts
+    # A folder's suite, from its conditions: "frame_drops" is both a disturbance and an ablation variant.
+    ablation_only = set(ablation_suite.VARIANTS) - set(disturbance_suite.condition_names())
+    if any(r.get("condition") in ablation_only for r in rows):  # --suite ablation: ratios to ts
         files = [store.dir / "ablation.md"]
         write_atomic(files[0], ablation_suite.ablation_md(rows, header))
         return files + ablation_suite.ablation_chart(rows, store.dir, header)

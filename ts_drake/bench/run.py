@@ -89,9 +89,26 @@ def _durations(trials):
     return {t.key: make_trajectory(trial_scenario(t).trajectory).duration for t in trials}
 
 
+def rewrite_report(args, command_line):
+    """--report-only: results.csv and the report of args.out from its trial records, by this code; runs nothing."""
+    from ts_drake.bench.provenance import provenance
+    from ts_drake.bench.report import write_report
+
+    store = ResultStore(args.out)
+    store.open_existing()
+    store.write_csv(provenance(command_line))
+    files = write_report(store, command_line)
+    print(f"bench: wrote results.csv, {', '.join(str(Path(f).relative_to(store.dir)) for f in files)} in "
+          f"{store.dir}", file=sys.stderr)
+    return 0
+
+
 def bench(args, command_line):
     """Runs what is missing in args.out and writes its report; returns the number of trials not done."""
     from ts_drake.bench.provenance import commit, provenance
+
+    if getattr(args, "report_only", False):
+        return rewrite_report(args, command_line)
 
     _check(args)
     trials = suite_trials(args)

@@ -84,6 +84,12 @@ class ResultStore:
         if not manifest.exists():
             write_atomic(manifest, json.dumps({"scenario_text": scenario_text}) + "\n")
 
+    def open_existing(self):
+        """Takes the lock of a folder that already holds bench results (to rewrite its report from them)."""
+        if not (self.dir / "bench.json").is_file():
+            raise BenchError(f"--out {self.dir} holds no bench results (no bench.json)")
+        self._lock()
+
     def _lock(self):
         """An OS lock on DIR/.lock, held while this process lives; BenchError naming the holder if taken."""
         path = self.dir / ".lock"
