@@ -2,8 +2,9 @@
 
     ts-drake run [SCENARIO_FILE] [--scenario-text YAML] [--seed N] [--out DIR]
     ts-drake diagram [SCENARIO_FILE] [--scenario-text YAML] --out FILE.svg
-    ts-drake bench [--suite short|long|all|disturbances|ablation] [--methods ...] [--trials N] [--jobs N]
-                   [--executor local|ray] [--ray-address ADDR] [--scenario-text YAML] [--out DIR] [--resume]
+    ts-drake bench [--suite short|long|all|disturbances|ablation] [--methods ...] [--templates ...]
+                   [--conditions ...] [--trials N] [--jobs N] [--executor local|ray] [--ray-address ADDR]
+                   [--scenario-text YAML] [--out DIR] [--resume | --report-only]
     ts-drake bench-perf [--main SCENARIO] [--long SCENARIO] [--bench-dir DIR ...] [--out DIR]
 """
 
