@@ -476,6 +476,10 @@ def test_report_only_rewrites_a_disturbance_folders_report_from_its_records(tmp_
     assert (tmp_path / "dist" / "robustness.md").exists() and not (tmp_path / "dist" / "ablation.md").exists()
     assert "| frame_drops | 1.50 |" in (tmp_path / "dist" / "robustness.md").read_text()
     assert "ts,STT" not in done.stderr and (tmp_path / "dist" / "results.csv").exists()
+    # Its header names what ran the trials (no runs.json here: unknown) and what rewrote the report.
+    head = (tmp_path / "dist" / "results.csv").read_text().splitlines()[:3]
+    assert head[0] == "# command: unknown"
+    assert head[2].startswith("# report: rewritten by `ts-drake bench --report-only")
     refused = bench("--report-only", "--out", str(tmp_path / "empty"), check=False)
     assert refused.returncode == 2 and "holds no bench results" in refused.stderr
     assert len(refused.stderr.strip().splitlines()) == 1 and not (tmp_path / "empty").exists()

@@ -132,7 +132,9 @@ def _cells(rows):
     conditions_.sort(key=lambda c: order.index(c) if c in order else len(order))
     columns = [(m, t) for t in TEMPLATES for m in METHODS
                if any(r["method"] == m and r["trajectory"] == t for r in rows)]
-    extra = sorted({(r["method"], r["trajectory"]) for r in rows} - set(columns))
+    # Other methods (--methods) after the suite's, template by template as theirs.
+    extra = sorted({(r["method"], r["trajectory"]) for r in rows} - set(columns),
+                   key=lambda mt: (TEMPLATES.index(mt[1]) if mt[1] in TEMPLATES else len(TEMPLATES), mt[0]))
     return conditions_, columns + extra
 
 

@@ -35,3 +35,11 @@ def machine():
 def provenance(command_line):
     """The three header lines every report file carries."""
     return [f"command: `{command_line}`", f"commit: {commit()}", f"machine: {machine()}"]
+
+
+def rewritten_provenance(command_line, run_commands, row_commits):
+    """The header of a report rewritten from a folder's records (--report-only): the commands and commits
+    that ran its trials, then what rewrote it."""
+    ran = "; then ".join(f"`{c}`" for c in run_commands) or "unknown"
+    return [f"command: {ran}", f"commit: {', '.join(row_commits) or 'unknown'}",
+            f"report: rewritten by `{command_line}` at commit {commit()} on {machine()}"]

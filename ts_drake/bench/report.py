@@ -146,10 +146,11 @@ def stats_md(rows, header):
     return "\n".join(lines)
 
 
-def write_report(store, command_line):
-    """Writes summary.md, stats.md and the plots from DIR/results.csv; returns the files written."""
+def write_report(store, command_line, header=None):
+    """Writes summary.md, stats.md and the plots from DIR/results.csv; returns the files written. `header`:
+    the files' provenance lines (default: this command's)."""
     rows = read_csv(store.dir / "results.csv")
-    header = provenance(command_line)
+    header = header or provenance(command_line)
     from ts_drake.bench import ablation_suite, disturbance_suite
 
     # A folder's suite, from its conditions: "frame_drops" is both a disturbance and an ablation variant.

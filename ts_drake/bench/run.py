@@ -91,13 +91,15 @@ def _durations(trials):
 
 def rewrite_report(args, command_line):
     """--report-only: results.csv and the report of args.out from its trial records, by this code; runs nothing."""
-    from ts_drake.bench.provenance import provenance
+    from ts_drake.bench.provenance import rewritten_provenance
     from ts_drake.bench.report import write_report
 
     store = ResultStore(args.out)
     store.open_existing()
-    store.write_csv(provenance(command_line))
-    files = write_report(store, command_line)
+    commits = list(dict.fromkeys(str(r["commit"]) for r in store.rows() if r.get("commit")))
+    header = rewritten_provenance(command_line, [run["command"] for run in store.runs()], commits)
+    store.write_csv(header)
+    files = write_report(store, command_line, header)
     print(f"bench: wrote results.csv, {', '.join(str(Path(f).relative_to(store.dir)) for f in files)} in "
           f"{store.dir}", file=sys.stderr)
     return 0

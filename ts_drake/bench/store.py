@@ -146,6 +146,14 @@ class ResultStore:
     def failed_row(self, trial: Trial, status: str, reason: str):
         self.record(trial, status, {"failed": True, "failure_reason": reason})
 
+    def runs(self):
+        """The invocations logged in DIR/runs.json ([] when it is missing or unreadable)."""
+        try:
+            runs = json.loads((self.dir / "runs.json").read_text())
+        except (OSError, ValueError, UnicodeDecodeError):
+            return []
+        return [r for r in runs if isinstance(r, dict) and "command" in r] if isinstance(runs, list) else []
+
     def log_run(self, command_line, started, elapsed_s, trials, jobs):
         """Appends this invocation to DIR/runs.json (for the protocol's wall time)."""
         runs_file = self.dir / "runs.json"
