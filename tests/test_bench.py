@@ -443,6 +443,7 @@ def test_the_ablation_report_gives_ratios_to_ts_on_the_same_seeds(tmp_path):
     # the same drops under the constant-velocity one.
     assert "| linear_velocity | 0.50 | — | 0.50 | — |" in text and "| frame_drops | 2.00 |" in text
     assert "| frame_drops_commanded | 0.50 |" in text and "`linear_velocity`: lost" in text
+    assert "## The rule's choice of `ts_plus`" in text and "1. linear_velocity: TE ratios (short, long) 0.500, —" in text
     (chart,) = ablation_chart(rows, tmp_path, ["command: test"])
     assert chart.stat().st_size > 10_000
 
@@ -483,3 +484,38 @@ def test_report_only_rewrites_a_disturbance_folders_report_from_its_records(tmp_
     refused = bench("--report-only", "--out", str(tmp_path / "empty"), check=False)
     assert refused.returncode == 2 and "holds no bench results" in refused.stderr
     assert len(refused.stderr.strip().splitlines()) == 1 and not (tmp_path / "empty").exists()
+
+
+def test_the_rule_chooses_ts_plus_from_the_suite_ratios():
+    # Synthetic ablation rows, one seed per template; each variant's effect is a factor on ts's figures.
+    from ts_drake.bench.ablation_suite import ONLY_ON, choose_ts_plus, templates
+    from ts_drake.bench.protocol import templates_of
+
+    effects = {  # variant: (ALE, TE, ACS, SLAM prediction) factors, on the (short, long) suites
+        "ts": ((1, 1, 1, 1), (1, 1, 1, 1)),
+        "linear_velocity": ((1.04, 0.5, 1, 1), (0.9, 0.6, 1, 1)),  # in: TE lower, ALE within 5 %
+        "weighting_depth": ((0.95, 1, 1, 1), (1.06, 1, 1, 1)),  # mean 1.005, and 1.06 > 1.05
+        "weighting_huber": ((0.97, 1, 1, 1), (0.99, 1, 1, 1)),  # the lowest mean, 0.98: in
+        "weighting_tukey": ((0.90, 1, 1, 1), (1.10, 1, 1, 1)),  # mean 1.0
+        "smoothing_0.1": ((1.0, 1, 0.5, 1), (1.1, 1, 0.5, 1)),  # out: ALE 10 % up on the long suite
+        "latency_compensation": ((0.99, 1, 1, 1), (1.0, 1, 1, 1)),  # in: mean 0.995
+        "motion_prior_commanded": ((1, 1, 1, 0.8), (1, 1, 1, 0.8)),  # out below: no gain under drops
+        "frame_drops": ((1, 1, 1, 1), (1, 1, 1, 1)),
+        "frame_drops_commanded": ((1, 1, 1, 1.2), (1, 1, 1, 1.2)),
+    }
+    short = set(templates_of("short"))
+    rows = []
+    for variant, (on_short, on_long) in effects.items():
+        for template in ONLY_ON.get(variant, templates()):
+            f = on_short if template in short else on_long
+            rows.append({"trajectory": template, "method": "ts", "seed": 100.0, "condition": variant,
+                         "status": "done", "failed": False, "ale_cm": 1.0 * f[0], "te_cm": 2.0 * f[1],
+                         "acs": 0.2 * f[2], "slam_prediction_cm_median": 0.5 * f[3]})
+    overrides, reasons = choose_ts_plus(rows)
+    assert overrides == {"servo": {"linear_velocity": True, "weighting": "huber", "latency_compensation": True}}
+    assert len(reasons) == 5 and reasons[2].endswith("out (ACS below 1 on both, ALE at most 1.05 on both)")
+    # With the commanded prior better under drops as well, it enters the SLAM's section.
+    for r in rows:
+        if r["condition"] == "frame_drops_commanded":
+            r["slam_prediction_cm_median"] = 0.4
+    assert choose_ts_plus(rows)[0]["slam"] == {"motion_prior": "commanded"}

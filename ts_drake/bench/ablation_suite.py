@@ -67,6 +67,62 @@ def suite_trials(methods=None, trials=5, first_trial=0, templates_=None, scenari
     return out
 
 
+# -- the rule that chooses ts_plus (docs/ts_plus.md, written before any ablation result was seen) ------------
+
+WEIGHTINGS = ("weighting_depth", "weighting_huber", "weighting_tukey")
+ALE_TOLERANCE = 1.05  # "raises ALE on neither suite by more than 5 %"
+
+
+def choose_ts_plus(rows, method=REFERENCE):
+    """(scenario overrides of the chosen combination, one line of reasons per option) by the rule, from the
+    ablation's rows: each option's suite ratios (short, long) to `ts` on the same runs."""
+    suites = [t for _, t in _suites(templates())]
+
+    def ratios(variant, key):
+        return [ratio(rows, method, t, variant, key, REFERENCE) for t in suites]
+
+    def fmt(values):
+        return ", ".join("—" if not np.isfinite(v) else f"{v:.3f}" for v in values)
+
+    servo, slam, reasons = {}, {}, []
+    ale, te = ratios("linear_velocity", "ale_cm"), ratios("linear_velocity", "te_cm")
+    chosen = all(v < 1 for v in te) and all(v <= ALE_TOLERANCE for v in ale)
+    reasons.append(f"1. linear_velocity: TE ratios (short, long) {fmt(te)}, ALE {fmt(ale)}: "
+                   f"{'in' if chosen else 'out'} (TE below 1 on both, ALE at most {ALE_TOLERANCE} on both)")
+    if chosen:
+        servo["linear_velocity"] = True
+    means = {w: float(np.mean(ratios(w, "ale_cm"))) for w in WEIGHTINGS}
+    best = min(means, key=lambda w: means[w] if np.isfinite(means[w]) else np.inf)
+    chosen = means[best] < 1 and all(v <= ALE_TOLERANCE for v in ratios(best, "ale_cm"))
+    reasons.append("2. weighting: mean ALE ratios " + ", ".join(f"{w[10:]} {means[w]:.3f}" for w in WEIGHTINGS)
+                   + f"; the lowest, {best[10:]}, {fmt(ratios(best, 'ale_cm'))}: {'in' if chosen else 'none'} "
+                   f"(its mean below 1 and neither ratio above {ALE_TOLERANCE})")
+    if chosen:
+        servo["weighting"] = best[len("weighting_"):]
+    acs, ale = ratios("smoothing_0.1", "acs"), ratios("smoothing_0.1", "ale_cm")
+    chosen = all(v < 1 for v in acs) and all(v <= ALE_TOLERANCE for v in ale)
+    reasons.append(f"3. smoothing_0.1: ACS ratios {fmt(acs)}, ALE {fmt(ale)}: {'in' if chosen else 'out'} "
+                   f"(ACS below 1 on both, ALE at most {ALE_TOLERANCE} on both)")
+    if chosen:
+        servo["smoothing_s"] = 0.1
+    ale = ratios("latency_compensation", "ale_cm")
+    chosen = float(np.mean(ale)) < 1
+    reasons.append(f"4. latency_compensation: ALE ratios {fmt(ale)}: {'in' if chosen else 'out'} (their mean below 1)")
+    if chosen:
+        servo["latency_compensation"] = True
+    nominal = ratio(rows, method, templates(), "motion_prior_commanded", "slam_prediction_cm_median", REFERENCE)
+    dropped = ratio(rows, method, list(ONLY_ON["frame_drops_commanded"]), "frame_drops_commanded",
+                    "slam_prediction_cm_median", "frame_drops")
+    ale = ratios("motion_prior_commanded", "ale_cm")
+    chosen = nominal < 1 and dropped < 1 and all(v <= ALE_TOLERANCE for v in ale)
+    reasons.append(f"5. motion_prior commanded: SLAM prediction ratios {fmt([nominal, dropped])} (nominal, with "
+                   f"frame drops), ALE {fmt(ale)}: {'in' if chosen else 'out'} (prediction below 1 in both, ALE at "
+                   f"most {ALE_TOLERANCE} on both suites)")
+    if chosen:
+        slam["motion_prior"] = "commanded"
+    return {k: v for k, v in (("servo", servo), ("slam", slam)) if v}, reasons
+
+
 # -- the report -------------------------------------------------------------------------------------------
 
 
@@ -124,6 +180,11 @@ def ablation_md(rows, header):
                 extra.append(fmt(float(np.mean(values))) if values else "—")
             out.append("| " + " | ".join([v, *cells, f"{failed}/{len(mine)}", *extra]) + " |")
         out.append("")
+    if any(r["method"] == REFERENCE and r.get("condition") == REFERENCE for r in rows):
+        overrides, reasons = choose_ts_plus(rows)
+        out += ["## The rule's choice of `ts_plus`", "",
+                "The rule of docs/ts_plus.md, applied to the suite ratios above (`choose_ts_plus`):", "",
+                *reasons, "", f"`ts_plus` = `ts` with `{json.dumps(overrides)}`", ""]
     return "\n".join(out + failure_reasons(rows))
 
 
