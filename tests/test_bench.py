@@ -443,7 +443,8 @@ def test_the_ablation_report_gives_ratios_to_ts_on_the_same_seeds(tmp_path):
     # the same drops under the constant-velocity one.
     assert "| linear_velocity | 0.50 | — | 0.50 | — |" in text and "| frame_drops | 2.00 |" in text
     assert "| frame_drops_commanded | 0.50 |" in text and "`linear_velocity`: lost" in text
-    assert "## The rule's choice of `ts_plus`" in text and "1. linear_velocity: TE ratios (short, long) 0.500, —" in text
+    assert "## The rule's choice of `ts_plus`" in text
+    assert "1. linear_velocity: TE ratios (short, long) 0.500, —" in text
     (chart,) = ablation_chart(rows, tmp_path, ["command: test"])
     assert chart.stat().st_size > 10_000
 

@@ -34,6 +34,9 @@ VARIANTS = {
 }
 # Each variant's ratios are to this one (the frame-drop pair compares the priors under drops).
 REFERENCE_OF = {"frame_drops_commanded": "frame_drops"}
+# The method the rule chooses (docs/ts_plus.md). Once it is registered, the suite also runs it, as the
+# variant of `ts` that its scenario makes (item 6 of the rule).
+COMBINATION = "ts_plus"
 # Variants run on the disturbance suite's templates only (the rest run on all nine).
 ONLY_ON = {"frame_drops": ("STT", "LRU"), "frame_drops_commanded": ("STT", "LRU")}
 
@@ -44,9 +47,21 @@ def templates():
     return list(templates_of("all"))
 
 
+def variants():
+    """{name: scenario overrides}: VARIANTS, then COMBINATION once its method is registered."""
+    import yaml
+
+    from ts_drake.methods import METHODS
+
+    out = dict(VARIANTS)
+    if COMBINATION in METHODS:
+        out[COMBINATION] = yaml.safe_load(METHODS[COMBINATION].scenario) or {}
+    return out
+
+
 def condition_names():
     """The suite's variants, in the report's order."""
-    return list(VARIANTS)
+    return list(variants())
 
 
 def suite_trials(methods=None, trials=5, first_trial=0, templates_=None, scenario_text="", only=None):
@@ -57,7 +72,7 @@ def suite_trials(methods=None, trials=5, first_trial=0, templates_=None, scenari
     names = [n for n in templates() if not templates_ or n in templates_]
     for k in range(first_trial, trials):
         for name in names:
-            for variant, overrides in VARIANTS.items():
+            for variant, overrides in variants().items():
                 if name not in ONLY_ON.get(variant, (name,)) or (only and variant not in only):
                     continue
                 layers = tuple(t for t in (scenario_text, json.dumps(overrides) if overrides else "") if t)
@@ -127,10 +142,10 @@ def choose_ts_plus(rows, method=REFERENCE):
 
 
 def _present(rows):
-    variants = [v for v in VARIANTS if any(r.get("condition") == v for r in rows)]
-    variants += sorted({r["condition"] for r in rows if r.get("condition")} - set(variants))
+    present = [v for v in variants() if any(r.get("condition") == v for r in rows)]
+    present += sorted({r["condition"] for r in rows if r.get("condition")} - set(present))
     names = [n for n in templates() if any(r["trajectory"] == n for r in rows)]
-    return variants, names
+    return present, names
 
 
 def _suites(names):

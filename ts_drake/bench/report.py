@@ -154,7 +154,7 @@ def write_report(store, command_line, header=None):
     from ts_drake.bench import ablation_suite, disturbance_suite
 
     # A folder's suite, from its conditions: "frame_drops" is both a disturbance and an ablation variant.
-    ablation_only = set(ablation_suite.VARIANTS) - set(disturbance_suite.condition_names())
+    ablation_only = set(ablation_suite.condition_names()) - set(disturbance_suite.condition_names())
     if any(r.get("condition") in ablation_only for r in rows):  # --suite ablation: ratios to ts
         files = [store.dir / "ablation.md"]
         write_atomic(files[0], ablation_suite.ablation_md(rows, header))
