@@ -520,3 +520,17 @@ def test_the_rule_chooses_ts_plus_from_the_suite_ratios():
         if r["condition"] == "frame_drops_commanded":
             r["slam_prediction_cm_median"] = 0.4
     assert choose_ts_plus(rows)[0]["slam"] == {"motion_prior": "commanded"}
+
+
+def test_once_ts_plus_is_registered_the_ablation_runs_it_as_a_variant_of_ts(monkeypatch):
+    from ts_drake.bench.ablation_suite import DEV_SEED, VARIANTS, suite_trials
+    from ts_drake.bench.trials import trial_scenario
+    from ts_drake.methods import METHODS, Method
+
+    assert "ts_plus" not in {t.condition for t in suite_trials(None, 1)}
+    monkeypatch.setitem(METHODS, "ts_plus", Method("ts_plus", "a test's TS+", "servo", True, feature_source="slam",
+                                                   replenish_from="slam", scenario="{servo: {linear_velocity: true}}"))
+    trials = [t for t in suite_trials(None, 2) if t.condition == "ts_plus"]
+    assert len(trials) == 2 * 9 and {t.method for t in trials} == {"ts"} and {t.seed for t in trials} == {
+        DEV_SEED, DEV_SEED + 1}
+    assert trial_scenario(trials[0]).servo.linear_velocity and "ts_plus" not in VARIANTS
