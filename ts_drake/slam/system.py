@@ -231,12 +231,11 @@ def slam_metrics(system: SlamEstimatorSystem, log_times, true_poses, path_length
     }
 
 
-def walker_point_metrics(estimator: StereoSlam, X_RC, log_times, true_poses, walkers):
-    """The map points made on walkers, judged against the scene: each point as seen from the true camera
-    pose of its keyframe's image, against the walkers as they stood then (ts_drake.world.walkers.on_walkers,
-    with a margin of 0.1 m plus three stereo depth stds along the ray); how many observations of them were
-    refused as outliers, how many are still in the map at the end, and how many of those are stale: their
-    walker has moved on since."""
+def points_on_walkers(estimator: StereoSlam, X_RC, log_times, true_poses, walkers):
+    """For each map point the estimator made (in id order, those with a creation time), the walker it was
+    made on, or -1: the point as seen from the true camera pose of its keyframe's image, against the
+    walkers as they stood then (ts_drake.world.walkers.on_walkers, with a margin of 0.1 m plus three
+    stereo depth stds along the ray). Evaluation only: the estimator never sees it."""
     from ts_drake.world.walkers import on_walkers
 
     points = estimator.map.points
@@ -251,10 +250,18 @@ def walker_point_metrics(estimator: StereoSlam, X_RC, log_times, true_poses, wal
 
     R_RC, p_RC = X_RC.rotation().matrix(), X_RC.translation()
     p_C = points.created_p_C[ids]
-    rig, sigma_d = estimator.rig, estimator.config.backend.disparity_sigma
-    margin = 0.1 + 3.0 * np.square(p_C[:, 2]) * sigma_d / rig.fx_baseline
-    walker = on_walkers(in_world(np.tile(p_RC, (len(ids), 1))), in_world(p_C @ R_RC.T + p_RC), t, walkers, margin)
-    on, left = walker >= 0, points.alive[ids]
+    margin = 0.1 + 3.0 * np.square(p_C[:, 2]) * estimator.config.backend.disparity_sigma / estimator.rig.fx_baseline
+    return on_walkers(in_world(np.tile(p_RC, (len(ids), 1))), in_world(p_C @ R_RC.T + p_RC), t, walkers, margin)
+
+
+def walker_point_metrics(estimator: StereoSlam, X_RC, log_times, true_poses, walkers):
+    """The map points made on walkers (points_on_walkers), how many observations of them were refused as
+    outliers, how many are still in the map at the end, and how many of those are stale: their walker
+    has moved on since."""
+    points = estimator.map.points
+    ids = np.flatnonzero(np.isfinite(points.created_s[: points.count]))
+    walker = points_on_walkers(estimator, X_RC, log_times, true_poses, walkers)
+    on, left, t = walker >= 0, points.alive[ids], points.created_s[ids]
     # A point left in the map is stale when its walker has since moved away from where it was made.
     end = float(log_times[-1])
     moved = np.zeros(len(ids), bool)
@@ -264,4 +271,3 @@ def walker_point_metrics(estimator: StereoSlam, X_RC, log_times, true_poses, wal
     return {"walker_points": int(on.sum()), "walker_points_left": int((on & left).sum()),
             "walker_points_stale": int((on & left & moved).sum()),
             "walker_outliers_rejected": int(points.rejected[ids[on]].sum())}
-
