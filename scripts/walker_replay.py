@@ -8,7 +8,8 @@ both runs) from --start to --end s, with only walker --walker of the scenario's 
 (`disturbances.walkers: 3`, seed 0), then without any. For each run it prints, every --every s, the
 SLAM's position error against the truth, its tracked points, how many of them were made on the walker
 (ts_drake.slam.system's test: seen from the true pose, inside the walker's box as it stood then), and
-the median depth of the others (the static scene) and how many of those are within 3 m.
+their median depth (from the true pose), and the median depth of the others (the static scene) and
+how many of those are within 3 m.
 """
 
 import argparse
@@ -69,14 +70,16 @@ def main():
         made = np.flatnonzero(np.isfinite(slam.map.points.created_s[: slam.map.points.count]))
         walker_ids = set(made[on].tolist())
         print(f"\n{'with' if walkers else 'without'} the walker: {len(walker_ids)} map points made on it")
-        print("| t s | error cm | tracked | on the walker | static median depth m | static within 3 m |")
-        print("|---|---|---|---|---|---|")
+        print("| t s | error cm | tracked | on the walker | their median depth m | static median depth m | "
+              "static within 3 m |")
+        print("|---|---|---|---|---|---|---|")
         for t, error, ids, truth in frames[::step]:
             mine = np.array([int(i) in walker_ids for i in ids], bool)
             T_CM = np.linalg.inv(truth)
             depth = (slam.map.points.position[ids] @ T_CM[:3, :3].T + T_CM[:3, 3])[:, 2]
             static = depth[~mine]
             print(f"| {t:.2f} | {100 * error:.2f} | {len(ids)} | {int(mine.sum())} | "
+                  f"{np.median(depth[mine]) if mine.any() else float('nan'):.2f} | "
                   f"{np.median(static) if len(static) else float('nan'):.2f} | {int(np.sum(static < 3.0))} |")
 
 
