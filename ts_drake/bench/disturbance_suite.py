@@ -20,6 +20,11 @@ BLACKOUT_S = 2.0  # mid-path
 # The disturbances, mild ones first (see `disturbances`).
 ORDER = ("frame_drops", "latency_spikes", "pixel_noise", "exposure", "motion_blur", "calibration", "slippery",
          "walkers", "blackout", "textureless")
+# metrics.json's figures of the SLAM's points on walkers (ts_drake.slam.system.walker_point_metrics)
+WALKER_FIGURES = (("walker_points", "points made on walkers"),
+                  ("walker_outliers_rejected", "their observations refused as outliers"),
+                  ("walker_points_left", "left in the map at the end"),
+                  ("walker_points_stale", "of those, on a walker that has moved since"))
 
 
 def _stretch_box(trajectory):
@@ -191,7 +196,8 @@ def robustness_md(rows, header):
             ""]
     out += table("Time lost beyond the blackouts [s] (largest)", lambda m, t, c: largest_loss(mine(m, t, c)))
     out += table("Relocalisations (mean)", lambda m, t, c: mean_of(m, t, c, "relocalisations"))
-    walkers = [(key, title) for key, title in WALKER_FIGURES if any(r.get(key) is not None for r in mine_of(rows))]
+    walker_rows = [r for r in rows if r.get("condition") == "walkers"]
+    walkers = [(key, title) for key, title in WALKER_FIGURES if any(r.get(key) is not None for r in walker_rows)]
     if walkers:
         out += ["## The walkers' points in the SLAM's map (mean per trial)", "",
                 "Map points made on a walker, judged against the scene (`walker_point_metrics`), the observations of "
@@ -201,17 +207,6 @@ def robustness_md(rows, header):
         out += ["| " + " | ".join([title, *[mean_of(m, t, "walkers", key) for m, t in columns]]) + " |"
                 for key, title in walkers] + [""]
     return "\n".join(out + failure_reasons(rows))
-
-
-# metrics.json's figures of the SLAM's points on walkers (ts_drake.slam.system.walker_point_metrics)
-WALKER_FIGURES = (("walker_points", "points made on walkers"),
-                  ("walker_outliers_rejected", "their observations refused as outliers"),
-                  ("walker_points_left", "left in the map at the end"),
-                  ("walker_points_stale", "of those, on a walker that has moved since"))
-
-
-def mine_of(rows, condition="walkers"):
-    return [r for r in rows if r.get("condition") == condition]
 
 
 def robustness_chart(rows, folder, header):
