@@ -2,6 +2,7 @@
 """The SLAM along a template's desired path with one walker, and without it: where a walker moves the pose.
 
 Usage: scripts/walker_replay.py [--trajectory LRU] [--walker 2] [--start 30] [--end 52] [--every 0.2]
+                                [--no-backend]
 
 Renders the stereo pair at the camera rate along the desired path (no controller: the same views in
 both runs) from --start to --end s, with only walker --walker of the scenario's three
@@ -9,7 +10,8 @@ both runs) from --start to --end s, with only walker --walker of the scenario's 
 SLAM's position error against the truth, its tracked points, how many of them were made on the walker
 (ts_drake.slam.system's test: seen from the true pose, inside the walker's box as it stood then), and
 their median depth (from the true pose), and the median depth of the others (the static scene) and
-how many of those are within 3 m.
+how many of those are within 3 m. --no-backend switches the local bundle adjustment off, to see
+whether an error enters through the tracking or through the map.
 """
 
 import argparse
@@ -23,8 +25,9 @@ import numpy as np  # noqa: E402
 
 from ts_drake.scenario import load_scenario, world_sdf  # noqa: E402
 from ts_drake.sensors.camera import left_camera_pose, robot_pose_transform  # noqa: E402
+from ts_drake.slam.backend import BackEndConfig  # noqa: E402
 from ts_drake.slam.camera_model import stereo_rig  # noqa: E402
-from ts_drake.slam.estimator import StereoSlam  # noqa: E402
+from ts_drake.slam.estimator import SlamConfig, StereoSlam  # noqa: E402
 from ts_drake.slam.system import points_on_walkers  # noqa: E402
 from ts_drake.trajectory.desired import make_trajectory  # noqa: E402
 from ts_drake.world.floor_plan import floor_plan  # noqa: E402
@@ -32,10 +35,12 @@ from ts_drake.world.views import CameraViews  # noqa: E402
 from ts_drake.world.walkers import walker_paths  # noqa: E402
 
 
-def replay(scenario, walkers, times):
-    """[(time, position error m, tracked ids)] of the SLAM along the desired path, and the estimator."""
+def replay(scenario, walkers, times, backend=True):
+    """[(time, position error m, tracked ids, true T_MC)] of the SLAM along the desired path, and the
+    estimator."""
     g = make_trajectory(scenario.trajectory)
-    views, slam = CameraViews(world_sdf(scenario), walkers=walkers), StereoSlam(stereo_rig(scenario.camera))
+    config = SlamConfig(backend=BackEndConfig(enabled=backend))
+    views, slam = CameraViews(world_sdf(scenario), walkers=walkers), StereoSlam(stereo_rig(scenario.camera), config)
     X_RC = left_camera_pose(scenario.camera).GetAsMatrix4()
     X_MW = np.linalg.inv(robot_pose_transform(g.pose(times[0])).GetAsMatrix4() @ X_RC)
     out = []
@@ -55,6 +60,7 @@ def main():
     parser.add_argument("--start", type=float, default=30.0)
     parser.add_argument("--end", type=float, default=52.0)
     parser.add_argument("--every", type=float, default=0.2)
+    parser.add_argument("--no-backend", action="store_true", help="no local bundle adjustment")
     args = parser.parse_args()
     scenario = load_scenario(None, f"{{trajectory: {{name: {args.trajectory}}}, disturbances: {{walkers: 3}}}}")
     g = make_trajectory(scenario.trajectory)
@@ -65,7 +71,7 @@ def main():
     poses = np.array([g.pose(t) for t in times])
     step = max(1, round(args.every * scenario.camera.rate_hz))
     for walkers in ([walker], []):
-        frames, slam = replay(scenario, walkers, times)
+        frames, slam = replay(scenario, walkers, times, backend=not args.no_backend)
         on = points_on_walkers(slam, left_camera_pose(scenario.camera), times, poses, [walker]) >= 0
         made = np.flatnonzero(np.isfinite(slam.map.points.created_s[: slam.map.points.count]))
         walker_ids = set(made[on].tolist())
