@@ -72,9 +72,8 @@ def main():
     step = max(1, round(args.every * scenario.camera.rate_hz))
     for walkers in ([walker], []):
         frames, slam = replay(scenario, walkers, times, backend=not args.no_backend)
-        on = points_on_walkers(slam, left_camera_pose(scenario.camera), times, poses, [walker]) >= 0
-        made = np.flatnonzero(np.isfinite(slam.map.points.created_s[: slam.map.points.count]))
-        walker_ids = set(made[on].tolist())
+        made, on = points_on_walkers(slam, left_camera_pose(scenario.camera), times, poses, [walker])
+        walker_ids = set(made[on >= 0].tolist())
         print(f"\n{'with' if walkers else 'without'} the walker: {len(walker_ids)} map points made on it")
         print("| t s | error cm | tracked | on the walker | their median depth m | static median depth m | "
               "static within 3 m |")

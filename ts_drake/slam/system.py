@@ -232,8 +232,8 @@ def slam_metrics(system: SlamEstimatorSystem, log_times, true_poses, path_length
 
 
 def points_on_walkers(estimator: StereoSlam, X_RC, log_times, true_poses, walkers):
-    """For each map point the estimator made (in id order, those with a creation time), the walker it was
-    made on, or -1: the point as seen from the true camera pose of its keyframe's image, against the
+    """(ids, walker): the map points the estimator made (those with a creation time), and for each the
+    walker it was made on, or -1: the point as seen from the true camera pose of its keyframe's image, against the
     walkers as they stood then (ts_drake.world.walkers.on_walkers, with a margin of 0.1 m plus three
     stereo depth stds along the ray). Evaluation only: the estimator never sees it."""
     from ts_drake.world.walkers import on_walkers
@@ -251,7 +251,8 @@ def points_on_walkers(estimator: StereoSlam, X_RC, log_times, true_poses, walker
     R_RC, p_RC = X_RC.rotation().matrix(), X_RC.translation()
     p_C = points.created_p_C[ids]
     margin = 0.1 + 3.0 * np.square(p_C[:, 2]) * estimator.config.backend.disparity_sigma / estimator.rig.fx_baseline
-    return on_walkers(in_world(np.tile(p_RC, (len(ids), 1))), in_world(p_C @ R_RC.T + p_RC), t, walkers, margin)
+    return ids, on_walkers(in_world(np.tile(p_RC, (len(ids), 1))), in_world(p_C @ R_RC.T + p_RC), t, walkers,
+                           margin)
 
 
 def walker_point_metrics(estimator: StereoSlam, X_RC, log_times, true_poses, walkers):
@@ -259,8 +260,7 @@ def walker_point_metrics(estimator: StereoSlam, X_RC, log_times, true_poses, wal
     outliers, how many are still in the map at the end, and how many of those are stale: their walker
     has moved on since."""
     points = estimator.map.points
-    ids = np.flatnonzero(np.isfinite(points.created_s[: points.count]))
-    walker = points_on_walkers(estimator, X_RC, log_times, true_poses, walkers)
+    ids, walker = points_on_walkers(estimator, X_RC, log_times, true_poses, walkers)
     on, left, t = walker >= 0, points.alive[ids], points.created_s[ids]
     # A point left in the map is stale when its walker has since moved away from where it was made.
     end = float(log_times[-1])
