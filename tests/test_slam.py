@@ -406,3 +406,39 @@ def test_points_made_on_a_walker_leave_the_map_and_do_not_move_the_pose(rig):
     # the poses are as good as without the walker.
     assert seen["walker_points_left"] == 0
     assert error < error_without + 0.01
+
+
+def test_the_ground_motion_check_keeps_a_close_walker_from_moving_the_pose(rig):
+    # LRU's third walker crosses 1.4 m ahead while every static point is beyond 5 m (45.2-49.2 s), seen
+    # at 30 Hz from the desired poses, the map started 1.0 and 1.6 s after the walker sets off. A sideways
+    # slide with the turn that holds the far points explains the walker's points, so ORB-SLAM2's tracking
+    # can follow the walker (whether it does depends on the start: both these starts do, by 30 cm or
+    # more). A ground robot cannot slide.
+    scenario = load_scenario(None, "{trajectory: {name: LRU}, disturbances: {walkers: 3}}")
+    g = make_trajectory(scenario.trajectory)
+    walker = walker_paths(g, floor_plan(world_sdf(scenario)), 3, scenario.random_seed)[2]
+    mount = left_camera_pose(scenario.camera).GetAsMatrix4()
+    worst = {}
+    for after in (1.0, 1.6):
+        times = np.arange(walker.crossing_time - walker.reach + after, walker.crossing_time + walker.reach + 0.1,
+                          1 / 30)
+        poses = np.array([g.pose(t) for t in times])
+        truth = _truth_in_map(poses[0], poses)
+        for check in (False, True):
+            views = CameraViews(world_sdf(scenario), walkers=[walker])
+            slam = StereoSlam(rig, SlamConfig(ground_motion_check=check), camera_mount=mount)
+            errors = []
+            for k, (t, T) in enumerate(zip(times, truth)):
+                views.set_time(t)
+                views.set_pose(poses[k])
+                result = slam.process(k, t, views.color(), views.color("right"))
+                errors.append(np.linalg.norm(result.T_MC[:3, 3] - T[:3, 3]))
+            worst[after, check] = max(errors)
+            assert (slam.off_ground_poses > 0) == check
+    assert min(worst[after, False] for after in (1.0, 1.6)) > 0.25
+    assert max(worst[after, True] for after in (1.0, 1.6)) < 0.06
+
+
+def test_a_ground_motion_check_without_the_mount_is_refused(rig):
+    with pytest.raises(ValueError, match="ground_motion_check needs the camera's mount"):
+        StereoSlam(rig, SlamConfig(ground_motion_check=True))

@@ -378,6 +378,10 @@ def _check_camera(s):
                      f"camera.rate_hz {c.rate_hz:g} Hz, got {show(latency)}: lower {name} or camera.rate_hz")
     _require(s.slam.motion_prior in MOTION_PRIORS,
              f"slam.motion_prior must be one of {', '.join(MOTION_PRIORS)}, got {show(s.slam.motion_prior)}")
+    e = s.slam.estimator
+    _positive(e.ground_motion_sigma_m, "slam.estimator.ground_motion_sigma_m", " [m]")
+    _positive(e.ground_motion_sigma_deg, "slam.estimator.ground_motion_sigma_deg", " [deg]")
+    _positive(e.ground_motion_gate_px, "slam.estimator.ground_motion_gate_px", " [px]")
 
 
 def _check_servo(s, trajectory):

@@ -21,6 +21,7 @@ import numpy as np
 from ts_drake.slam.backend import CHI2_STEREO_95, BackEndConfig, local_bundle_adjustment
 from ts_drake.slam.camera_model import StereoRig, gray_image
 from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
+from ts_drake.slam.ground_motion import CHI2_4_99, off_ground_motion, planar_pose, robot_motion
 from ts_drake.slam.map import Keyframe, SlamMap
 from ts_drake.slam.tracking import (
     estimate_pose,
@@ -30,6 +31,7 @@ from ts_drake.slam.tracking import (
     match_by_projection,
     project_into,
     refine_pose_stereo,
+    reprojection_errors,
     transform,
 )
 
@@ -81,6 +83,16 @@ class SlamConfig:
     relocalise_ratio: float = 0.8
     relocalise_candidates: int = 3
     relocalise_neighbours: int = 5
+    # The ground robot's motion check (off: ORB-SLAM2's tracking). The first pose of a frame must give a
+    # robot motion since the last frame without sideways or vertical translation (std
+    # `ground_motion_sigma_m`) and without roll or pitch (std `ground_motion_sigma_deg`), to the 99 %
+    # chi-square bound. If it does not, the pose is solved again from the matches that the prediction,
+    # made planar, explains within `ground_motion_gate_px`. A close walker otherwise moves the pose with
+    # it (ts_drake.slam.ground_motion). Needs the camera's mount on the robot.
+    ground_motion_check: bool = False
+    ground_motion_sigma_m: float = 0.003
+    ground_motion_sigma_deg: float = 0.3
+    ground_motion_gate_px: float = 5.0
 
 
 @dataclass(frozen=True)
@@ -107,10 +119,15 @@ class SlamResult:
 
 
 class StereoSlam:
-    def __init__(self, rig: StereoRig, config: SlamConfig | None = None, seed: int = 0):
+    def __init__(self, rig: StereoRig, config: SlamConfig | None = None, seed: int = 0, camera_mount=None):
+        """camera_mount: the left camera in the robot frame (4 x 4, x forward, z up), for the ground robot's
+        motion check."""
         self.rig = rig
         self.config = config or SlamConfig()
         self.seed = seed
+        if self.config.ground_motion_check and camera_mount is None:
+            raise ValueError("slam.estimator.ground_motion_check needs the camera's mount on the robot")
+        self.camera_mount = None if camera_mount is None else np.asarray(camera_mount, float)
         self.frontend = FrontEnd(rig, self.config.frontend)
         self.reset()
 
@@ -126,6 +143,7 @@ class StereoSlam:
         self.lost = False
         self.losses = 0  # transitions to lost
         self.outliers_rejected = 0  # observations refused: by tracking's chi-square test and by bundle adjustment
+        self.off_ground_poses = 0  # first poses that failed the ground robot's motion check
         self.prediction_errors = []  # metres between the predicted and the tracked pose, per frame tracked from one
 
     # -- per frame ------------------------------------------------------------------------
@@ -256,7 +274,26 @@ class StereoSlam:
                                    cfg.inlier_threshold_px, seed=self.seed)
         if T is None or inliers.sum() < cfg.min_tracked:
             return None, None, None
+        if cfg.ground_motion_check and not self.lost:
+            T = self._on_the_ground(T, T_guess, features, points.position[ids[pi]], fi)
         return self._track_local_map(T, features, tree)
+
+    def _on_the_ground(self, T, T_guess, features, points_M, fi):
+        """T if the robot's motion since the last frame is a ground robot's; else the pose from the matches
+        (map points, feature indices) that the planar prediction explains, when they give one."""
+        cfg = self.config
+        off = off_ground_motion(robot_motion(self.camera_mount, self.T_last, T), cfg.ground_motion_sigma_m,
+                                np.radians(cfg.ground_motion_sigma_deg))
+        if off @ off <= CHI2_4_99:
+            return T
+        self.off_ground_poses += 1
+        T_planar = planar_pose(self.camera_mount, self.T_last, T_guess)
+        explained = reprojection_errors(self.rig, T_planar, points_M, features.uv[fi]) < cfg.ground_motion_gate_px
+        if explained.sum() < cfg.min_tracked:
+            return T
+        T_static, inliers = estimate_pose(self.rig, points_M[explained], features.uv[fi[explained]], T_planar,
+                                          cfg.inlier_threshold_px, seed=self.seed)
+        return T if T_static is None or inliers.sum() < cfg.min_tracked else T_static
 
     def _track_local_map(self, T, features, tree):
         cfg, points = self.config, self.map.points

@@ -90,8 +90,8 @@ class SlamEstimatorSystem(ImageFeatureSource):
             self.command_input = self.DeclareVectorInputPort("command", 2)
             self.DeclarePeriodicPublishEvent(command_period_s, 0.0, self._record_command)
         rig = miscalibrated(stereo_rig(camera), disturbances or DisturbanceConfig(), seed)
-        self.estimator = StereoSlam(rig, config.estimator, seed)
         self._X_RC = left_camera_pose(camera)
+        self.estimator = StereoSlam(rig, config.estimator, seed, camera_mount=self._X_RC.GetAsMatrix4())
         self._X_WM = None  # the map frame in the world, fixed when the map starts
         self.frame_records = []  # a SlamFrameRecord of every frame, for metrics and benchmarks (not state)
         self.estimates = []  # (image time, planar pose estimate) of every image
@@ -216,6 +216,8 @@ def slam_metrics(system: SlamEstimatorSystem, log_times, true_poses, path_length
         "relocalisations": sum(r.status == "relocalised" for r in system.frame_records),
         "time_lost_s": time_lost(system.frame_records, float(log_times[-1])),
         "outliers_rejected": int(system.estimator.outliers_rejected),
+        # Frames whose first pose failed the ground robot's motion check (slam.estimator.ground_motion_check).
+        "off_ground_poses": int(system.estimator.off_ground_poses),
         # How far the motion prior's guess was from the tracked pose (frames tracked after a tracked one).
         "slam_prediction_cm_median": 100.0 * float(np.median(system.estimator.prediction_errors or [0.0])),
         "slam_ms_median": 1e3 * float(np.median([t["total"] for t in timings])),
