@@ -24,7 +24,7 @@ import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ts_drake.scenario import load_scenario, world_sdf  # noqa: E402
-from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig  # noqa: E402
+from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig, left_camera_pose  # noqa: E402
 from ts_drake.slam.camera_model import stereo_rig  # noqa: E402
 from ts_drake.slam.estimator import StereoSlam  # noqa: E402
 from ts_drake.trajectory.desired import make_trajectory  # noqa: E402
@@ -59,7 +59,7 @@ def main():
         print(f"rendering {args.frames} frames along {args.trajectory} into {path}", file=sys.stderr)
         render_frames(args.trajectory, args.frames, args.renderer, path)
     frames = dict(np.load(path))
-    slam = StereoSlam(stereo_rig(CameraConfig()), seed=0)
+    slam = StereoSlam(stereo_rig(CameraConfig()), seed=0, camera_mount=left_camera_pose(CameraConfig()).GetAsMatrix4())
     stages, digest = {}, hashlib.sha256()
     for i, t in enumerate(frames["times"]):
         result = slam.process(i, float(t), frames["left"][i], frames["right"][i])

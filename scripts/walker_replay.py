@@ -2,7 +2,7 @@
 """The SLAM along a template's desired path with one walker, and without it: where a walker moves the pose.
 
 Usage: scripts/walker_replay.py [--trajectory LRU] [--walker 2] [--start 30] [--end 52] [--every 0.2]
-                                [--no-backend] [--ground-motion-check]
+                                [--no-backend] [--no-ground-motion-check]
 
 Renders the stereo pair at the camera rate along the desired path (no controller: the same views in
 both runs) from --start to --end s, with only walker --walker of the scenario's three
@@ -11,8 +11,9 @@ SLAM's position error against the truth, its tracked points, how many of them we
 (ts_drake.slam.system's test: seen from the true pose, inside the walker's box as it stood then), and
 their median depth (from the true pose), and the median depth of the others (the static scene) and
 how many of those are within 3 m. --no-backend switches the local bundle adjustment off, to see
-whether an error enters through the tracking or through the map. --ground-motion-check turns on the
-tracking's ground robot's motion check (slam.estimator.ground_motion_check).
+whether an error enters through the tracking or through the map. --no-ground-motion-check turns the
+tracking's ground robot's motion check off (slam.estimator.ground_motion_check: ORB-SLAM2's tracking,
+as before the check existed).
 """
 
 import argparse
@@ -36,7 +37,7 @@ from ts_drake.world.views import CameraViews  # noqa: E402
 from ts_drake.world.walkers import walker_paths  # noqa: E402
 
 
-def replay(scenario, walkers, times, backend=True, ground_motion_check=False):
+def replay(scenario, walkers, times, backend=True, ground_motion_check=True):
     """[(time, position error m, tracked ids, true T_MC)] of the SLAM along the desired path, and the
     estimator."""
     g = make_trajectory(scenario.trajectory)
@@ -63,7 +64,7 @@ def main():
     parser.add_argument("--end", type=float, default=52.0)
     parser.add_argument("--every", type=float, default=0.2)
     parser.add_argument("--no-backend", action="store_true", help="no local bundle adjustment")
-    parser.add_argument("--ground-motion-check", action="store_true", help="the ground robot's motion check")
+    parser.add_argument("--no-ground-motion-check", action="store_true", help="without the ground motion check")
     args = parser.parse_args()
     scenario = load_scenario(None, f"{{trajectory: {{name: {args.trajectory}}}, disturbances: {{walkers: 3}}}}")
     g = make_trajectory(scenario.trajectory)
@@ -75,7 +76,7 @@ def main():
     step = max(1, round(args.every * scenario.camera.rate_hz))
     for walkers in ([walker], []):
         frames, slam = replay(scenario, walkers, times, backend=not args.no_backend,
-                              ground_motion_check=args.ground_motion_check)
+                              ground_motion_check=not args.no_ground_motion_check)
         made, on = points_on_walkers(slam, left_camera_pose(scenario.camera), times, poses, [walker])
         walker_ids = set(made[on >= 0].tolist())
         print(f"\n{'with' if walkers else 'without'} the walker: {len(walker_ids)} map points made on it, "

@@ -18,6 +18,13 @@ from ts_drake.world.floor_plan import floor_plan
 from ts_drake.world.views import CameraViews
 from ts_drake.world.walkers import walker_paths
 
+MOUNT = left_camera_pose(Scenario().camera).GetAsMatrix4()  # the left camera on the robot
+
+
+def slam_on_the_robot(rig, config=None):
+    """The estimator as the robot runs it: its ground motion check knows the camera's mount."""
+    return StereoSlam(rig, config, camera_mount=MOUNT)
+
 
 @pytest.fixture(scope="module")
 def rig():
@@ -67,7 +74,7 @@ def test_ids_persist_and_are_recovered_after_leaving_the_view(camera_views, rig)
     # In a room: turn 80 deg left at 0.5 rad/s (the first view leaves the image), then back.
     x, y = -7.5, 9.0
     yaws = np.concatenate([np.linspace(0.0, 1.4, 84), np.linspace(1.4, 0.0, 84)])
-    slam = StereoSlam(rig)
+    slam = slam_on_the_robot(rig)
     results = _run(slam, camera_views, [(x, y, yaw) for yaw in yaws])
     assert all(r.tracking for r in results)
     first, turned, last = set(results[0].ids), set(results[83].ids), set(results[-1].ids)
@@ -90,7 +97,7 @@ def test_ids_persist_and_are_recovered_after_leaving_the_view(camera_views, rig)
 def test_pose_and_points_agree_with_ground_truth_on_a_short_path(camera_views, rig):
     g = make_trajectory(load_scenario(None, "{trajectory: {name: SS}}").trajectory)
     times = np.arange(0.0, 4.0, 1 / 30)
-    slam = StereoSlam(rig)
+    slam = slam_on_the_robot(rig)
     results = _run(slam, camera_views, [g.pose(t) for t in times], times=times)
     X_RC = left_camera_pose(Scenario().camera).GetAsMatrix4()
     X_WM = robot_pose_transform(g.pose(0.0)).GetAsMatrix4() @ X_RC
@@ -115,7 +122,7 @@ def test_pose_and_points_agree_with_ground_truth_on_a_short_path(camera_views, r
 
 
 def test_bad_images_are_reported(rig):
-    slam = StereoSlam(rig)
+    slam = slam_on_the_robot(rig)
     grey = np.full((rig.height, rig.width, 3), 128, np.uint8)
     with pytest.raises(ValueError, match="left image is 320x240, expected 640x480"):
         slam.process(0, 0.0, np.zeros((240, 320, 3), np.uint8), grey)
@@ -131,7 +138,7 @@ def test_bad_images_are_reported(rig):
 
 def test_dropped_frames_and_a_blank_view_mid_run(camera_views, rig):
     g = make_trajectory(load_scenario(None, "{trajectory: {name: SWT}}").trajectory)
-    slam = StereoSlam(rig)
+    slam = slam_on_the_robot(rig)
     frames = [0, 1, 2, 3, 6, 7, 8]  # frames 4 and 5 were dropped
     results = _run(slam, camera_views, [g.pose(k / 30) for k in frames], times=[k / 30 for k in frames])
     assert all(r.tracking for r in results)
@@ -145,8 +152,8 @@ def test_dropped_frames_and_a_blank_view_mid_run(camera_views, rig):
 
 def test_same_images_same_estimates(camera_views, rig, lru):
     poses = [lru.pose(20.0 + k / 30) for k in range(12)]
-    a = _run(StereoSlam(rig), camera_views, poses)
-    b = _run(StereoSlam(rig), camera_views, poses)
+    a = _run(slam_on_the_robot(rig), camera_views, poses)
+    b = _run(slam_on_the_robot(rig), camera_views, poses)
     for ra, rb in zip(a, b):
         np.testing.assert_array_equal(ra.T_MC, rb.T_MC)
         np.testing.assert_array_equal(ra.ids, rb.ids)
@@ -181,7 +188,7 @@ def test_rgbd_mode_tracks_with_the_depth_image(rig):
     views = CameraViews(world_sdf(Scenario()), CameraConfig(mode="rgbd"))
     g = make_trajectory(load_scenario(None, "{trajectory: {name: SWT}}").trajectory)
     times = np.arange(0.0, 3.0, 1 / 30)
-    slam = StereoSlam(rig)
+    slam = slam_on_the_robot(rig)
     X_RC = left_camera_pose(Scenario().camera).GetAsMatrix4()
     X_WM = robot_pose_transform(g.pose(0.0)).GetAsMatrix4() @ X_RC
     errors = []
@@ -200,7 +207,7 @@ def test_back_end_lowers_the_error_of_front_end_only_tracking(camera_views, rig,
     from ts_drake.sensors.frame_grabber import add_pixel_noise
     from ts_drake.slam.estimator import SlamConfig
 
-    with_ba, without_ba = StereoSlam(rig), StereoSlam(rig, SlamConfig())
+    with_ba, without_ba = slam_on_the_robot(rig), slam_on_the_robot(rig, SlamConfig())
     without_ba.config.backend.enabled = False
     X_RC = left_camera_pose(Scenario().camera).GetAsMatrix4()
     X_WM = robot_pose_transform(lru.pose(0.0)).GetAsMatrix4() @ X_RC
@@ -233,7 +240,7 @@ def test_largest_jump_is_the_change_of_the_error_between_images():
 def test_a_frame_without_close_map_points_becomes_a_keyframe(rig):
     # ORB-SLAM2's stereo rule: few tracked points within close_depth_m, many close untracked
     # features with depth -> a keyframe once keyframe_min_interval frames have passed.
-    slam = StereoSlam(rig)
+    slam = slam_on_the_robot(rig)
     cfg = slam.config
     slam.last_keyframe_frame, slam.last_keyframe_tracked = 100, 200
     tracked = 200  # as many as at the last keyframe: the ratio rule alone would wait
@@ -253,7 +260,7 @@ def test_the_pose_follows_the_last_frame_not_an_inconsistent_copy_of_the_scene(c
     # (with the whole map searched first, it moved 5.8 cm and tracked 97 % copies).
     g = make_trajectory(load_scenario(None, "{trajectory: {name: SS}}").trajectory)
     times = np.arange(0.0, 1.2, 1 / 30)
-    slam = StereoSlam(rig)
+    slam = slam_on_the_robot(rig)
     results = _run(slam, camera_views, [g.pose(t) for t in times[:-1]], times=times[:-1])
     assert all(r.tracking for r in results)
     points = slam.map.points
@@ -291,7 +298,7 @@ def test_a_kidnapped_camera_relocalises_by_place_recognition(camera_views, rig):
     # with it, it relocalises at once.
     x, y = -7.5, 9.0
     yaws = np.concatenate([np.linspace(0.0, 1.2, 60), np.linspace(1.2, 0.0, 60)])
-    slam = StereoSlam(rig, SlamConfig(relocalise_radius_m=1e-3, relocalise_globally=False))
+    slam = slam_on_the_robot(rig, SlamConfig(relocalise_radius_m=1e-3, relocalise_globally=False))
     assert all(r.tracking for r in _run(slam, camera_views, [(x, y, yaw) for yaw in yaws]))
     black = np.zeros((rig.height, rig.width, 3), np.uint8)
     frame = len(yaws)
@@ -317,7 +324,7 @@ def test_after_a_blackout_during_motion_the_slam_relocalises_within_a_second(cam
     # SS with both cameras black from 1.5 to 2.5 s while the robot keeps moving along it (30 cm).
     g = make_trajectory(load_scenario(None, "{trajectory: {name: SS}}").trajectory)
     times = np.arange(0.0, 3.5, 1 / 30)
-    slam = StereoSlam(rig)
+    slam = slam_on_the_robot(rig)
     black = np.zeros((rig.height, rig.width, 3), np.uint8)
     results = []
     for k, t in enumerate(times):
@@ -345,7 +352,7 @@ def test_back_at_the_start_of_a_loop_place_recognition_finds_its_first_keyframes
     times = np.arange(0.0, 2 * np.pi / rate + 0.5, 1 / 30)
     poses = [(cx + radius * np.sin(rate * t), cy - radius * np.cos(rate * t), rate * t) for t in times]
     dark = (times >= 2 * np.pi / rate - np.radians(70) / rate) & (times < 2 * np.pi / rate)
-    slam = StereoSlam(rig, SlamConfig(relocalise_radius_m=1e-3))
+    slam = slam_on_the_robot(rig, SlamConfig(relocalise_radius_m=1e-3))
     black = np.zeros((rig.height, rig.width, 3), np.uint8)
     results = []
     for k, (t, pose) in enumerate(zip(times, poses)):
@@ -389,7 +396,7 @@ def test_points_made_on_a_walker_leave_the_map_and_do_not_move_the_pose(rig):
     truth = _truth_in_map(poses[0], poses)
     runs = {}
     for walkers in ([walker], []):
-        views, slam = CameraViews(world_sdf(scenario), walkers=walkers), StereoSlam(rig)
+        views, slam = CameraViews(world_sdf(scenario), walkers=walkers), slam_on_the_robot(rig)
         errors = []
         for k, (t, T) in enumerate(zip(times, truth)):
             views.set_time(t)
@@ -417,7 +424,6 @@ def test_the_ground_motion_check_keeps_a_close_walker_from_moving_the_pose(rig):
     scenario = load_scenario(None, "{trajectory: {name: LRU}, disturbances: {walkers: 3}}")
     g = make_trajectory(scenario.trajectory)
     walker = walker_paths(g, floor_plan(world_sdf(scenario)), 3, scenario.random_seed)[2]
-    mount = left_camera_pose(scenario.camera).GetAsMatrix4()
     worst = {}
     for after in (1.0, 1.6):
         times = np.arange(walker.crossing_time - walker.reach + after, walker.crossing_time + walker.reach + 0.1,
@@ -426,7 +432,7 @@ def test_the_ground_motion_check_keeps_a_close_walker_from_moving_the_pose(rig):
         truth = _truth_in_map(poses[0], poses)
         for check in (False, True):
             views = CameraViews(world_sdf(scenario), walkers=[walker])
-            slam = StereoSlam(rig, SlamConfig(ground_motion_check=check), camera_mount=mount)
+            slam = slam_on_the_robot(rig, SlamConfig(ground_motion_check=check))
             errors = []
             for k, (t, T) in enumerate(zip(times, truth)):
                 views.set_time(t)

@@ -83,13 +83,13 @@ class SlamConfig:
     relocalise_ratio: float = 0.8
     relocalise_candidates: int = 3
     relocalise_neighbours: int = 5
-    # The ground robot's motion check (off: ORB-SLAM2's tracking). The first pose of a frame must give a
-    # robot motion since the last frame without sideways or vertical translation (std
+    # The ground robot's motion check (false: ORB-SLAM2's tracking). The first pose of a frame must give
+    # a robot motion since the last frame without sideways or vertical translation (std
     # `ground_motion_sigma_m`) and without roll or pitch (std `ground_motion_sigma_deg`), to the 99 %
     # chi-square bound. If it does not, the pose is solved again from the matches that the prediction,
     # made planar, explains within `ground_motion_gate_px`. A close walker otherwise moves the pose with
-    # it (ts_drake.slam.ground_motion). Needs the camera's mount on the robot.
-    ground_motion_check: bool = False
+    # it (ts_drake.slam.ground_motion, docs/disturbances.md). Needs the camera's mount on the robot.
+    ground_motion_check: bool = True
     ground_motion_sigma_m: float = 0.003
     ground_motion_sigma_deg: float = 0.3
     ground_motion_gate_px: float = 5.0
