@@ -2,7 +2,9 @@
 
 Per frame: features (frontend) -> predict the pose with a constant-velocity
 model -> find the last frame's tracked points by projection around the
-prediction -> PnP RANSAC and refinement -> track the local map (a second,
+prediction -> PnP RANSAC and refinement -> the ground robot's motion check
+(solve again from the matches a planar prediction explains, when the pose
+slides, lifts, rolls or pitches the robot) -> track the local map (a second,
 tighter projection search of the whole map with the refined pose) -> keyframe
 decision: new map points, local bundle adjustment, culling. When the last
 frame's points do not give a pose, the first search takes the whole map. When
