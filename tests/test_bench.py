@@ -401,6 +401,11 @@ def test_the_robustness_report_gives_ratios_to_the_undisturbed_seeds(tmp_path):
         r.update(walker_points=made, walker_outliers_rejected=4, walker_points_left=0)
     text = robustness_md(rows, ["command: test"])
     assert "| points made on walkers | 200.00 |" in text and "| left in the map at the end | 0.00 |" in text
+    assert "## SLAM ATE [cm] (mean)" in text and "off the ground" not in text  # rows without the check's count
+    for r, off in zip(rows, (10, 20, 30, 40, 60)):
+        r.update(off_ground_poses=off, slam_ate_cm=off / 10)
+    text = robustness_md(rows, ["command: test"])
+    assert "| walkers | 4.33 |" in text and "| walkers | 43.33 |" in text  # failed trials counted too
     (chart,) = robustness_chart(rows, tmp_path, ["command: test"])
     assert chart.stat().st_size > 10_000
 

@@ -196,6 +196,10 @@ def robustness_md(rows, header):
             ""]
     out += table("Time lost beyond the blackouts [s] (largest)", lambda m, t, c: largest_loss(mine(m, t, c)))
     out += table("Relocalisations (mean)", lambda m, t, c: mean_of(m, t, c, "relocalisations"))
+    out += table("SLAM ATE [cm] (mean)", lambda m, t, c: mean_of(m, t, c, "slam_ate_cm"))
+    if any(r.get("off_ground_poses") is not None for r in rows):
+        out += table("First poses off the ground (mean per trial)",
+                     lambda m, t, c: mean_of(m, t, c, "off_ground_poses"))
     walker_rows = [r for r in rows if r.get("condition") == "walkers"]
     walkers = [(key, title) for key, title in WALKER_FIGURES if any(r.get(key) is not None for r in walker_rows)]
     if walkers:
