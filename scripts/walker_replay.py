@@ -79,8 +79,10 @@ def main():
                               ground_motion_check=not args.no_ground_motion_check)
         made, on = points_on_walkers(slam, left_camera_pose(scenario.camera), times, poses, [walker])
         walker_ids = set(made[on >= 0].tolist())
+        shifts = 100 * np.array(slam.off_ground_shifts or [np.nan])
         print(f"\n{'with' if walkers else 'without'} the walker: {len(walker_ids)} map points made on it, "
-              f"{slam.off_ground_poses} first poses off the ground")
+              f"{slam.off_ground_poses} first poses off the ground, solved again {len(slam.off_ground_shifts)} "
+              f"times, {np.median(shifts):.2f} cm (median; 90th percentile {np.percentile(shifts, 90):.2f}) from them")
         print("| t s | error cm | tracked | on the walker | their median depth m | static median depth m | "
               "static within 3 m |")
         print("|---|---|---|---|---|---|---|")

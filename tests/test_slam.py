@@ -441,6 +441,7 @@ def test_the_ground_motion_check_keeps_a_close_walker_from_moving_the_pose(rig):
                 errors.append(np.linalg.norm(result.T_MC[:3, 3] - T[:3, 3]))
             worst[after, check] = max(errors)
             assert (slam.off_ground_poses > 0) == check
+            assert 0 < len(slam.off_ground_shifts) <= slam.off_ground_poses or not check
     assert min(worst[after, False] for after in (1.0, 1.6)) > 0.25
     assert max(worst[after, True] for after in (1.0, 1.6)) < 0.06
 

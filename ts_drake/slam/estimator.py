@@ -146,6 +146,7 @@ class StereoSlam:
         self.losses = 0  # transitions to lost
         self.outliers_rejected = 0  # observations refused: by tracking's chi-square test and by bundle adjustment
         self.off_ground_poses = 0  # first poses that failed the ground robot's motion check
+        self.off_ground_shifts = []  # metres from each of those to the pose solved again, when one was
         self.prediction_errors = []  # metres between the predicted and the tracked pose, per frame tracked from one
 
     # -- per frame ------------------------------------------------------------------------
@@ -295,7 +296,10 @@ class StereoSlam:
             return T
         T_static, inliers = estimate_pose(self.rig, points_M[explained], features.uv[fi[explained]], T_planar,
                                           cfg.inlier_threshold_px, seed=self.seed)
-        return T if T_static is None or inliers.sum() < cfg.min_tracked else T_static
+        if T_static is None or inliers.sum() < cfg.min_tracked:
+            return T
+        self.off_ground_shifts.append(float(np.linalg.norm(T_static[:3, 3] - T[:3, 3])))
+        return T_static
 
     def _track_local_map(self, T, features, tree):
         cfg, points = self.config, self.map.points

@@ -218,6 +218,8 @@ def slam_metrics(system: SlamEstimatorSystem, log_times, true_poses, path_length
         "outliers_rejected": int(system.estimator.outliers_rejected),
         # Frames whose first pose failed the ground robot's motion check (slam.estimator.ground_motion_check).
         "off_ground_poses": int(system.estimator.off_ground_poses),
+        # How far the pose solved again lay from those first poses (median over the frames it was found in).
+        "off_ground_shift_cm_median": 100.0 * float(np.median(system.estimator.off_ground_shifts or [0.0])),
         # How far the motion prior's guess was from the tracked pose (frames tracked after a tracked one).
         "slam_prediction_cm_median": 100.0 * float(np.median(system.estimator.prediction_errors or [0.0])),
         "slam_ms_median": 1e3 * float(np.median([t["total"] for t in timings])),
