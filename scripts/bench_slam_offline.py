@@ -59,7 +59,8 @@ def main():
         print(f"rendering {args.frames} frames along {args.trajectory} into {path}", file=sys.stderr)
         render_frames(args.trajectory, args.frames, args.renderer, path)
     frames = dict(np.load(path))
-    slam = StereoSlam(stereo_rig(CameraConfig()), seed=0, camera_mount=left_camera_pose(CameraConfig()).GetAsMatrix4())
+    camera = CameraConfig()
+    slam = StereoSlam(stereo_rig(camera), seed=0, camera_mount=left_camera_pose(camera).GetAsMatrix4())
     stages, digest = {}, hashlib.sha256()
     for i, t in enumerate(frames["times"]):
         result = slam.process(i, float(t), frames["left"][i], frames["right"][i])

@@ -424,22 +424,23 @@ def test_the_ground_motion_check_keeps_a_close_walker_from_moving_the_pose(rig):
     scenario = load_scenario(None, "{trajectory: {name: LRU}, disturbances: {walkers: 3}}")
     g = make_trajectory(scenario.trajectory)
     walker = walker_paths(g, floor_plan(world_sdf(scenario)), 3, scenario.random_seed)[2]
+    views = CameraViews(world_sdf(scenario), walkers=[walker])
     worst = {}
     for after in (1.0, 1.6):
         times = np.arange(walker.crossing_time - walker.reach + after, walker.crossing_time + walker.reach + 0.1,
                           1 / 30)
         poses = np.array([g.pose(t) for t in times])
         truth = _truth_in_map(poses[0], poses)
-        for check in (False, True):
-            views = CameraViews(world_sdf(scenario), walkers=[walker])
-            slam = slam_on_the_robot(rig, SlamConfig(ground_motion_check=check))
-            errors = []
-            for k, (t, T) in enumerate(zip(times, truth)):
-                views.set_time(t)
-                views.set_pose(poses[k])
-                result = slam.process(k, t, views.color(), views.color("right"))
-                errors.append(np.linalg.norm(result.T_MC[:3, 3] - T[:3, 3]))
-            worst[after, check] = max(errors)
+        slams = {check: slam_on_the_robot(rig, SlamConfig(ground_motion_check=check)) for check in (False, True)}
+        errors = {check: [] for check in slams}
+        for k, (t, T) in enumerate(zip(times, truth)):
+            views.set_time(t)
+            views.set_pose(poses[k])
+            left, right = views.color(), views.color("right")  # one render, both estimators
+            for check, slam in slams.items():
+                errors[check].append(np.linalg.norm(slam.process(k, t, left, right).T_MC[:3, 3] - T[:3, 3]))
+        for check, slam in slams.items():
+            worst[after, check] = max(errors[check])
             assert (slam.off_ground_poses > 0) == check
             assert 0 < len(slam.off_ground_shifts) <= slam.off_ground_poses or not check
     assert min(worst[after, False] for after in (1.0, 1.6)) > 0.25
