@@ -410,6 +410,44 @@ def test_the_robustness_report_gives_ratios_to_the_undisturbed_seeds(tmp_path):
     assert chart.stat().st_size > 10_000
 
 
+def test_the_robustness_report_checks_the_targets():
+    from ts_drake.bench.disturbance_suite import COMBINED, MILD, robustness_md
+
+    def row(method, condition, ale, seed=0, status="done", failed=False, lost=0.0, blackout=0.0):
+        return {"trajectory": "LRU", "method": method, "seed": float(seed), "condition": condition, "status": status,
+                "failed": failed, "failure_reason": "lost" if failed else "", "ale_cm": ale, "te_cm": ale,
+                "time_lost_s": lost, "blackout_s": blackout}
+
+    def targets(rows):
+        return robustness_md(rows, ["command: test"]).split("## Targets")[1]
+
+    rows = [row("ts", "none", 1.0), *(row("ts", c, 1.5) for c in MILD[:-1])]
+    assert "| ts | LRU | 1.50 | frame_drops | 6 of 8 | 0 | <= 2 | so far |" in targets(rows)
+    rows.append(row("ts", COMBINED, 1.9))
+    assert "| ts | LRU | 1.90 | mild_combined | 7 of 8 | 0 | <= 2 | so far |" in targets(rows)
+    rows.append(row("ts", MILD[-1], 1.2))
+    assert "| ts | LRU | 1.90 | mild_combined | 8 of 8 | 0 | <= 2 | yes |" in targets(rows)
+    rows[-1] = row("ts", MILD[-1], 2.5)  # the slippery floor: above the target
+    assert "| ts | LRU | 2.50 | slippery | 8 of 8 | 0 | <= 2 | no |" in targets(rows)
+    rows[-1] = row("ts", MILD[-1], 1.0, failed=True)  # a failed trial misses it whatever the ratios
+    assert "| ts | LRU | 1.90 | mild_combined | 7 of 8 | 1 | <= 2 | no |" in targets(rows)
+    # slam has no mild target; ts_plus has 1.5 (issue 17).
+    rows += [row("slam", "none", 1.0), row("slam", COMBINED, 9.0), row("ts_plus", "none", 1.0),
+             row("ts_plus", COMBINED, 1.6)]
+    text = targets(rows)
+    assert "| slam | LRU | 9.00" not in text
+    assert "| ts_plus | LRU | 1.60 | mild_combined | 1 of 8 | 0 | <= 1.5 | no |" in text
+    # The hard ones: recovered within 1 s of light (2.6 s lost in a 2 s blackout) or not (3.5 s), and a crash.
+    rows += [row("ts", "blackout", 1.0, lost=2.6, blackout=2.0),
+             row("slam", "blackout", 1.0, lost=3.5, blackout=2.0),
+             row("ts_po", "textureless", 1.0, status="crashed", failed=True)]
+    text = targets(rows)
+    assert "| ts | LRU | blackout | 1 of 1 | 0.60 | yes |" in text
+    assert "| slam | LRU | blackout | 1 of 1 | 1.50 | no |" in text
+    assert "| ts_po | LRU | textureless | 0 of 1 | 0.00 | no |" in text
+    assert "Crashed or interrupted trials: 1 of 16. LRU ts_po seed 0.0 `textureless`: lost." in text
+
+
 def test_the_ablation_runs_each_option_alone_on_development_seeds_only():
     from ts_drake.bench.ablation_suite import DEV_SEED, ONLY_ON, REFERENCE, VARIANTS, suite_trials
     from ts_drake.bench.trials import trial_scenario

@@ -18,8 +18,14 @@ STRETCH_M = 4.0  # the textureless stretch and the slippery patch: this much of 
 CORRIDOR_HALF_WIDTH_M = 2.5  # ... and this far to each side of it (the corridor's walls)
 BLACKOUT_S = 2.0  # mid-path
 # The disturbances, mild ones first (see `disturbances`).
-ORDER = ("frame_drops", "latency_spikes", "pixel_noise", "exposure", "motion_blur", "calibration", "slippery",
-         "walkers", "blackout", "textureless")
+MILD = ("frame_drops", "latency_spikes", "pixel_noise", "exposure", "motion_blur", "calibration", "slippery")
+HARD = ("blackout", "textureless")  # the SLAM must find itself again after these
+ORDER = (*MILD, "walkers", *HARD)
+# The targets (docs/disturbances.md): the worst ALE ratio over the mild disturbances and their combination, per
+# method that has one (issue 16 for ts, issue 17 for ts_plus) ...
+MILD_ALE_RATIO_TARGET = {"ts": 2.0, "ts_plus": 1.5}
+# ... and, after a blackout or a textureless stretch, the SLAM tracks again within this long [s].
+RECOVERY_S = 1.0
 # metrics.json's figures of the SLAM's points on walkers (ts_drake.slam.system.walker_point_metrics)
 WALKER_FIGURES = (("walker_points", "points made on walkers"),
                   ("walker_outliers_rejected", "their observations refused as outliers"),
@@ -62,6 +68,51 @@ def disturbances(template):
         "blackout": ({"disturbances": {"blackouts": [[mid - BLACKOUT_S / 2, mid + BLACKOUT_S / 2]]}}, False),
         "textureless": ({"disturbances": {"textureless": [box]}}, False),
     }
+
+
+def targets_md(rows):
+    """The targets' section: per method and template, the worst mild ALE ratio against its target, the hard
+    disturbances' completion and recovery, and the crashed trials (a crash is never a result)."""
+    _, columns = _cells(rows)
+    lines = ["## Targets", "",
+             f"The worst ALE ratio over the {len(MILD)} mild disturbances and `{COMBINED}`; the target holds when "
+             "every one of them has a ratio, none is above the target, and no trial of them failed.", "",
+             "| method | template | worst mild ALE ratio | under | conditions with a ratio | failed trials | target | "
+             "met |", "|---|---|---|---|---|---|---|---|"]
+    for m, t in columns:
+        if m not in MILD_ALE_RATIO_TARGET:
+            continue
+        ratios = {c: ratio(rows, m, t, c, "ale_cm") for c in (*MILD, COMBINED)}
+        ratios = {c: v for c, v in ratios.items() if np.isfinite(v)}
+        failed = [r for r in rows if r["method"] == m and r["trajectory"] == t
+                  and r.get("condition") in (*MILD, COMBINED) and (r["failed"] or r["status"] != "done")]
+        target = MILD_ALE_RATIO_TARGET[m]
+        if not ratios:
+            continue
+        worst = max(ratios, key=ratios.get)
+        whole = len(ratios) == len(MILD) + 1
+        met = "no" if failed or ratios[worst] > target else ("yes" if whole else "so far")
+        lines.append(f"| {m} | {t} | {ratios[worst]:.2f} | {worst} | {len(ratios)} of {len(MILD) + 1} | "
+                     f"{len(failed)} | <= {target:g} | {met} |")
+    lines += ["", f"After a blackout or on a textureless stretch, the method completes and the SLAM tracks again "
+              f"within {RECOVERY_S:g} s. The time lost beyond the blackouts bounds that delay from above (on the "
+              "textureless stretch it also counts the time without texture).", "",
+              "| method | template | disturbance | completed | largest time lost beyond the blackouts [s] | met |",
+              "|---|---|---|---|---|---|"]
+    for m, t in columns:
+        for c in HARD:
+            trials = [r for r in rows if r["method"] == m and r["trajectory"] == t and r.get("condition") == c]
+            if not trials:
+                continue
+            done = completed(trials)
+            loss = largest_loss(trials)
+            met = "yes" if len(done) == len(trials) and loss != "—" and float(loss) <= RECOVERY_S else "no"
+            lines.append(f"| {m} | {t} | {c} | {len(done)} of {len(trials)} | {loss} | {met} |")
+    crashed = [r for r in rows if r["status"] != "done"]
+    lines += ["", f"Crashed or interrupted trials: {len(crashed)} of {len(rows)}."
+              + "".join(f" {r['trajectory']} {r['method']} seed {r['seed']} `{r.get('condition')}`: "
+                        f"{r['failure_reason']}." for r in crashed), ""]
+    return lines
 
 
 def _merge(into, layer):
@@ -210,7 +261,7 @@ def robustness_md(rows, header):
                 "| figure | " + " | ".join(f"{m} {t}" for m, t in columns) + " |", "|" + "---|" * (len(columns) + 1)]
         out += ["| " + " | ".join([title, *[mean_of(m, t, "walkers", key) for m, t in columns]]) + " |"
                 for key, title in walkers] + [""]
-    return "\n".join(out + failure_reasons(rows))
+    return "\n".join(out + failure_reasons(rows) + targets_md(rows))
 
 
 def robustness_chart(rows, folder, header):
