@@ -84,11 +84,11 @@ def targets_md(rows):
             continue
         ratios = {c: ratio(rows, m, t, c, "ale_cm") for c in (*MILD, COMBINED)}
         ratios = {c: v for c, v in ratios.items() if np.isfinite(v)}
+        if not ratios:
+            continue
         failed = [r for r in rows if r["method"] == m and r["trajectory"] == t
                   and r.get("condition") in (*MILD, COMBINED) and (r["failed"] or r["status"] != "done")]
         target = MILD_ALE_RATIO_TARGET[m]
-        if not ratios:
-            continue
         worst = max(ratios, key=ratios.get)
         whole = len(ratios) == len(MILD) + 1
         met = "no" if failed or ratios[worst] > target else ("yes" if whole else "so far")
