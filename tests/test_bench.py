@@ -577,3 +577,30 @@ def test_once_ts_plus_is_registered_the_ablation_runs_it_as_a_variant_of_ts(monk
     assert len(trials) == 2 * 9 and {t.method for t in trials} == {"ts"} and {t.seed for t in trials} == {
         DEV_SEED, DEV_SEED + 1}
     assert trial_scenario(trials[0]).servo.linear_velocity and "ts_plus" not in VARIANTS
+
+
+def test_the_summary_checks_ts_plus_targets_against_ts_and_po():
+    from ts_drake.bench.protocol import templates_of
+    from ts_drake.bench.report import summary_md
+
+    def row(method, template, ale, te, acs, failed=False):
+        return {"trajectory": template, "method": method, "trial": 0.0, "seed": 0.0, "status": "done",
+                "failed": failed, "failure_reason": "", "ale_cm": ale, "te_cm": te, "acs": acs}
+
+    rows = []
+    for n in templates_of("long"):
+        rows += [row("po", n, 1.0, 2.0, 0.10), row("ts", n, 2.0, 5.0, 0.20), row("ts_plus", n, 1.5, 2.5, 0.16)]
+    text = summary_md(rows, ["command: test"])
+    # ALE 1.5 / 2 = 0.75 (<= 0.8), TE 2.5 / 5 = 0.5 (<= 0.6), ACS 0.16 / 0.10 = 1.6 (> 1.5).
+    assert "| ALE | 1.500 | ts 2.000 | 0.75 | <= 0.8 | yes |" in text
+    assert "| TE | 2.500 | ts 5.000 | 0.50 | <= 0.6 | yes |" in text
+    assert "| ACS | 0.160 | po 0.100 | 1.60 | <= 1.5 | no |" in text
+    # One template's ts_plus all failed: no suite average, no verdict.
+    rows = [r for r in rows if not (r["method"] == "ts_plus" and r["trajectory"] == "LZZ")]
+    rows.append(row("ts_plus", "LZZ", 9.0, 9.0, 0.2, failed=True))
+    assert "| ALE | — | ts 2.000 | — | <= 0.8 | — |" in summary_md(rows, ["command: test"])
+    # The short suite has no TE target; without ts_plus rows there is no targets section.
+    short = [row(m, n, 1.0, 1.0, 0.1) for n in templates_of("short") for m in ("po", "ts", "ts_plus")]
+    text = summary_md(short, ["command: test"])
+    assert "| ALE | 1.000 | ts 1.000 | 1.00 | <= 0.8 | no |" in text and "| TE |" not in text
+    assert "TS+'s targets" not in summary_md([r for r in short if r["method"] != "ts_plus"], ["command: test"])

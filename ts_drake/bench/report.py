@@ -15,6 +15,12 @@ from ts_drake.bench.stats import mean_ci, welch
 from ts_drake.bench.store import read_csv, write_atomic
 
 PAPER_LABEL = "paper"  # column prefix of the paper's own numbers (Feng et al. 2022, simulation, 5 trials)
+# TS+'s targets on the protocol seeds (issue 17, docs/ts_plus.md): (figure, metric, reference method, the most
+# ts_plus / reference may be, the suites it applies to), each a ratio of suite averages.
+TS_PLUS = "ts_plus"
+TS_PLUS_TARGETS = (("ALE", "ale_cm", "ts", 0.8, ("short", "long")),
+                   ("TE", "te_cm", "ts", 0.6, ("long",)),
+                   ("ACS", "acs", "po", 1.5, ("short", "long")))
 
 
 def _mean(rows, key):
@@ -92,6 +98,23 @@ def methods_table(rows, suite, templates):
     return _table(header, body)
 
 
+def ts_plus_targets(rows, suite, templates):
+    """Markdown lines: TS+'s targets on this suite, each as ts_plus / reference of the suite averages (none
+    without ts_plus rows)."""
+    if not select(rows, TS_PLUS, templates):
+        return []
+    body = []
+    for figure, key, reference, bound, suites in TS_PLUS_TARGETS:
+        if suite not in suites:
+            continue
+        mine, theirs = suite_average(rows, TS_PLUS, templates, key), suite_average(rows, reference, templates, key)
+        ratio = mine / theirs if np.isfinite(mine) and np.isfinite(theirs) and theirs > 0 else np.nan
+        met = "—" if not np.isfinite(ratio) else ("yes" if ratio <= bound else "no")
+        body.append([figure, _fmt(mine, 3), f"{reference} {_fmt(theirs, 3)}", _fmt(ratio), f"<= {bound:g}", met])
+    return ["### TS+'s targets", "", "Suite averages (the mean of the template means, every template needed).", "",
+            *_table(["figure", TS_PLUS, "reference", "ratio", "target", "met"], body), ""]
+
+
 def summary_md(rows, header):
     lines = ["# Bench summary", "", *[f"- {h}" for h in header], "",
              f"ALE and TE in cm, means over the completed trials; columns headed '{PAPER_LABEL}' are the paper's "
@@ -99,7 +122,8 @@ def summary_md(rows, header):
              "'avg' is the mean of the template means, given when every template has one.", ""]
     for suite, templates in suites_of(rows).items():
         lines += [f"## {suite.capitalize()} templates (Table {'I' if suite == 'short' else 'II'})", "",
-                  *tracking_table(rows, suite, templates), "", *methods_table(rows, suite, templates), ""]
+                  *tracking_table(rows, suite, templates), "", *methods_table(rows, suite, templates), "",
+                  *ts_plus_targets(rows, suite, templates)]
         if any(r["method"] == "vs_plus" for r in select(rows, templates=templates)):
             lines += [f"The paper's VS+ failed on every short path after about {PAPER_VS_PLUS_DISTANCE_M} m.", ""]
     failed = [r for r in rows if r["failed"]]
