@@ -145,6 +145,28 @@ def test_resume_after_a_killed_run_finishes_the_rest_and_loses_nothing(tmp_path)
         assert (out / "trials" / name).read_bytes() == data
 
 
+def test_a_run_killed_outright_is_still_logged_with_its_command(tmp_path):
+    # SIGKILL (or the machine going away) gives the bench no chance to clean up: runs.json must already hold
+    # the invocation, with its wall time up to its last trial, so that --report-only names what ran.
+    out = tmp_path / "killed"
+    args = ["--suite", "short", "--methods", "po", "--trials", "2", "--jobs", "1", "--out", str(out)]
+    proc = subprocess.Popen([sys.executable, "-m", "ts_drake.cli", "bench", *args], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while len(list((out / "trials").glob("*.json"))) < 1 and time.time() < deadline:
+        time.sleep(0.1)
+    time.sleep(0.5)  # the trial's on_end writes its record, then the log
+    proc.kill()
+    proc.wait(timeout=60)
+    (run,) = json.loads((out / "runs.json").read_text())
+    assert not run["ended"] and run["elapsed_s"] > 0 and run["trials"] == 10 and "--trials 2" in run["command"]
+    bench("--report-only", "--out", str(out))
+    assert (out / "results.csv").read_text().splitlines()[0] == f"# command: `{run['command']}`"
+    bench(*args, "--resume")  # the resumed run is logged beside it, ended
+    first, second = json.loads((out / "runs.json").read_text())
+    assert first == run and second["ended"] and second["trials"] < 10
+
+
 def test_bad_arguments_give_one_line_errors(tmp_path):
     for args, message in ((["--methods", "pose"], "--methods: unknown method 'pose' (accepted: po, ro, slam"),
                           (["--templates", "XX"], "--templates: unknown template 'XX'"),

@@ -131,6 +131,8 @@ def bench(args, command_line):
                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.0f}/{total:.0f} sim s [{elapsed}<{remaining}] "
                           "{postfix}")
     failures = []
+    started = time.time()
+    store.log_run(command_line, started, 0.0, len(todo), jobs, ended=False)
 
     def on_end(trial, status, value):
         if status == DONE:
@@ -144,11 +146,11 @@ def bench(args, command_line):
         store.write_csv(header)
         bar.update(durations[trial.key])
         bar.set_postfix_str(f"{trial.key} {status}, {len(failures)} failed")
+        store.log_run(command_line, started, time.time() - started, len(todo), jobs, ended=False)
 
     # Ctrl-C and SIGTERM only ask the executor to stop; it does so between polls (see executors.py).
     stop = threading.Event()
     previous = {sig: signal.signal(sig, lambda signum, frame: stop.set()) for sig in (signal.SIGINT, signal.SIGTERM)}
-    started = time.time()
     try:
         if args.executor == "ray":
             run_ray(todo, args.jobs, args.ray_address, on_end, stop)

@@ -154,8 +154,11 @@ class ResultStore:
             return []
         return [r for r in runs if isinstance(r, dict) and "command" in r] if isinstance(runs, list) else []
 
-    def log_run(self, command_line, started, elapsed_s, trials, jobs):
-        """Appends this invocation to DIR/runs.json (for the protocol's wall time)."""
+    def log_run(self, command_line, started, elapsed_s, trials, jobs, ended=True):
+        """Logs this invocation in DIR/runs.json (its command, for the reports; its wall time, for the protocol's).
+        Called when it starts, as each trial ends and when it ends, it rewrites its own entry (the one with its
+        `started`), so a run killed without a chance to clean up (SIGKILL, the machine going away) is still
+        logged, with its wall time up to its last trial and `ended` false."""
         runs_file = self.dir / "runs.json"
         try:
             runs = json.loads(runs_file.read_text()) if runs_file.exists() else []
@@ -163,8 +166,14 @@ class ResultStore:
             aside = runs_file.with_name(f"runs.unreadable-{int(started)}.json")
             os.replace(runs_file, aside)  # kept as it was, beside the new log
             runs = []
-        runs.append({"command": command_line, "started": started, "elapsed_s": elapsed_s, "trials": trials,
-                     "jobs": jobs})
+        entry = {"command": command_line, "started": started, "elapsed_s": elapsed_s, "trials": trials,
+                 "jobs": jobs, "ended": ended}
+        mine = [i for i, r in enumerate(runs) if isinstance(r, dict) and r.get("started") == started
+                and r.get("command") == command_line]
+        if mine:
+            runs[mine[0]] = entry
+        else:
+            runs.append(entry)
         write_atomic(runs_file, json.dumps(runs, indent=1) + "\n")
 
     def path(self, key):
