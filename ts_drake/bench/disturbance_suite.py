@@ -70,6 +70,17 @@ def disturbances(template):
     }
 
 
+def trials_of(rows, method, template, conditions):
+    """The rows of one method on one template under any of `conditions`."""
+    return [r for r in rows if r["method"] == method and r["trajectory"] == template
+            and r.get("condition") in conditions]
+
+
+def did_not_complete(row):
+    """A failed trial (a result), or one that crashed or was interrupted (never a result)."""
+    return bool(row["failed"]) or row["status"] != "done"
+
+
 def targets_md(rows):
     """The targets' section: per method and template, the worst mild ALE ratio against its target, the hard
     disturbances' completion and recovery, and the crashed trials (a crash is never a result)."""
@@ -86,8 +97,7 @@ def targets_md(rows):
         ratios = {c: v for c, v in ratios.items() if np.isfinite(v)}
         if not ratios:
             continue
-        failed = [r for r in rows if r["method"] == m and r["trajectory"] == t
-                  and r.get("condition") in (*MILD, COMBINED) and (r["failed"] or r["status"] != "done")]
+        failed = [r for r in trials_of(rows, m, t, (*MILD, COMBINED)) if did_not_complete(r)]
         target = MILD_ALE_RATIO_TARGET[m]
         worst = max(ratios, key=ratios.get)
         whole = len(ratios) == len(MILD) + 1
@@ -101,13 +111,12 @@ def targets_md(rows):
               "|---|---|---|---|---|---|"]
     for m, t in columns:
         for c in HARD:
-            trials = [r for r in rows if r["method"] == m and r["trajectory"] == t and r.get("condition") == c]
+            trials = trials_of(rows, m, t, (c,))
             if not trials:
                 continue
-            done = completed(trials)
-            loss = largest_loss(trials)
-            met = "yes" if len(done) == len(trials) and loss != "—" and float(loss) <= RECOVERY_S else "no"
-            lines.append(f"| {m} | {t} | {c} | {len(done)} of {len(trials)} | {loss} | {met} |")
+            done, loss = completed(trials), largest_loss_s(trials)
+            met = "yes" if len(done) == len(trials) and loss <= RECOVERY_S else "no"
+            lines.append(f"| {m} | {t} | {c} | {len(done)} of {len(trials)} | {largest_loss(trials)} | {met} |")
     crashed = [r for r in rows if r["status"] != "done"]
     lines += ["", f"Crashed or interrupted trials: {len(crashed)} of {len(rows)}."
               + "".join(f" {r['trajectory']} {r['method']} seed {r['seed']} `{r.get('condition')}`: "
@@ -201,10 +210,16 @@ def failure_reasons(rows):
     return ["## Why the failed trials failed", "", *reasons, ""] if reasons else []
 
 
-def largest_loss(trials):
-    """The most seconds a trial lost outside its blackouts, formatted; "—" without any trial that reports it."""
+def largest_loss_s(trials):
+    """The most seconds a trial lost outside its blackouts; nan without any trial that reports it."""
     losses = [r["time_lost_s"] - (r.get("blackout_s") or 0.0) for r in trials if r.get("time_lost_s") is not None]
-    return f"{max(losses):.2f}" if losses else "—"
+    return max(losses) if losses else np.nan
+
+
+def largest_loss(trials):
+    """largest_loss_s formatted; "—" without any trial that reports it."""
+    loss = largest_loss_s(trials)
+    return "—" if np.isnan(loss) else f"{loss:.2f}"
 
 
 def robustness_md(rows, header):
@@ -218,7 +233,7 @@ def robustness_md(rows, header):
         return lines + [""]
 
     def mine(m, t, c):
-        return [r for r in rows if r["method"] == m and r["trajectory"] == t and r.get("condition") == c]
+        return trials_of(rows, m, t, (c,))
 
     def fmt(x):
         return "—" if not np.isfinite(x) else f"{x:.2f}"
@@ -229,7 +244,7 @@ def robustness_md(rows, header):
 
     def failures(m, t, c):
         trials = mine(m, t, c)
-        failed = [r for r in trials if r["failed"] or r["status"] != "done"]
+        failed = [r for r in trials if did_not_complete(r)]
         return f"{len(failed)}/{len(trials)}" if trials else "—"
 
     out = [*(f"<!-- {h} -->" for h in header), "# Robustness to disturbances", "",
@@ -274,8 +289,8 @@ def robustness_chart(rows, folder, header):
     for i, c in enumerate(conditions_):
         texts.append([])
         for j, (m, t) in enumerate(columns):
-            trials = [r for r in rows if r["method"] == m and r["trajectory"] == t and r.get("condition") == c]
-            failed = sum(bool(r["failed"]) or r["status"] != "done" for r in trials)
+            trials = trials_of(rows, m, t, (c,))
+            failed = sum(did_not_complete(r) for r in trials)
             text = "—" if not np.isfinite(values_[i, j]) else f"{values_[i, j]:.2f}"
             texts[-1].append(text + (f"\n{failed}/{len(trials)} failed" if failed else ""))
     return ratio_heat_map(values_, texts, conditions_, [f"{m}\n{t}" for m, t in columns],
