@@ -11,7 +11,7 @@ import json
 import numpy as np
 
 from ts_drake.bench.disturbance_suite import failure_reasons, ratio
-from ts_drake.bench.rows import completed
+from ts_drake.bench.rows import completed, did_not_complete
 
 SUITE = "ablation"  # its name for --suite
 DEV_SEED = 100  # trial k runs seed DEV_SEED + k
@@ -188,7 +188,7 @@ def ablation_md(rows, header):
                 for key in ("ale_cm", "te_cm", "acs"):
                     values = [r[key] for r in done if r.get(key) is not None]
                     cells.append(fmt(float(np.mean(values))) if values else "—")
-            failed = sum(bool(r["failed"]) or r["status"] != "done" for r in mine)
+            failed = sum(did_not_complete(r) for r in mine)
             extra = []
             for key in ("features_downweighted", "slam_prediction_cm_median"):
                 values = [r[key] for r in completed(mine) if r.get(key) is not None]

@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 
-from ts_drake.bench.rows import completed
+from ts_drake.bench.rows import completed, did_not_complete
 
 SUITE = "disturbances"  # its name for --suite
 TEMPLATES = ("STT", "LRU")
@@ -74,11 +74,6 @@ def trials_of(rows, method, template, conditions):
     """The rows of one method on one template under any of `conditions`."""
     return [r for r in rows if r["method"] == method and r["trajectory"] == template
             and r.get("condition") in conditions]
-
-
-def did_not_complete(row):
-    """A failed trial (a result), or one that crashed or was interrupted (never a result)."""
-    return bool(row["failed"]) or row["status"] != "done"
 
 
 def targets_md(rows):

@@ -19,8 +19,13 @@ def methods_of(rows):
     return [m for m in METHODS if m in present]
 
 
+def did_not_complete(row):
+    """A failed trial (a result), or one that crashed or was interrupted (never a result)."""
+    return bool(row["failed"]) or row["status"] != "done"
+
+
 def completed(rows):
-    return [r for r in rows if r["status"] == "done" and not r["failed"]]
+    return [r for r in rows if not did_not_complete(r)]
 
 
 def select(rows, method=None, templates=None):
