@@ -15,6 +15,7 @@ import numpy as np
 
 from ts_drake import noise
 from ts_drake.disturbances import DisturbanceConfig
+from ts_drake.sensors.camera import camera_info, left_camera_pose
 
 # Stream numbers of the draws below (see ts_drake.noise).
 FRAME_DROP, LATENCY_SPIKE, EXPOSURE_GAIN, CALIBRATION_SIGNS = 0xD409, 0x1A7E, 0xE7A0, 0xCA1B
@@ -72,6 +73,15 @@ def miscalibrated(rig, config: DisturbanceConfig, seed):
 
 
 MAX_BLUR_STEP_PX = 0.5  # the views averaged by rotation_blur are at most this far apart
+
+
+def blur_model(camera):
+    """(K, yaw axis) of `rotation_blur` for a camera config: OpenCV's intrinsics (pixel centres at integers)
+    and the axis, in the left optical frame, that the camera turns about when the robot yaws."""
+    info = camera_info(camera)
+    K = np.array([[info.focal_x(), 0, info.center_x() - 0.5], [0, info.focal_y(), info.center_y() - 0.5],
+                  [0, 0, 1.0]])
+    return K, np.asarray(left_camera_pose(camera).rotation().inverse().multiply([0.0, 0.0, 1.0]))
 
 
 def rotation_blur(image, K, omega_C, exposure_s):

@@ -19,7 +19,7 @@ from pydrake.systems.framework import LeafSystem
 from ts_drake.disturbances import DisturbanceConfig, blackout_seconds
 from ts_drake.feature_set import Published, empty_features
 from ts_drake.sensors import faults
-from ts_drake.sensors.camera import CameraConfig, camera_info, left_camera_pose
+from ts_drake.sensors.camera import CameraConfig
 from ts_drake.sensors.frame_grabber import CameraFrame, capture_frame, declare_image_inputs, render_metrics
 
 
@@ -58,10 +58,7 @@ class ImageFeatureSource(LeafSystem):
         self.robot_twist_input = None
         if self._disturbances.motion_blur:
             self.robot_twist_input = self.DeclareVectorInputPort("robot_twist", 2)
-            info = camera_info(camera)
-            self._K = np.array([[info.focal_x(), 0, info.center_x() - 0.5],  # OpenCV pixel centres
-                                [0, info.focal_y(), info.center_y() - 0.5], [0, 0, 1.0]])
-            self._yaw_axis_C = left_camera_pose(camera).rotation().inverse().multiply([0.0, 0.0, 1.0])
+            self._K, self._yaw_axis_C = faults.blur_model(camera)
         # (previous, latest, when latest is published): a stalled frame is published late.
         self._state = self.DeclareAbstractState(AbstractValue.Make(self._initial_state()))
         self.DeclareInitializationUnrestrictedUpdateEvent(self._reset)
