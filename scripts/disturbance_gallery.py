@@ -56,7 +56,7 @@ def panels(template, seed):
     """[(title, image)] of the gallery."""
     base = scenario_of(template, "none", seed)
     g = make_trajectory(base.trajectory)
-    middle = float(g.duration / 2)
+    middle = frame_index(base, g.duration / 2) / base.camera.rate_hz  # a frame's time, as in the loop
     out = [(f"undisturbed, t = {middle:.1f} s", left_image(base, middle))]
 
     s = scenario_of(template, "pixel_noise", seed)
@@ -76,7 +76,7 @@ def panels(template, seed):
     out.append((f"exposure: gain {fate.gain:.2f}, t = {t:.2f} s", faults.expose(left_image(s, t), fate)))
 
     s = scenario_of(template, "motion_blur", seed)
-    t = float(g.times[np.argmax(np.abs(g.w))])
+    t = frame_index(s, g.times[np.argmax(np.abs(g.w))]) / s.camera.rate_hz
     w_yaw = float(g.twist(t)[1])  # the desired yaw rate; in the loop the blur follows the robot's own
     K, yaw_axis_C = faults.blur_model(s.camera)
     blurred = faults.rotation_blur(left_image(s, t), K, yaw_axis_C * w_yaw, s.disturbances.exposure_s)
@@ -85,7 +85,7 @@ def panels(template, seed):
 
     s = scenario_of(template, "walkers", seed)
     walkers = walker_paths(g, floor_plan(world_sdf(s)), s.disturbances.walkers, seed)
-    t = walkers[0].crossing_time
+    t = frame_index(s, walkers[0].crossing_time) / s.camera.rate_hz
     out.append((f"walkers: the first crossing, t = {t:.2f} s", left_image(s, t, walkers)))
 
     s = scenario_of(template, "textureless", seed)

@@ -152,10 +152,17 @@ def test_a_run_killed_outright_is_still_logged_with_its_command(tmp_path):
     args = ["--suite", "short", "--methods", "po", "--trials", "2", "--jobs", "1", "--out", str(out)]
     proc = subprocess.Popen([sys.executable, "-m", "ts_drake.cli", "bench", *args], cwd=ROOT,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    def logged_after_a_trial():
+        try:
+            runs = json.loads((out / "runs.json").read_text())
+        except (OSError, ValueError):  # not written yet
+            return False
+        return runs[0]["elapsed_s"] > 0
+
     deadline = time.time() + 300
-    while len(list((out / "trials").glob("*.json"))) < 1 and time.time() < deadline:
+    while not logged_after_a_trial() and time.time() < deadline:
         time.sleep(0.1)
-    time.sleep(0.5)  # the trial's on_end writes its record, then the log
+    assert len(list((out / "trials").glob("*.json"))) >= 1
     proc.kill()
     proc.wait(timeout=60)
     (run,) = json.loads((out / "runs.json").read_text())
@@ -451,8 +458,13 @@ def test_the_robustness_report_checks_the_targets():
     assert "| ts | LRU | 1.90 | mild_combined | 8 of 8 | 0 | <= 2 | yes |" in targets(rows)
     rows[-1] = row("ts", MILD[-1], 2.5)  # the slippery floor: above the target
     assert "| ts | LRU | 2.50 | slippery | 8 of 8 | 0 | <= 2 | no |" in targets(rows)
+    rows[-1] = row("ts", MILD[-1], 1.0, status="interrupted", failed=True)  # still to run: open
+    assert "| ts | LRU | 1.90 | mild_combined | 7 of 8 | 0 | <= 2 | so far |" in targets(rows)
     rows[-1] = row("ts", MILD[-1], 1.0, failed=True)  # a failed trial misses it whatever the ratios
     assert "| ts | LRU | 1.90 | mild_combined | 7 of 8 | 1 | <= 2 | no |" in targets(rows)
+    # Without a single ratio (its undisturbed run failed), the row still says so.
+    lone = [row("ts", "none", 1.0, failed=True), row("ts", COMBINED, 1.0)]
+    assert "| ts | LRU | — | — | 0 of 8 | 1 | <= 2 | no |" in targets(lone)
     # slam has no mild target; ts_plus has 1.5 (issue 17).
     rows += [row("slam", "none", 1.0), row("slam", COMBINED, 9.0), row("ts_plus", "none", 1.0),
              row("ts_plus", COMBINED, 1.6)]
@@ -467,7 +479,12 @@ def test_the_robustness_report_checks_the_targets():
     assert "| ts | LRU | blackout | 1 of 1 | 0.60 | yes |" in text
     assert "| slam | LRU | blackout | 1 of 1 | 1.50 | no |" in text
     assert "| ts_po | LRU | textureless | 0 of 1 | 0.00 | no |" in text
-    assert "Crashed or interrupted trials: 1 of 16. LRU ts_po seed 0.0 `textureless`: lost." in text
+    assert "Crashed trials: 1 of 16. LRU ts_po seed 0 `textureless`: lost. Interrupted, to run again" in text
+    # A method without a SLAM reports no time lost: no verdict on the recovery, unless it failed.
+    po = [{**row("po", "blackout", 1.0), "time_lost_s": None}, {**row("po", "textureless", 1.0, failed=True),
+                                                                 "time_lost_s": None}]
+    text = targets(rows + po)
+    assert "| po | LRU | blackout | 1 of 1 | — | — |" in text and "| po | LRU | textureless | 0 of 1 | — | no |" in text
 
 
 def test_the_ablation_runs_each_option_alone_on_development_seeds_only():
@@ -621,6 +638,9 @@ def test_the_summary_checks_ts_plus_targets_against_ts_and_po():
     rows = [r for r in rows if not (r["method"] == "ts_plus" and r["trajectory"] == "LZZ")]
     rows.append(row("ts_plus", "LZZ", 9.0, 9.0, 0.2, failed=True))
     assert "| ALE | — | ts 2.000 | — | <= 0.8 | — |" in summary_md(rows, ["command: test"])
+    # Nor on a folder that holds only some of the suite's templates (--templates LRU).
+    some = [r for r in rows if r["trajectory"] == "LRU"]
+    assert "| ALE | — | ts — | — | <= 0.8 | — |" in summary_md(some, ["command: test"])
     # The short suite has no TE target; without ts_plus rows there is no targets section.
     short = [row(m, n, 1.0, 1.0, 0.1) for n in templates_of("short") for m in ("po", "ts", "ts_plus")]
     text = summary_md(short, ["command: test"])

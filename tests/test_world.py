@@ -1,5 +1,7 @@
 """The rendered world: every view along every template is lit and rich in ORB features."""
 
+import shutil
+
 import cv2
 import numpy as np
 import pytest
@@ -74,6 +76,27 @@ def test_a_textureless_box_is_drawn_plain_and_nothing_else_changes(tmp_path, mon
     # order VTK draws coincident faces in.
     differ = view(plain, (-7.5, 9.0, 0.0)) != view(textured, (-7.5, 9.0, 0.0))
     assert differ.mean() < 1e-3
+
+
+def test_a_plain_world_outlives_the_checkout_that_first_made_it(tmp_path, monkeypatch):
+    # A cached plain variant links to the textures of the checkout that made it. Reused after that
+    # checkout is deleted, it would render every surface plain without a word.
+    from ts_drake.world.build import plain_world
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    shipped = world_sdf(load_scenario(None, "")).parent
+    box = [[-12.5, -3, -7, 3]]
+    gone = tmp_path / "gone"
+    shutil.copytree(shipped / "textures", gone / "textures")
+    first = plain_world(box, gone)
+    shutil.rmtree(gone)
+    again = plain_world(box, shipped)
+    assert again != first and (again.parent / "textures").resolve() == (shipped / "textures").resolve()
+    assert not first.parent.exists()  # the deleted checkout's entry is cleared away
+    pngs = sorted(p.name for p in (again.parent / "textures").glob("*.png"))
+    assert pngs and pngs == sorted(p.name for p in (shipped / "textures").glob("*.png"))
+    with pytest.raises(FileNotFoundError, match="the world's textures are missing"):
+        plain_world(box, gone)
 
 
 def test_textureless_boxes_need_the_corridors_world(tmp_path):

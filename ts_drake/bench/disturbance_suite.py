@@ -6,7 +6,8 @@ import json
 
 import numpy as np
 
-from ts_drake.bench.rows import completed, did_not_complete
+from ts_drake.bench.rows import completed, did_not_complete, select
+from ts_drake.bench.store import CRASHED, INTERRUPTED
 
 SUITE = "disturbances"  # its name for --suite
 TEMPLATES = ("STT", "LRU")
@@ -72,17 +73,29 @@ def disturbances(template):
 
 def trials_of(rows, method, template, conditions):
     """The rows of one method on one template under any of `conditions`."""
-    return [r for r in rows if r["method"] == method and r["trajectory"] == template
-            and r.get("condition") in conditions]
+    return [r for r in select(rows, method, [template]) if r.get("condition") in conditions]
+
+
+def _verdict(missed, pending, holds):
+    """A target's verdict: "no" on any miss, "yes" when it holds with nothing left to run, else "so far"."""
+    return "no" if missed else ("yes" if holds and not pending else "so far")
 
 
 def targets_md(rows):
     """The targets' section: per method and template, the worst mild ALE ratio against its target, the hard
-    disturbances' completion and recovery, and the crashed trials (a crash is never a result)."""
+    disturbances' completion and recovery, and the crashed trials. A failed or crashed trial misses a target;
+    an interrupted one is still to run (--resume), so it leaves the verdict open."""
     _, columns = _cells(rows)
+
+    def misses(trials):
+        return [r for r in trials if did_not_complete(r) and r["status"] != INTERRUPTED]
+
+    def pending(trials):
+        return [r for r in trials if r["status"] == INTERRUPTED]
+
     lines = ["## Targets", "",
              f"The worst ALE ratio over the {len(MILD)} mild disturbances and `{COMBINED}`; the target holds when "
-             "every one of them has a ratio, none is above the target, and no trial of them failed.", "",
+             "every one of them has a ratio, none is above the target, and no trial of them failed or crashed.", "",
              "| method | template | worst mild ALE ratio | under | conditions with a ratio | failed trials | target | "
              "met |", "|---|---|---|---|---|---|---|---|"]
     for m, t in columns:
@@ -90,32 +103,35 @@ def targets_md(rows):
             continue
         ratios = {c: ratio(rows, m, t, c, "ale_cm") for c in (*MILD, COMBINED)}
         ratios = {c: v for c, v in ratios.items() if np.isfinite(v)}
-        if not ratios:
+        trials = trials_of(rows, m, t, (UNDISTURBED, *MILD, COMBINED))
+        failed, target = misses(trials), MILD_ALE_RATIO_TARGET[m]
+        if not ratios and not failed:
             continue
-        failed = [r for r in trials_of(rows, m, t, (*MILD, COMBINED)) if did_not_complete(r)]
-        target = MILD_ALE_RATIO_TARGET[m]
-        worst = max(ratios, key=ratios.get)
-        whole = len(ratios) == len(MILD) + 1
-        met = "no" if failed or ratios[worst] > target else ("yes" if whole else "so far")
-        lines.append(f"| {m} | {t} | {ratios[worst]:.2f} | {worst} | {len(ratios)} of {len(MILD) + 1} | "
-                     f"{len(failed)} | <= {target:g} | {met} |")
+        worst = max(ratios, key=ratios.get) if ratios else None
+        value = ratios[worst] if ratios else np.nan
+        met = _verdict(failed or value > target, pending(trials), len(ratios) == len(MILD) + 1)
+        lines.append(f"| {m} | {t} | {'—' if worst is None else f'{value:.2f}'} | {worst or '—'} | "
+                     f"{len(ratios)} of {len(MILD) + 1} | {len(failed)} | <= {target:g} | {met} |")
     lines += ["", f"After a blackout or on a textureless stretch, the method completes and the SLAM tracks again "
               f"within {RECOVERY_S:g} s. The time lost beyond the blackouts bounds that delay from above (on the "
-              "textureless stretch it also counts the time without texture).", "",
-              "| method | template | disturbance | completed | largest time lost beyond the blackouts [s] | met |",
+              "textureless stretch it also counts the time without texture); a method without a SLAM reports none.",
+              "", "| method | template | disturbance | completed | largest time lost beyond the blackouts [s] | met |",
               "|---|---|---|---|---|---|"]
     for m, t in columns:
         for c in HARD:
             trials = trials_of(rows, m, t, (c,))
             if not trials:
                 continue
-            done, loss = completed(trials), largest_loss_s(trials)
-            met = "yes" if len(done) == len(trials) and loss <= RECOVERY_S else "no"
-            lines.append(f"| {m} | {t} | {c} | {len(done)} of {len(trials)} | {largest_loss(trials)} | {met} |")
-    crashed = [r for r in rows if r["status"] != "done"]
-    lines += ["", f"Crashed or interrupted trials: {len(crashed)} of {len(rows)}."
-              + "".join(f" {r['trajectory']} {r['method']} seed {r['seed']} `{r.get('condition')}`: "
-                        f"{r['failure_reason']}." for r in crashed), ""]
+            loss = largest_loss_s(trials)
+            met = "—" if np.isnan(loss) and not misses(trials) else _verdict(
+                misses(trials) or loss > RECOVERY_S, pending(trials), True)
+            lines.append(f"| {m} | {t} | {c} | {len(completed(trials))} of {len(trials)} | {largest_loss(trials)} | "
+                         f"{met} |")
+    crashed = [r for r in rows if r["status"] == CRASHED]
+    lines += ["", f"Crashed trials: {len(crashed)} of {len(rows)}."
+              + "".join(f" {r['trajectory']} {r['method']} seed {r['seed']:g} `{r.get('condition')}`: "
+                        f"{r['failure_reason']}." for r in crashed)
+              + f" Interrupted, to run again with --resume: {len(pending(rows))}.", ""]
     return lines
 
 

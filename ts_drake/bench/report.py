@@ -8,7 +8,7 @@ servo distance, which says how far a method got, uses every trial.
 import numpy as np
 
 from ts_drake.bench.plots import ci_charts, path_overlays
-from ts_drake.bench.protocol import PAPER, PAPER_ACS, PAPER_POSE_QUERIES_PER_M, PAPER_VS_PLUS_DISTANCE_M
+from ts_drake.bench.protocol import PAPER, PAPER_ACS, PAPER_POSE_QUERIES_PER_M, PAPER_VS_PLUS_DISTANCE_M, templates_of
 from ts_drake.bench.provenance import provenance
 from ts_drake.bench.rows import METRICS, completed, methods_of, select, suites_of, values
 from ts_drake.bench.stats import mean_ci, welch
@@ -99,11 +99,11 @@ def methods_table(rows, suite, templates):
 
 
 def ts_plus_targets(rows, suite, templates):
-    """Markdown lines: TS+'s targets on this suite, each as ts_plus / reference of the suite averages (none
-    without ts_plus rows)."""
+    """Markdown lines: TS+'s targets on this suite, each as ts_plus / reference of the suite averages over all
+    of the suite's templates, not only those present (none without ts_plus rows)."""
     if not select(rows, TS_PLUS, templates):
         return []
-    body = []
+    templates, body = templates_of(suite), []
     for figure, key, reference, bound, suites in TS_PLUS_TARGETS:
         if suite not in suites:
             continue
@@ -111,7 +111,8 @@ def ts_plus_targets(rows, suite, templates):
         ratio = mine / theirs if np.isfinite(mine) and np.isfinite(theirs) and theirs > 0 else np.nan
         met = "—" if not np.isfinite(ratio) else ("yes" if ratio <= bound else "no")
         body.append([figure, _fmt(mine, 3), f"{reference} {_fmt(theirs, 3)}", _fmt(ratio), f"<= {bound:g}", met])
-    return ["### TS+'s targets", "", "Suite averages (the mean of the template means, every template needed).", "",
+    return ["### TS+'s targets", "", "Suite averages (the mean of the template means, every template of the suite "
+            "needed).", "",
             *_table(["figure", TS_PLUS, "reference", "ratio", "target", "met"], body), ""]
 
 

@@ -181,14 +181,25 @@ def write_world(folder, seed=0, plain_boxes=(), textures_from=None):
 
 def plain_world(boxes, world_folder, seed=0):
     """The SDF of a variant of the corridors world in `world_folder` (generated with `seed`) whose `boxes`
-    are plain, generated once into the user's cache (textures linked, not copied) and reused."""
-    key = hashlib.sha1(json.dumps([seed, [list(map(float, b)) for b in boxes]]).encode()).hexdigest()[:12]
+    are plain, generated once into the user's cache (textures linked, not copied) and reused.
+
+    The cache entry is keyed by the textures' folder too: an entry links to one checkout's textures, and
+    if that checkout were deleted, a renderer reading the entry would draw every surface plain without a
+    word. For the same reason a missing textures folder is an error."""
+    textures = (Path(world_folder) / "textures").resolve()
+    if not textures.is_dir():
+        raise FileNotFoundError(f"the world's textures are missing: {textures}")
+    key = hashlib.sha1(json.dumps([seed, [list(map(float, b)) for b in boxes], str(textures)]).encode()
+                       ).hexdigest()[:12]
     cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "ts_drake" / "worlds"
     folder = cache / f"corridors-plain-{key}"
+    for entry in cache.glob("corridors-plain-*"):  # those of deleted checkouts: unusable, so removed
+        if (entry / "textures").is_symlink() and not (entry / "textures").exists():
+            shutil.rmtree(entry, ignore_errors=True)
     if not (folder / "world.sdf").exists():
         cache.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(dir=cache, prefix=".part-"))
-        write_world(tmp, seed, boxes, textures_from=Path(world_folder) / "textures")
+        write_world(tmp, seed, boxes, textures_from=textures)
         try:
             tmp.rename(folder)  # atomic: parallel runs that lose the race keep the winner's copy
         except OSError:
