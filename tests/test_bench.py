@@ -456,6 +456,8 @@ def test_the_robustness_report_checks_the_targets():
     assert "| ts | LRU | 1.90 | mild_combined | 7 of 8 | 0 | <= 2 | so far |" in targets(rows)
     rows.append(row("ts", MILD[-1], 1.2))
     assert "| ts | LRU | 1.90 | mild_combined | 8 of 8 | 0 | <= 2 | yes |" in targets(rows)
+    # Another seed in the folder that these conditions have not run yet: open again.
+    assert "| 8 of 8 | 0 | <= 2 | so far |" in targets(rows + [row("ts", "none", 1.0, seed=1)])
     rows[-1] = row("ts", MILD[-1], 2.5)  # the slippery floor: above the target
     assert "| ts | LRU | 2.50 | slippery | 8 of 8 | 0 | <= 2 | no |" in targets(rows)
     rows[-1] = row("ts", MILD[-1], 1.0, status="interrupted", failed=True)  # still to run: open

@@ -90,10 +90,15 @@ def targets_md(rows):
     def misses(trials):
         return [r for r in trials if did_not_complete(r) and r["status"] != INTERRUPTED]
 
-    def pending(trials):
-        return [r for r in trials if r["status"] == INTERRUPTED]
+    seeds = sorted({r["seed"] for r in rows})  # the folder's: a cell without one of them is still to run
 
-    lines = ["## Targets", "",
+    def pending(trials, conditions_=()):
+        missing = [(c, s) for c in conditions_ for s in seeds
+                   if not any(r.get("condition") == c and r["seed"] == s for r in trials)]
+        return [r for r in trials if r["status"] == INTERRUPTED] + missing
+
+    lines = ["## Targets", "", f"Over the seeds in this folder ({', '.join(f'{s:g}' for s in seeds)}); a target "
+             "with a trial still to run on one of them holds only \"so far\".", "",
              f"The worst ALE ratio over the {len(MILD)} mild disturbances and `{COMBINED}`; the target holds when "
              "every one of them has a ratio, none is above the target, and no trial of them failed or crashed.", "",
              "| method | template | worst mild ALE ratio | under | conditions with a ratio | failed trials | target | "
@@ -109,7 +114,8 @@ def targets_md(rows):
             continue
         worst = max(ratios, key=ratios.get) if ratios else None
         value = ratios[worst] if ratios else np.nan
-        met = _verdict(failed or value > target, pending(trials), len(ratios) == len(MILD) + 1)
+        met = _verdict(failed or value > target, pending(trials, (UNDISTURBED, *MILD, COMBINED)),
+                       len(ratios) == len(MILD) + 1)
         lines.append(f"| {m} | {t} | {'—' if worst is None else f'{value:.2f}'} | {worst or '—'} | "
                      f"{len(ratios)} of {len(MILD) + 1} | {len(failed)} | <= {target:g} | {met} |")
     lines += ["", f"After a blackout or on a textureless stretch, the method completes and the SLAM tracks again "
@@ -124,7 +130,7 @@ def targets_md(rows):
                 continue
             loss = largest_loss_s(trials)
             met = "—" if np.isnan(loss) and not misses(trials) else _verdict(
-                misses(trials) or loss > RECOVERY_S, pending(trials), True)
+                misses(trials) or loss > RECOVERY_S, pending(trials, (c,)), True)
             lines.append(f"| {m} | {t} | {c} | {len(completed(trials))} of {len(trials)} | {largest_loss(trials)} | "
                          f"{met} |")
     crashed = [r for r in rows if r["status"] == CRASHED]
