@@ -406,7 +406,7 @@ def test_the_disturbance_suite_runs_every_condition_on_the_same_seeds():
 
 
 def test_the_robustness_report_gives_ratios_to_the_undisturbed_seeds(tmp_path):
-    from ts_drake.bench.disturbance_suite import ratio, robustness_chart, robustness_md
+    from ts_drake.bench.robustness import ratio, robustness_chart, robustness_md
 
     def row(method, seed, condition, ale, failed=False):
         return {"trajectory": "STT", "method": method, "seed": float(seed), "condition": condition,
@@ -440,7 +440,8 @@ def test_the_robustness_report_gives_ratios_to_the_undisturbed_seeds(tmp_path):
 
 
 def test_the_robustness_report_checks_the_targets():
-    from ts_drake.bench.disturbance_suite import COMBINED, MILD, robustness_md
+    from ts_drake.bench.disturbance_suite import COMBINED, MILD
+    from ts_drake.bench.robustness import robustness_md
 
     def row(method, condition, ale, seed=0, status="done", failed=False, lost=0.0, blackout=0.0):
         return {"trajectory": "LRU", "method": method, "seed": float(seed), "condition": condition, "status": status,

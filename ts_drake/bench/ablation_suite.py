@@ -10,7 +10,7 @@ import json
 
 import numpy as np
 
-from ts_drake.bench.disturbance_suite import failure_reasons, ratio
+from ts_drake.bench.robustness import failure_reasons, ratio
 from ts_drake.bench.rows import completed, did_not_complete
 
 SUITE = "ablation"  # its name for --suite

@@ -185,7 +185,7 @@ def write_report(store, command_line, header=None):
         write_atomic(files[0], ablation_suite.ablation_md(rows, header))
         return files + ablation_suite.ablation_chart(rows, store.dir, header)
     if any(r.get("condition") for r in rows):  # --suite disturbances: ratios to the undisturbed runs
-        from ts_drake.bench.disturbance_suite import robustness_chart, robustness_md
+        from ts_drake.bench.robustness import robustness_chart, robustness_md
 
         files = [store.dir / "robustness.md"]
         write_atomic(files[0], robustness_md(rows, header))
