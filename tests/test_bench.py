@@ -605,6 +605,14 @@ def test_the_rule_chooses_ts_plus_from_the_suite_ratios():
         if r["condition"] == "frame_drops_commanded":
             r["slam_prediction_cm_median"] = 0.4
     assert choose_ts_plus(rows)[0]["slam"] == {"motion_prior": "commanded"}
+    # An option that fails a run ts completes never enters, whatever its ratios over the other runs; among the
+    # weightings, the next lowest that fails nothing then has to meet the rule (Tukey's mean 1.0 does not).
+    for r in rows:
+        if r["condition"] in ("linear_velocity", "weighting_huber") and r["trajectory"] == "LRU":
+            r["failed"] = True
+    overrides, reasons = choose_ts_plus(rows)
+    assert overrides == {"servo": {"latency_compensation": True}, "slam": {"motion_prior": "commanded"}}
+    assert reasons[0].endswith("it failed 1 runs that ts completed: out") and "(huber; it failed 1 runs" in reasons[1]
 
 
 def test_once_ts_plus_is_registered_the_ablation_runs_it_as_a_variant_of_ts(monkeypatch):

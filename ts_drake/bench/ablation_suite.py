@@ -90,7 +90,8 @@ ALE_TOLERANCE = 1.05  # "raises ALE on neither suite by more than 5 %"
 
 def choose_ts_plus(rows, method=REFERENCE):
     """(scenario overrides of the chosen combination, one line of reasons per option) by the rule, from the
-    ablation's rows: each option's suite ratios (short, long) to `ts` on the same runs."""
+    ablation's rows: each option's suite ratios (short, long) to `ts` on the same runs. Ratios skip the runs
+    that failed, so an option that fails a run `ts` completes (nominal, or with frame drops) never enters."""
     suites = [t for _, t in _suites(templates())]
 
     def ratios(variant, key):
@@ -99,40 +100,58 @@ def choose_ts_plus(rows, method=REFERENCE):
     def fmt(values):
         return ", ".join("—" if not np.isfinite(v) else f"{v:.3f}" for v in values)
 
+    def failures_caused(variant, reference=REFERENCE):
+        """The (template, seed) runs that `reference` completed and `variant` did not (ratios skip them)."""
+        def runs(condition):
+            return {(r["trajectory"], r["seed"]): r for r in rows
+                    if r["method"] == method and r.get("condition") == condition}
+
+        ref, var = runs(reference), runs(variant)
+        return [k for k in sorted(ref) if k in var and not did_not_complete(ref[k]) and did_not_complete(var[k])]
+
+    def caused(*variants):
+        n = sum(len(failures_caused(v, REFERENCE_OF.get(v, REFERENCE))) for v in variants)
+        return f"; it failed {n} runs that {REFERENCE} completed: out" if n else ""
+
     servo, slam, reasons = {}, {}, []
     ale, te = ratios("linear_velocity", "ale_cm"), ratios("linear_velocity", "te_cm")
-    chosen = all(v < 1 for v in te) and all(v <= ALE_TOLERANCE for v in ale)
+    chosen = all(v < 1 for v in te) and all(v <= ALE_TOLERANCE for v in ale) and not caused("linear_velocity")
     reasons.append(f"1. linear_velocity: TE ratios (short, long) {fmt(te)}, ALE {fmt(ale)}: "
-                   f"{'in' if chosen else 'out'} (TE below 1 on both, ALE at most {ALE_TOLERANCE} on both)")
+                   f"{'in' if chosen else 'out'} (TE below 1 on both, ALE at most {ALE_TOLERANCE} on both)"
+                   + caused("linear_velocity"))
     if chosen:
         servo["linear_velocity"] = True
     means = {w: float(np.mean(ratios(w, "ale_cm"))) for w in WEIGHTINGS}
-    best = min(means, key=lambda w: means[w] if np.isfinite(means[w]) else np.inf)
-    chosen = means[best] < 1 and all(v <= ALE_TOLERANCE for v in ratios(best, "ale_cm"))
+    eligible = [w for w in WEIGHTINGS if not caused(w)]  # those that fail nothing ts completes
+    best = min(eligible or WEIGHTINGS, key=lambda w: means[w] if np.isfinite(means[w]) else np.inf)
+    chosen = bool(eligible) and means[best] < 1 and all(v <= ALE_TOLERANCE for v in ratios(best, "ale_cm"))
     reasons.append("2. weighting: mean ALE ratios " + ", ".join(f"{w[10:]} {means[w]:.3f}" for w in WEIGHTINGS)
+                   + "".join(f" ({w[10:]}{caused(w)})" for w in WEIGHTINGS if caused(w))
                    + f"; the lowest, {best[10:]}, {fmt(ratios(best, 'ale_cm'))}: {'in' if chosen else 'none'} "
                    f"(its mean below 1 and neither ratio above {ALE_TOLERANCE})")
     if chosen:
         servo["weighting"] = best[len("weighting_"):]
     acs, ale = ratios("smoothing_0.1", "acs"), ratios("smoothing_0.1", "ale_cm")
-    chosen = all(v < 1 for v in acs) and all(v <= ALE_TOLERANCE for v in ale)
+    chosen = all(v < 1 for v in acs) and all(v <= ALE_TOLERANCE for v in ale) and not caused("smoothing_0.1")
     reasons.append(f"3. smoothing_0.1: ACS ratios {fmt(acs)}, ALE {fmt(ale)}: {'in' if chosen else 'out'} "
-                   f"(ACS below 1 on both, ALE at most {ALE_TOLERANCE} on both)")
+                   f"(ACS below 1 on both, ALE at most {ALE_TOLERANCE} on both)" + caused("smoothing_0.1"))
     if chosen:
         servo["smoothing_s"] = 0.1
     ale = ratios("latency_compensation", "ale_cm")
-    chosen = float(np.mean(ale)) < 1
-    reasons.append(f"4. latency_compensation: ALE ratios {fmt(ale)}: {'in' if chosen else 'out'} (their mean below 1)")
+    chosen = float(np.mean(ale)) < 1 and not caused("latency_compensation")
+    reasons.append(f"4. latency_compensation: ALE ratios {fmt(ale)}: {'in' if chosen else 'out'} (their mean below 1)"
+                   + caused("latency_compensation"))
     if chosen:
         servo["latency_compensation"] = True
     nominal = ratio(rows, method, templates(), "motion_prior_commanded", "slam_prediction_cm_median", REFERENCE)
     dropped = ratio(rows, method, list(ONLY_ON["frame_drops_commanded"]), "frame_drops_commanded",
                     "slam_prediction_cm_median", "frame_drops")
     ale = ratios("motion_prior_commanded", "ale_cm")
-    chosen = nominal < 1 and dropped < 1 and all(v <= ALE_TOLERANCE for v in ale)
+    prior = caused("motion_prior_commanded", "frame_drops_commanded")
+    chosen = nominal < 1 and dropped < 1 and all(v <= ALE_TOLERANCE for v in ale) and not prior
     reasons.append(f"5. motion_prior commanded: SLAM prediction ratios {fmt([nominal, dropped])} (nominal, with "
                    f"frame drops), ALE {fmt(ale)}: {'in' if chosen else 'out'} (prediction below 1 in both, ALE at "
-                   f"most {ALE_TOLERANCE} on both suites)")
+                   f"most {ALE_TOLERANCE} on both suites)" + prior)
     if chosen:
         slam["motion_prior"] = "commanded"
     return {k: v for k, v in (("servo", servo), ("slam", slam)) if v}, reasons
