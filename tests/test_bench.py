@@ -421,6 +421,9 @@ def test_the_robustness_report_gives_ratios_to_the_undisturbed_seeds(tmp_path):
     assert np.isnan(ratio(rows, "slam", "STT", "walkers", "ale_cm"))
     text = robustness_md(rows, ["command: test"])
     assert "| walkers | 4.00 |" in text and "| walkers | 1/3 |" in text and "seed 1.0 `walkers`: lost" in text
+    # Per seed: one pair (seed 0, 4 / 1; the TE ratio is 4 too), then a second seed with its own ratio (2 / 3).
+    assert "## ALE ratio per seed (lowest-highest)" in text and text.count("| walkers | 4.00 |") == 3  # and TE
+    assert "| walkers | 0.67-4.00 |" in robustness_md(rows + [row("ts", 1, "walkers", 2.0)], ["command: test"])
     assert "points made on walkers" not in text  # rows without the walker figures: no walker table
     assert "## Time lost beyond the blackouts [s] (largest)" in text
     blackout = [{**row("ts", seed, "blackout", 1.0), "time_lost_s": lost, "blackout_s": 2.0}

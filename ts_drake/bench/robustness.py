@@ -19,9 +19,9 @@ WALKER_FIGURES = (("walker_points", "points made on walkers"),
                   ("walker_points_stale", "of those, on a walker that has moved since"))
 
 
-def ratio(rows, method, template, condition, key, reference=UNDISTURBED):
-    """mean(key, condition) / mean(key, reference) over the (template, seed) pairs where both completed; nan
-    without any. `template`: one name or a list of them."""
+def paired(rows, method, template, condition, key, reference=UNDISTURBED):
+    """[(disturbed, undisturbed)] values of `key` over the (template, seed) pairs where both completed.
+    `template`: one name or a list of them."""
     templates = [template] if isinstance(template, str) else list(template)
 
     def by_run(c):
@@ -29,10 +29,23 @@ def ratio(rows, method, template, condition, key, reference=UNDISTURBED):
                 and r["trajectory"] in templates and r.get("condition") == c and r.get(key) is not None}
 
     disturbed, base = by_run(condition), by_run(reference)
-    runs = sorted(set(disturbed) & set(base))
-    if not runs:
+    return [(disturbed[k], base[k]) for k in sorted(set(disturbed) & set(base))]
+
+
+def ratio(rows, method, template, condition, key, reference=UNDISTURBED):
+    """mean(key, condition) / mean(key, reference) over the pairs of `paired`; nan without any."""
+    pairs = paired(rows, method, template, condition, key, reference)
+    if not pairs:
         return np.nan
-    return float(np.mean([disturbed[k] for k in runs]) / np.mean([base[k] for k in runs]))
+    return float(np.mean([d for d, _ in pairs]) / np.mean([b for _, b in pairs]))
+
+
+def seed_ratios(rows, method, template, condition, key):
+    """The lowest and the highest of the per-seed ratios, formatted ("—" without a pair); one seed: its ratio."""
+    each = sorted(d / b for d, b in paired(rows, method, template, condition, key) if b > 0)
+    if not each:
+        return "—"
+    return f"{each[0]:.2f}" if len(each) == 1 else f"{each[0]:.2f}-{each[-1]:.2f}"
 
 
 def _cells(rows):
@@ -100,6 +113,9 @@ def robustness_md(rows, header):
            "the same method and seeds undisturbed (`none`). Mild disturbances: frame drops, latency spikes, "
            "pixel noise, exposure, motion blur, calibration, slippery floor; `mild_combined` has them all.", ""]
     out += table("ALE ratio", lambda m, t, c: fmt(ratio(rows, m, t, c, "ale_cm")))
+    out += ["The closed loop is chaotic (a rounding difference can change a trial as much as another seed does), "
+            "so the spread over the seeds matters: per seed, the lowest and the highest ALE ratio.", ""]
+    out += table("ALE ratio per seed (lowest-highest)", lambda m, t, c: seed_ratios(rows, m, t, c, "ale_cm"))
     out += table("TE ratio", lambda m, t, c: fmt(ratio(rows, m, t, c, "te_cm")))
     out += table("ALE [cm] (completed trials)", lambda m, t, c: mean_of(m, t, c, "ale_cm")
                  if completed(mine(m, t, c)) else "—")
