@@ -202,17 +202,18 @@ def test_rgbd_mode_tracks_with_the_depth_image(rig):
 
 
 def test_back_end_lowers_the_error_of_front_end_only_tracking(camera_views, rig, lru):
-    # The first 25 s of LRU (7.5 m straight into the turn) with pixel noise: without bundle
-    # adjustment the map degrades as the room's far wall comes closer.
+    # LRU from 12 s to 25 s (the end of the 7.5 m straight, into the turn) with pixel noise:
+    # without bundle adjustment the map degrades as the room's far wall comes closer. Measured
+    # at a234bd9: ATE 1.20 cm with it, 4.03 cm without (from 0 s: 1.10 and 4.09 cm, twice the time).
     from ts_drake.sensors.frame_grabber import add_pixel_noise
     from ts_drake.slam.estimator import SlamConfig
 
     with_ba, without_ba = slam_on_the_robot(rig), slam_on_the_robot(rig, SlamConfig())
     without_ba.config.backend.enabled = False
     X_RC = left_camera_pose(Scenario().camera).GetAsMatrix4()
-    X_WM = robot_pose_transform(lru.pose(0.0)).GetAsMatrix4() @ X_RC
+    X_WM = robot_pose_transform(lru.pose(12.0)).GetAsMatrix4() @ X_RC
     errors = {True: [], False: []}
-    for k, t in enumerate(np.arange(0.0, 25.0, 1 / 30)):
+    for k, t in enumerate(np.arange(12.0, 25.0, 1 / 30)):
         camera_views.set_pose(lru.pose(t))
         rng = np.random.default_rng([1, k])
         left = add_pixel_noise(camera_views.color(), 4.0, rng)
