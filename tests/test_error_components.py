@@ -1,0 +1,33 @@
+"""scripts/error_components.py: the split of a run's errors along and across the desired path."""
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+
+SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "error_components.py"
+
+
+def load_script():
+    spec = importlib.util.spec_from_file_location("error_components", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_offsets_split_along_the_desired_heading_and_to_its_left():
+    ec = load_script()
+    # Heading north (+y): a robot 3 cm north of its desired pose is ahead, 2 cm west is to the left.
+    desired = np.array([[1.0, 2.0, np.pi / 2], [0.0, 0.0, np.pi]])
+    actual = desired.copy()
+    actual[0, :2] += [-0.02, 0.03]
+    actual[1, :2] += [-0.05, 0.04]  # heading west: 5 cm west is ahead, 4 cm north is to the right
+    estimate = actual.copy()
+    estimate[:, :2] += [0.01, 0.0]  # the estimate lies 1 cm east of the robot
+    parts = ec.error_components(desired, actual, estimate)
+    along, across = parts["tracking error"]
+    np.testing.assert_allclose(along, [0.03, 0.05], atol=1e-12)
+    np.testing.assert_allclose(across, [0.02, -0.04], atol=1e-12)
+    along, across = parts["minus the estimator's error"]
+    np.testing.assert_allclose(along, [0.0, 0.01], atol=1e-12)  # 1 cm west: ahead when heading west
+    np.testing.assert_allclose(across, [0.01, 0.0], atol=1e-12)  # to the left when heading north
