@@ -24,20 +24,17 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 
 from ts_drake.report.files import read_tum  # noqa: E402
-
-
-def along_and_across(offsets, heading):
-    """Components of planar offsets (N x 2) along the heading (N) and to its left."""
-    c, s = np.cos(heading), np.sin(heading)
-    return offsets[:, 0] * c + offsets[:, 1] * s, -offsets[:, 0] * s + offsets[:, 1] * c
+from ts_drake.se2 import along_track_offsets, lateral_offsets  # noqa: E402
 
 
 def error_components(desired, actual, estimate):
     """{name: (along, across)} of the tracking error and of minus the estimator's error, in metres; the
     poses are N x 3 (x, y, yaw) at the same times, the heading is the desired one."""
-    heading = desired[:, 2]
-    return {"tracking error": along_and_across(actual[:, :2] - desired[:, :2], heading),
-            "minus the estimator's error": along_and_across(actual[:, :2] - estimate[:, :2], heading)}
+    def split(reference_xy):
+        frames = np.column_stack([reference_xy, desired[:, 2]])  # at the reference, with the desired heading
+        return along_track_offsets(actual, frames), lateral_offsets(actual, frames)
+
+    return {"tracking error": split(desired[:, :2]), "minus the estimator's error": split(estimate[:, :2])}
 
 
 def replenishment_times(mcap_path):

@@ -39,6 +39,13 @@ def lateral_offsets(actual_xy, desired_poses):
     return -np.sin(th) * d[:, 0] + np.cos(th) * d[:, 1]
 
 
+def along_track_offsets(actual_xy, desired_poses):
+    """Signed offsets of actual positions along the desired headings (N,; +: ahead)."""
+    d = np.asarray(actual_xy)[:, :2] - np.asarray(desired_poses)[:, :2]
+    th = np.asarray(desired_poses)[:, 2]
+    return np.cos(th) * d[:, 0] + np.sin(th) * d[:, 1]
+
+
 def integrate_unicycle(pose, v, w, dt):
     """Exact pose after moving with constant (v, w) for dt (an arc, or a line when w = 0)."""
     x, y, th = pose
