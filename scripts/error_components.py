@@ -57,11 +57,12 @@ def main():
     if missing:
         sys.exit(f"error_components: {', '.join(missing)} not found (a run of a method with an estimator writes "
                  "estimate.tum)")
-    times, actual = read_tum(files["actual"])
-    poses = {n: read_tum(p)[1] for n, p in files.items()}
+    tracks = {n: read_tum(p) for n, p in files.items()}
+    times = tracks["actual"][0]
+    poses = {n: track[1] for n, track in tracks.items()}
     if not all(len(p) == len(times) for p in poses.values()):
         sys.exit("error_components: desired.tum, actual.tum and estimate.tum differ in length")
-    parts = error_components(poses["desired"], actual, poses["estimate"])
+    parts = error_components(poses["desired"], poses["actual"], poses["estimate"])
     mcap = args.run_dir / "run.mcap"
     pools = replenishment_times(mcap) if mcap.is_file() else []
 
