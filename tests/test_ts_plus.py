@@ -122,11 +122,10 @@ def test_depth_weights_trust_near_points_more():
     p_C, z = p_C[visible], z[visible]
     desired = S(IDS[visible], np.column_stack([u[visible], v[visible]]), z, pool_depth=p_C[:, 2],
                 depth_sensitivity=desired_depth_sensitivity(p_C, pool_pose, desired_pose, X_RC, CONFIG))
-    from ts_drake.servo.weights import depth_row_weights
     weights = depth_row_weights(desired.depth_sensitivity, desired.pool_depth, K[0, 0], CONFIG.baseline, 0.15, 1.0)
     variance = 1.0 + np.square(desired.depth_sensitivity * depth_sigma(desired.pool_depth, K[0, 0], CONFIG.baseline,
                                                                        0.15)[:, None])
-    np.testing.assert_allclose(weights, 1.0 / np.sqrt(variance.reshape(-1)))
+    np.testing.assert_allclose(weights, 1.0 / variance.reshape(-1))
     # To first order |ds*/dZ| sigma_Z = t_perp sigma_d / B does not depend on the depth: the
     # spread grows with the camera's translation since the pool, across each point's ray.
     farther = np.array([1.5, 0.0, 0.1])
@@ -138,6 +137,40 @@ def test_depth_weights_trust_near_points_more():
     command = trajectory_servoing_law(at, desired, (0.3, 0.1), replace(LAW, weighting="depth"))
     assert command.w == pytest.approx(0.1, abs=1e-9)
 
+
+
+def test_depth_weights_give_w_the_least_variance_the_propagated_noise_allows():
+    # Without the feedforward, w is linear in S*: dw/ds*_i = lambda W_i L2_i / sum(W L2^2). With S*'s rows
+    # noisy by their propagated stds sigma_i, var(w) = sum((dw/ds*_i sigma_i)^2), and the least possible
+    # (Gauss-Markov: W_i = 1 / sigma_i^2) is lambda^2 / sum(L2_i^2 / sigma_i^2).
+    pool_pose, desired_pose = np.zeros(3), np.array([1.2, 0.3, 0.25])
+    p_C = (robot_pose_transform(pool_pose) @ X_RC).inverse().multiply(POINTS_W.T).T
+    u, v, z, visible = desired_features(p_C, pool_pose, desired_pose, X_RC, CONFIG)
+    p_C, uv_d, z = p_C[visible], np.column_stack([u[visible], v[visible]]), z[visible]
+    sensitivity = desired_depth_sensitivity(p_C, pool_pose, desired_pose, X_RC, CONFIG)
+    desired = S(IDS[visible], uv_d, z, pool_depth=p_C[:, 2], depth_sensitivity=sensitivity)
+    sigma = np.sqrt(1.0 + np.square(sensitivity * depth_sigma(p_C[:, 2], K[0, 0], CONFIG.baseline,
+                                                              0.15)[:, None])).reshape(-1)
+    assert sigma.max() > 3 * sigma.min()  # the spread differs enough between rows to matter
+    tracked = S(desired.ids, uv_d + 2.0, z)
+    L2 = feature_columns(uv_d[:, 0] + 2.0, uv_d[:, 1] + 2.0, z, K, X_RC)[1]
+
+    def gradient(weighting):
+        law = replace(LAW, feedforward=False, weighting=weighting)
+        w0 = trajectory_servoing_law(tracked, desired, (0.3, 0.1), law).w
+        out = np.empty(2 * len(z))
+        for i in range(len(out)):
+            moved = uv_d.copy().reshape(-1)
+            moved[i] += 1.0
+            shifted = S(desired.ids, moved.reshape(-1, 2), z, pool_depth=p_C[:, 2], depth_sensitivity=sensitivity)
+            out[i] = trajectory_servoing_law(tracked, shifted, (0.3, 0.1), law).w - w0
+        return out
+
+    weighted, plain = gradient("depth"), gradient("none")
+    np.testing.assert_allclose(weighted / L2 * sigma**2, np.median(weighted / L2 * sigma**2), rtol=1e-6)
+    least = LAW.gain**2 / np.sum(np.square(L2 / sigma))
+    assert np.sum(np.square(weighted * sigma)) == pytest.approx(least, rel=1e-6)
+    assert np.sum(np.square(plain * sigma)) > 1.2 * least
 
 @pytest.mark.parametrize("weighting", ["none", "depth"])
 def test_the_options_solve_their_least_squares(weighting):
@@ -151,9 +184,10 @@ def test_the_options_solve_their_least_squares(weighting):
     L1_d, L2_d = feature_columns(desired.uv[:, 0], desired.uv[:, 1], desired.depth, K, X_RC)
     target = 0.3 * L1_d + 0.1 * L2_d - LAW.gain * (uv - desired.uv).reshape(-1)
     root_w = np.ones_like(target)
-    if weighting == "depth":
-        root_w = np.sqrt(depth_row_weights(desired.depth_sensitivity, desired.pool_depth, K[0, 0], law.baseline,
-                                           law.disparity_sigma, law.pixel_sigma))
+    if weighting == "depth":  # each row whitened by its std
+        spread = desired.depth_sensitivity * depth_sigma(desired.pool_depth, K[0, 0], law.baseline,
+                                                         law.disparity_sigma)[:, None]
+        root_w = 1.0 / np.sqrt(law.pixel_sigma**2 + np.square(spread)).reshape(-1)
     v, w = np.linalg.lstsq(np.column_stack([L1, L2]) * root_w[:, None], target * root_w)[0]
     unpenalised = trajectory_servoing_law(S(IDS, uv, z), desired, (0.3, 0.1), replace(law, smoothing_s=0.0))
     assert (unpenalised.v, unpenalised.w) == pytest.approx((v, w), rel=1e-9)
@@ -185,6 +219,12 @@ def test_smoothing_is_a_first_order_low_pass_and_lowers_the_total_variation():
         smooth.append(filtered)
         previous = filtered
     assert np.abs(np.diff(smooth)).sum() < 0.3 * np.abs(np.diff(plain)).sum()
+    # A step with too few features (a dropped frame) low-passes the feedforward w* alike: no jump to w*.
+    none = S(IDS[:0], uv_d[:0], z_d[:0])
+    fallback = trajectory_servoing_law(none, S(IDS, uv_d, z_d), (0.3, 0.2), law, previous_w=previous)
+    assert fallback.fallback and fallback.v == 0.3
+    assert fallback.w == pytest.approx((0.2 + k * previous) / (1 + k), rel=1e-12)
+    assert trajectory_servoing_law(none, S(IDS, uv_d, z_d), (0.3, 0.2), LAW, previous_w=previous).w == 0.2
 
 
 def test_latency_compensation_removes_the_lag_on_a_constant_twist():

@@ -120,7 +120,9 @@ class TrajectoryServoController(LeafSystem):
     def metrics(self, log):
         out = {"servo_gain": self.law.gain, **servo_metrics(self.steps, self.law.min_features, log.times, log.actual)}
         if self.law.weighting in ("huber", "tukey"):
-            out["features_downweighted"] = float(np.mean([s.downweighted for s in self.steps])) if self.steps else 0.0
+            # Per step that solved the law: a fallback step weighs nothing.
+            solved = [s.downweighted for s in self.steps if not s.fallback]
+            out["features_downweighted"] = float(np.mean(solved)) if solved else 0.0
         return out
 
     def _reset(self, context, state):

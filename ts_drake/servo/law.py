@@ -19,7 +19,8 @@ that least squares, and each is off by default:
   Huber's / Tukey's M-estimator (weights.py);
 - `smoothing_s`: a penalty mu (w - w_prev)^2 on w's least squares, with
   mu = (tau / dt) sum(W L2^2), which makes w exactly a first-order low-pass of
-  the unpenalised w, with time constant tau at the control period dt;
+  the unpenalised w, with time constant tau at the control period dt (also at
+  a step that falls back on the feedforward: the low-pass of w*);
 - latency compensation: S predicted forward, as static points, by the motion
   the applied commands made since its image (the controller integrates it).
 """
@@ -75,7 +76,7 @@ class ServoLaw:
 class ServoCommand:
     v: float
     w: float
-    fallback: bool  # True when too few features: the command is the feedforward (v*, w*)
+    fallback: bool  # True when too few features: the command is the feedforward (v*, w*), low-passed with smoothing
     match: Matched  # the features in both S and S*
     downweighted: int = 0  # matched features an M-estimator gave a weight below 0.5
 
@@ -94,7 +95,7 @@ def trajectory_servoing_law(tracked, desired, desired_twist, law: ServoLaw, prev
     v_d, w_d = desired_twist
     matched = match(tracked, desired)
     if len(matched) < law.min_features:
-        return ServoCommand(v_d, w_d, True, matched)
+        return _feedforward(v_d, w_d, law, previous_w, matched)
     uv, depth = np.asarray(tracked.uv)[matched.tracked], np.asarray(tracked.depth)[matched.tracked]
     uv_d, depth_d = np.asarray(desired.uv)[matched.desired], np.asarray(desired.depth)[matched.desired]
     if applied_motion is not None:
@@ -118,7 +119,7 @@ def trajectory_servoing_law(tracked, desired, desired_twist, law: ServoLaw, prev
         b = rhs(v_d)
         norm = L2 @ L2
         if not np.isfinite(norm) or norm < 1e-12:
-            return ServoCommand(v_d, w_d, True, matched)
+            return _feedforward(v_d, w_d, law, previous_w, matched)
         return ServoCommand(float(v_d), float(L2 @ b / norm), False, matched)
     target = rhs(0.0)
     # Every least squares below is a weighted sum of the same per-row products (the normal equations'
@@ -146,7 +147,7 @@ def trajectory_servoing_law(tracked, desired, desired_twist, law: ServoLaw, prev
         # IRLS on the unpenalised fit; the smoothing enters the last solve only.
         x = solve()
         if x is None:
-            return ServoCommand(v_d, w_d, True, matched)
+            return _feedforward(v_d, w_d, law, previous_w, matched)
         floor = law.gain * law.pixel_sigma  # the residual of a 1 px error
         for _ in range(IRLS_ITERATIONS):
             residual = L1 * x[0] + L2 * x[1] - target
@@ -161,8 +162,17 @@ def trajectory_servoing_law(tracked, desired, desired_twist, law: ServoLaw, prev
         downweighted = int(np.sum(weights < 0.5))
     x = solve(prior)
     if x is None:
-        return ServoCommand(v_d, w_d, True, matched)
+        return _feedforward(v_d, w_d, law, previous_w, matched)
     return ServoCommand(float(x[0]), float(x[1]), False, matched, downweighted)
+
+
+def _feedforward(v_d, w_d, law, previous_w, matched):
+    """The fallback command (v*, w*); with `smoothing_s`, w is the same first-order low-pass of w* that a
+    solved step makes of its unpenalised w, so a dropped frame does not jump w to w* and back."""
+    if law.smoothing_s > 0 and previous_w is not None:
+        k = law.smoothing_s / law.period_s
+        w_d = (w_d + k * previous_w) / (1.0 + k)
+    return ServoCommand(float(v_d), float(w_d), True, matched)
 
 
 def _solve_normal_equations(moments, v_d, law, prior=None):

@@ -4,11 +4,15 @@
 measured by stereo at depth Z, with std sigma_Z = Z^2 sigma_d / (f B). Moving
 the point along its pool ray moves s* by ds*/dZ (`desired_depth_sensitivity`),
 so s* has a std |ds*/dZ| sigma_Z per coordinate; with the tracked pixel's own
-std sigma_px, a row's weight is 1 / sqrt(sigma_px^2 + (ds*/dZ sigma_Z)^2).
+std sigma_px, a row's error has the variance sigma_px^2 + (ds*/dZ sigma_Z)^2. Its weight in the
+normal equations is the inverse of that variance: the row is whitened by its std.
 
 `huber` and `tukey`: iteratively reweighted least squares, as ViSP's vpRobust,
 on the rows' residuals scaled by their median absolute deviation (MAD). A
 feature takes the smaller weight of its two rows: it is an outlier as a whole.
+Unlike vpRobust, a residual is weighed by its distance from the fit (|r|), not
+from the residuals' median: a bias common to every feature is an error the law
+must correct, not a shift of the inliers.
 """
 
 import numpy as np
@@ -25,10 +29,16 @@ def depth_sigma(depth, fx, baseline, disparity_sigma):
     return np.square(depth) * disparity_sigma / (fx * baseline)
 
 
-def depth_row_weights(sensitivity, pool_depth, fx, baseline, disparity_sigma, pixel_sigma):
-    """Weights (2N,) of the rows (u1, v1, u2, ...), from ds*/dZ (N x 2) and the pool depths (N,)."""
+def depth_row_variances(sensitivity, pool_depth, fx, baseline, disparity_sigma, pixel_sigma):
+    """Variances (2N,) [px^2] of the rows' image errors (u1, v1, u2, ...), from ds*/dZ (N x 2) and the
+    pool depths (N,)."""
     spread = np.abs(sensitivity) * depth_sigma(pool_depth, fx, baseline, disparity_sigma)[:, None]
-    return (1.0 / np.sqrt(pixel_sigma**2 + np.square(spread))).reshape(-1)
+    return (pixel_sigma**2 + np.square(spread)).reshape(-1)
+
+
+def depth_row_weights(sensitivity, pool_depth, fx, baseline, disparity_sigma, pixel_sigma):
+    """Normal-equation weights (2N,) of the rows (u1, v1, u2, ...): their inverse variances [1/px^2]."""
+    return 1.0 / depth_row_variances(sensitivity, pool_depth, fx, baseline, disparity_sigma, pixel_sigma)
 
 
 def _median(x):
