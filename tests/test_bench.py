@@ -421,6 +421,10 @@ def test_the_robustness_report_gives_ratios_to_the_undisturbed_seeds(tmp_path):
     assert np.isnan(ratio(rows, "slam", "STT", "walkers", "ale_cm"))
     text = robustness_md(rows, ["command: test"])
     assert "| walkers | 4.00 |" in text and "| walkers | 1/3 |" in text and "seed 1.0 `walkers`: lost" in text
+    assert "| walkers | 4.50 |" in text.split("## ALE [cm] (completed trials)")[1]  # not the failed seed's 9
+    interrupted = {**row("ts", 3, "walkers", 1.0, failed=True), "status": "interrupted"}
+    text_ = robustness_md(rows + [interrupted], ["command: test"])
+    assert "| walkers | 1/3 |" in text_ and "seed 3.0" not in text_  # still to run: no failure
     # Per seed: one pair (seed 0, 4 / 1; the TE ratio is 4 too), then a second seed with its own ratio (2 / 3).
     assert "## ALE ratio per seed (lowest-highest)" in text and text.count("| walkers | 4.00 |") == 3  # and TE
     assert "| walkers | 0.67-4.00 |" in robustness_md(rows + [row("ts", 1, "walkers", 2.0)], ["command: test"])
@@ -464,6 +468,8 @@ def test_the_robustness_report_checks_the_targets():
     assert "| 8 of 8 | 0 | <= 2 | so far |" in targets(rows + [row("ts", "none", 1.0, seed=1)])
     rows[-1] = row("ts", MILD[-1], 2.5)  # the slippery floor: above the target
     assert "| ts | LRU | 2.50 | slippery | 8 of 8 | 0 | <= 2 | no |" in targets(rows)
+    # Above it with a seed still to run, whose trials can bring the mean back: not final.
+    assert "| 2.50 | slippery | 8 of 8 | 0 | <= 2 | no so far |" in targets(rows + [row("ts", "none", 1.0, seed=1)])
     rows[-1] = row("ts", MILD[-1], 1.0, status="interrupted", failed=True)  # still to run: open
     assert "| ts | LRU | 1.90 | mild_combined | 7 of 8 | 0 | <= 2 | so far |" in targets(rows)
     rows[-1] = row("ts", MILD[-1], 1.0, failed=True)  # a failed trial misses it whatever the ratios
@@ -476,7 +482,7 @@ def test_the_robustness_report_checks_the_targets():
              row("ts_plus", COMBINED, 1.6)]
     text = targets(rows)
     assert "| slam | LRU | 9.00" not in text
-    assert "| ts_plus | LRU | 1.60 | mild_combined | 1 of 8 | 0 | <= 1.5 | no |" in text
+    assert "| ts_plus | LRU | 1.60 | mild_combined | 1 of 8 | 0 | <= 1.5 | no so far |" in text
     # The hard ones: recovered within 1 s of light (2.6 s lost in a 2 s blackout) or not (3.5 s), and a crash.
     rows += [row("ts", "blackout", 1.0, lost=2.6, blackout=2.0),
              row("slam", "blackout", 1.0, lost=3.5, blackout=2.0),
@@ -645,18 +651,24 @@ def test_the_summary_checks_ts_plus_targets_against_ts_and_po():
         rows += [row("po", n, 1.0, 2.0, 0.10), row("ts", n, 2.0, 5.0, 0.20), row("ts_plus", n, 1.5, 2.5, 0.16)]
     text = summary_md(rows, ["command: test"])
     # ALE 1.5 / 2 = 0.75 (<= 0.8), TE 2.5 / 5 = 0.5 (<= 0.6), ACS 0.16 / 0.10 = 1.6 (> 1.5).
-    assert "| ALE | 1.500 | ts 2.000 | 0.75 | <= 0.8 | yes |" in text
-    assert "| TE | 2.500 | ts 5.000 | 0.50 | <= 0.6 | yes |" in text
-    assert "| ACS | 0.160 | po 0.100 | 1.60 | <= 1.5 | no |" in text
-    # One template's ts_plus all failed: no suite average, no verdict.
+    assert "| ALE | 1.500 | ts 2.000 | 0.75 | <= 0.8 | 0 | yes |" in text
+    assert "| TE | 2.500 | ts 5.000 | 0.50 | <= 0.6 | 0 | yes |" in text
+    assert "| ACS | 0.160 | po 0.100 | 1.60 | <= 1.5 | 0 | no |" in text
+    # A seed that ts ran and ts_plus has not: open.
+    more = rows + [{**row("ts", "LRU", 2.0, 5.0, 0.20), "seed": 1.0}]
+    assert "| ALE | 1.500 | ts 2.000 | 0.75 | <= 0.8 | 0 | so far |" in summary_md(more, ["command: test"])
+    # A failed ts_plus trial misses every target, whatever the completed ones give.
+    failing = rows + [{**row("ts_plus", "LRU", 9.0, 9.0, 0.2, failed=True), "seed": 1.0}]
+    assert "| ALE | 1.500 | ts 2.000 | 0.75 | <= 0.8 | 1 | no |" in summary_md(failing, ["command: test"])
+    # One template's ts_plus all failed: no suite average, and the target is missed.
     rows = [r for r in rows if not (r["method"] == "ts_plus" and r["trajectory"] == "LZZ")]
     rows.append(row("ts_plus", "LZZ", 9.0, 9.0, 0.2, failed=True))
-    assert "| ALE | — | ts 2.000 | — | <= 0.8 | — |" in summary_md(rows, ["command: test"])
-    # Nor on a folder that holds only some of the suite's templates (--templates LRU).
+    assert "| ALE | — | ts 2.000 | — | <= 0.8 | 1 | no |" in summary_md(rows, ["command: test"])
+    # No verdict on a folder that holds only some of the suite's templates (--templates LRU).
     some = [r for r in rows if r["trajectory"] == "LRU"]
-    assert "| ALE | — | ts — | — | <= 0.8 | — |" in summary_md(some, ["command: test"])
+    assert "| ALE | — | ts — | — | <= 0.8 | 0 | — |" in summary_md(some, ["command: test"])
     # The short suite has no TE target; without ts_plus rows there is no targets section.
     short = [row(m, n, 1.0, 1.0, 0.1) for n in templates_of("short") for m in ("po", "ts", "ts_plus")]
     text = summary_md(short, ["command: test"])
-    assert "| ALE | 1.000 | ts 1.000 | 1.00 | <= 0.8 | no |" in text and "| TE |" not in text
+    assert "| ALE | 1.000 | ts 1.000 | 1.00 | <= 0.8 | 0 | no |" in text and "| TE |" not in text
     assert "TS+'s targets" not in summary_md([r for r in short if r["method"] != "ts_plus"], ["command: test"])

@@ -11,7 +11,7 @@ import json
 import numpy as np
 
 from ts_drake.bench.robustness import failure_reasons, ratio
-from ts_drake.bench.rows import completed, did_not_complete
+from ts_drake.bench.rows import completed, did_not_complete, failed_or_crashed
 
 SUITE = "ablation"  # its name for --suite
 DEV_SEED = 100  # trial k runs seed DEV_SEED + k
@@ -107,7 +107,7 @@ def choose_ts_plus(rows, method=REFERENCE):
                     if r["method"] == method and r.get("condition") == condition}
 
         ref, var = runs(reference), runs(variant)
-        return [k for k in sorted(ref) if k in var and not did_not_complete(ref[k]) and did_not_complete(var[k])]
+        return [k for k in sorted(ref) if k in var and not did_not_complete(ref[k]) and failed_or_crashed(var[k])]
 
     def caused(*variants):
         n = sum(len(failures_caused(v, REFERENCE_OF.get(v, REFERENCE))) for v in variants)
@@ -207,12 +207,12 @@ def ablation_md(rows, header):
                 for key in ("ale_cm", "te_cm", "acs"):
                     values = [r[key] for r in done if r.get(key) is not None]
                     cells.append(fmt(float(np.mean(values))) if values else "—")
-            failed = sum(did_not_complete(r) for r in mine)
+            failed = sum(failed_or_crashed(r) for r in mine)
             extra = []
             for key in ("features_downweighted", "slam_prediction_cm_median"):
                 values = [r[key] for r in completed(mine) if r.get(key) is not None]
                 extra.append(fmt(float(np.mean(values))) if values else "—")
-            out.append("| " + " | ".join([v, *cells, f"{failed}/{len(mine)}", *extra]) + " |")
+            out.append("| " + " | ".join([v, *cells, f"{failed}/{sum(r['status'] != 'interrupted' for r in mine)}", *extra]) + " |")
         out.append("")
     if any(r["method"] == REFERENCE and r.get("condition") == REFERENCE for r in rows):
         overrides, reasons = choose_ts_plus(rows)

@@ -64,7 +64,8 @@ def ci_charts(rows, out_dir: Path, header):
                 err = np.array([[s[0] - s[1], s[2] - s[0]] for s in stats]).T
                 x = np.arange(len(groups)) + (j - (len(methods) - 1) / 2) * width
                 ax.bar(x, mean, width, color=colours[m], label=m, alpha=0.85)
-                ax.errorbar(x, mean, yerr=np.nan_to_num(err), fmt="none", ecolor="k", capsize=3, lw=1)
+                ok = np.isfinite(err).all(axis=0)  # no bar where there is no interval (under 2 trials)
+                ax.errorbar(x[ok], mean[ok], yerr=err[:, ok], fmt="none", ecolor="k", capsize=3, lw=1)
             ax.set_xticks(np.arange(len(groups)), groups)
             ax.set_ylabel(label)
             ax.set_title(f"{suite} templates: {label.split()[0]} with 95 % CI")

@@ -10,7 +10,7 @@ import numpy as np
 from ts_drake.bench.plots import ci_charts, path_overlays
 from ts_drake.bench.protocol import PAPER, PAPER_ACS, PAPER_POSE_QUERIES_PER_M, PAPER_VS_PLUS_DISTANCE_M, templates_of
 from ts_drake.bench.provenance import provenance
-from ts_drake.bench.rows import METRICS, completed, methods_of, select, suites_of, values
+from ts_drake.bench.rows import METRICS, completed, failed_or_crashed, methods_of, select, suites_of, values
 from ts_drake.bench.stats import mean_ci, welch
 from ts_drake.bench.store import read_csv, write_atomic
 
@@ -33,10 +33,12 @@ def _fmt(x, digits=2):
 
 
 def template_mean(rows, method, template, key):
-    """Mean of `key` over the completed trials of (method, template), and 'k/n failed' or ''."""
+    """Mean of `key` over the completed trials of (method, template), and 'k/n failed' or '' (failed or
+    crashed, of the trials run: an interrupted one is still to run)."""
     mine = select(rows, method, [template])
-    failed = len(mine) - len(completed(mine))
-    return _mean(completed(mine), key), (f" ({failed}/{len(mine)} failed)" if failed else "")
+    ran = [r for r in mine if r["status"] != "interrupted"]
+    failed = sum(failed_or_crashed(r) for r in ran)
+    return _mean(completed(mine), key), (f" ({failed}/{len(ran)} failed)" if failed else "")
 
 
 def suite_average(rows, method, templates, key):
@@ -88,7 +90,7 @@ def methods_table(rows, suite, templates):
         trials = select(mine, m)
         done = completed(trials)
         paper_queries = PAPER_POSE_QUERIES_PER_M.get(m, np.nan)
-        body.append([m, str(len(trials)), str(len(trials) - len(done)), _fmt(_mean(done, "acs"), 3),
+        body.append([m, str(len(trials)), str(sum(failed_or_crashed(r) for r in trials)), _fmt(_mean(done, "acs"), 3),
                      _fmt(PAPER_ACS.get(suite, {}).get(m, np.nan), 3), _fmt(_mean(trials, "servo_distance_m")),
                      _fmt(_mean(trials, "length_m")), _fmt(_mean(done, "replenishments_per_m")),
                      _fmt(_mean(done, "pose_queries_per_m"), 1), _fmt(paper_queries, 1),
@@ -100,20 +102,34 @@ def methods_table(rows, suite, templates):
 
 def ts_plus_targets(rows, suite, templates):
     """Markdown lines: TS+'s targets on this suite, each as ts_plus / reference of the suite averages over all
-    of the suite's templates, not only those present (none without ts_plus rows)."""
+    of the suite's templates, not only those present (none without ts_plus rows). A target holds only when
+    no ts_plus trial of the suite failed or crashed and ts_plus ran every seed the reference ran."""
     if not select(rows, TS_PLUS, templates):
         return []
     templates, body = templates_of(suite), []
+    mine_rows = select(rows, TS_PLUS, templates)
+    failed = sum(failed_or_crashed(r) for r in mine_rows)
     for figure, key, reference, bound, suites in TS_PLUS_TARGETS:
         if suite not in suites:
             continue
         mine, theirs = suite_average(rows, TS_PLUS, templates, key), suite_average(rows, reference, templates, key)
         ratio = mine / theirs if np.isfinite(mine) and np.isfinite(theirs) and theirs > 0 else np.nan
-        met = "—" if not np.isfinite(ratio) else ("yes" if ratio <= bound else "no")
-        body.append([figure, _fmt(mine, 3), f"{reference} {_fmt(theirs, 3)}", _fmt(ratio), f"<= {bound:g}", met])
+        runs = {(r["trajectory"], r["seed"]) for r in mine_rows if r["status"] != "interrupted"}
+        missing = {(r["trajectory"], r["seed"]) for r in select(rows, reference, templates)} - runs
+        if failed:
+            met = "no"
+        elif not np.isfinite(ratio):
+            met = "—"
+        elif missing:
+            met = "so far" if ratio <= bound else "no so far"
+        else:
+            met = "yes" if ratio <= bound else "no"
+        body.append([figure, _fmt(mine, 3), f"{reference} {_fmt(theirs, 3)}", _fmt(ratio), f"<= {bound:g}",
+                     str(failed), met])
     return ["### TS+'s targets", "", "Suite averages (the mean of the template means, every template of the suite "
-            "needed).", "",
-            *_table(["figure", TS_PLUS, "reference", "ratio", "target", "met"], body), ""]
+            f"needed). A target holds only when no {TS_PLUS} trial failed or crashed and {TS_PLUS} ran every "
+            "(template, seed) its reference ran (else \"so far\").", "",
+            *_table(["figure", TS_PLUS, "reference", "ratio", "target", f"{TS_PLUS} trials failed", "met"], body), ""]
 
 
 def summary_md(rows, header):
@@ -127,7 +143,7 @@ def summary_md(rows, header):
                   *ts_plus_targets(rows, suite, templates)]
         if any(r["method"] == "vs_plus" for r in select(rows, templates=templates)):
             lines += [f"The paper's VS+ failed on every short path after about {PAPER_VS_PLUS_DISTANCE_M} m.", ""]
-    failed = [r for r in rows if r["failed"]]
+    failed = [r for r in rows if failed_or_crashed(r)]
     if failed:
         lines += ["## Failed trials", "", *[f"- {r['trajectory']} {r['method']} trial {r['trial']:.0f} "
                                             f"({r['status']}): {r['failure_reason']}" for r in failed], ""]

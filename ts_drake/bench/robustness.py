@@ -4,7 +4,7 @@ the time lost and the relocalisations (robustness.md), the targets, and the heat
 import numpy as np
 
 from ts_drake.bench.disturbance_suite import COMBINED, HARD, METHODS, MILD, ORDER, TEMPLATES, UNDISTURBED
-from ts_drake.bench.rows import completed, did_not_complete, select
+from ts_drake.bench.rows import completed, failed_or_crashed, select
 from ts_drake.bench.store import CRASHED, INTERRUPTED
 
 # The targets (docs/disturbances.md): the worst ALE ratio over the mild disturbances and their combination, per
@@ -35,9 +35,8 @@ def paired(rows, method, template, condition, key, reference=UNDISTURBED):
 def ratio(rows, method, template, condition, key, reference=UNDISTURBED):
     """mean(key, condition) / mean(key, reference) over the pairs of `paired`; nan without any."""
     pairs = paired(rows, method, template, condition, key, reference)
-    if not pairs:
-        return np.nan
-    return float(np.mean([d for d, _ in pairs]) / np.mean([b for _, b in pairs]))
+    base = np.mean([b for _, b in pairs]) if pairs else 0.0
+    return float(np.mean([d for d, _ in pairs]) / base) if base > 0 else np.nan
 
 
 def seed_ratios(rows, method, template, condition, key):
@@ -67,7 +66,7 @@ def _cells(rows):
 def failure_reasons(rows):
     """Markdown lines naming each failed trial of a condition and its reason (none: no lines)."""
     reasons = [f"- {r['trajectory']} {r['method']} seed {r['seed']} `{r['condition']}`: {r['failure_reason']}"
-               for r in rows if r["failed"] and r.get("condition")]
+               for r in rows if failed_or_crashed(r) and r.get("condition")]
     return ["## Why the failed trials failed", "", *reasons, ""] if reasons else []
 
 
@@ -99,13 +98,13 @@ def robustness_md(rows, header):
     def fmt(x):
         return "—" if not np.isfinite(x) else f"{x:.2f}"
 
-    def mean_of(m, t, c, key):
-        v = [r[key] for r in mine(m, t, c) if r.get(key) is not None]
+    def mean_of(m, t, c, key, trials=None):
+        v = [r[key] for r in (mine(m, t, c) if trials is None else trials) if r.get(key) is not None]
         return fmt(float(np.mean(v))) if v else "—"
 
-    def failures(m, t, c):
-        trials = mine(m, t, c)
-        failed = [r for r in trials if did_not_complete(r)]
+    def failures(m, t, c):  # failed or crashed, of the trials run (an interrupted one is still to run)
+        trials = [r for r in mine(m, t, c) if r["status"] != INTERRUPTED]
+        failed = [r for r in trials if failed_or_crashed(r)]
         return f"{len(failed)}/{len(trials)}" if trials else "—"
 
     out = [*(f"<!-- {h} -->" for h in header), "# Robustness to disturbances", "",
@@ -117,8 +116,7 @@ def robustness_md(rows, header):
             "so the spread over the seeds matters: per seed, the lowest and the highest ALE ratio.", ""]
     out += table("ALE ratio per seed (lowest-highest)", lambda m, t, c: seed_ratios(rows, m, t, c, "ale_cm"))
     out += table("TE ratio", lambda m, t, c: fmt(ratio(rows, m, t, c, "te_cm")))
-    out += table("ALE [cm] (completed trials)", lambda m, t, c: mean_of(m, t, c, "ale_cm")
-                 if completed(mine(m, t, c)) else "—")
+    out += table("ALE [cm] (completed trials)", lambda m, t, c: mean_of(m, t, c, "ale_cm", completed(mine(m, t, c))))
     out += table("Failed trials", failures)
     out += table("Time lost [s] (mean)", lambda m, t, c: mean_of(m, t, c, "time_lost_s"))
     out += ["Beyond the blackouts: the most time lost in one trial outside them (time lost minus blackout "
@@ -154,7 +152,7 @@ def robustness_chart(rows, folder, header):
         texts.append([])
         for j, (m, t) in enumerate(columns):
             trials = trials_of(rows, m, t, (c,))
-            failed = sum(did_not_complete(r) for r in trials)
+            failed = sum(failed_or_crashed(r) for r in trials)
             text = "—" if not np.isfinite(values_[i, j]) else f"{values_[i, j]:.2f}"
             texts[-1].append(text + (f"\n{failed}/{len(trials)} failed" if failed else ""))
     return ratio_heat_map(values_, texts, conditions_, [f"{m}\n{t}" for m, t in columns],
@@ -167,9 +165,12 @@ def trials_of(rows, method, template, conditions):
     return [r for r in select(rows, method, [template]) if r.get("condition") in conditions]
 
 
-def _verdict(missed, pending, holds):
-    """A target's verdict: "no" on any miss, "yes" when it holds with nothing left to run, else "so far"."""
-    return "no" if missed else ("yes" if holds and not pending else "so far")
+def _verdict(missed, pending, holds, final=True):
+    """A target's verdict: "no" on a miss, "yes" when it holds with nothing left to run, else "so far".
+    final=False: a miss that a trial still to run can undo (a mean ratio), so "no so far" while one is."""
+    if missed:
+        return "no so far" if pending and not final else "no"
+    return "yes" if holds and not pending else "so far"
 
 
 def targets_md(rows):
@@ -179,7 +180,7 @@ def targets_md(rows):
     _, columns = _cells(rows)
 
     def misses(trials):
-        return [r for r in trials if did_not_complete(r) and r["status"] != INTERRUPTED]
+        return [r for r in trials if failed_or_crashed(r)]
 
     seeds = sorted({r["seed"] for r in rows})  # the folder's: a cell without one of them is still to run
 
@@ -191,7 +192,8 @@ def targets_md(rows):
     lines = ["## Targets", "", f"Over the seeds in this folder ({', '.join(f'{s:g}' for s in seeds)}); a target "
              "with a trial still to run on one of them holds only \"so far\".", "",
              f"The worst ALE ratio over the {len(MILD)} mild disturbances and `{COMBINED}`; the target holds when "
-             "every one of them has a ratio, none is above the target, and no trial of them failed or crashed.", "",
+             "every one of them has a ratio, none is above the target, and no trial of them failed or crashed (a "
+             "ratio above it with a trial still to run is \"no so far\": that trial can bring the mean back).", "",
              "| method | template | worst mild ALE ratio | under | conditions with a ratio | failed trials | target | "
              "met |", "|---|---|---|---|---|---|---|---|"]
     for m, t in columns:
@@ -205,8 +207,9 @@ def targets_md(rows):
             continue
         worst = max(ratios, key=ratios.get) if ratios else None
         value = ratios[worst] if ratios else np.nan
-        met = _verdict(failed or value > target, pending(trials, (UNDISTURBED, *MILD, COMBINED)),
-                       len(ratios) == len(MILD) + 1)
+        met = ("no" if failed else
+               _verdict(value > target, pending(trials, (UNDISTURBED, *MILD, COMBINED)), len(ratios) == len(MILD) + 1,
+                        final=False))
         lines.append(f"| {m} | {t} | {'—' if worst is None else f'{value:.2f}'} | {worst or '—'} | "
                      f"{len(ratios)} of {len(MILD) + 1} | {len(failed)} | <= {target:g} | {met} |")
     lines += ["", f"After a blackout or on a textureless stretch, the method completes and the SLAM tracks again "

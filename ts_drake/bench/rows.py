@@ -24,6 +24,12 @@ def did_not_complete(row):
     return bool(row["failed"]) or row["status"] != "done"
 
 
+def failed_or_crashed(row):
+    """A trial that did not complete and will not by --resume: failed (a result) or crashed. An interrupted
+    one is still to run."""
+    return did_not_complete(row) and row["status"] != "interrupted"
+
+
 def completed(rows):
     return [r for r in rows if not did_not_complete(r)]
 
