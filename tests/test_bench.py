@@ -209,6 +209,35 @@ def test_welch_against_hand_computed_values():
     assert np.isnan(stats.welch([1.0], b)[1])
 
 
+def test_paired_t_against_hand_computed_values():
+    # d = 0.5, 1, 0.5, 1: mean 0.75, sd sqrt(0.25 / 3), se 0.144338, t = 5.196152 on 3 df, p = 0.01385;
+    # the interval 0.75 +- 3.182446 se. A pair with a missing value is left out.
+    mean, lo, hi, t, p = stats.paired_t([1.0, 2.0, 3.0, 4.0, 9.0], [0.5, 1.0, 2.5, 3.0, None])
+    assert mean == pytest.approx(0.75) and t == pytest.approx(5.196152, abs=1e-6)
+    assert p == pytest.approx(2 * scipy_stats.t.sf(5.196152, 3), abs=1e-7) and p == pytest.approx(0.01385, abs=1e-4)
+    assert (lo, hi) == pytest.approx((0.75 - 0.459350, 0.75 + 0.459350), abs=1e-5)
+    assert np.isnan(stats.paired_t([1.0], [2.0])[3])
+
+
+def test_stats_pair_the_methods_by_template_and_seed():
+    from ts_drake.bench.report import stats_md
+
+    def row(method, seed, ale, failed=False):
+        return {"trajectory": "SS", "method": method, "trial": float(seed), "seed": float(seed), "status": "done",
+                "failed": failed, "failure_reason": "", "ale_cm": ale, "te_cm": ale}
+
+    # Seeds differ far more than the methods do, and ts is always 0.10-0.16 cm above po: Welch sees nothing, the
+    # pairs see it. Seed 4 failed for b: that pair is left out.
+    base = [1.0, 5.0, 2.0, 8.0, 3.0]
+    rows = [row("po", k, v) for k, v in enumerate(base)]
+    rows += [row("ts", k, v + 0.1 + 0.02 * k, failed=k == 4) for k, v in enumerate(base)]
+    text = stats_md(rows, ["command: test"])
+    welch_p = float(text.split("| po vs ts |")[1].split("|")[2])
+    assert welch_p > 0.5
+    line = text.split("| po - ts |")[1].split("\n")[0]
+    assert line.startswith(" 4 | -0.13 [") and float(line.split("|")[-2]) < 0.01
+
+
 def test_ray_executor_runs_the_same_trials(tiny, tmp_path):
     out = tmp_path / "ray"
     bench("--suite", "short", "--templates", "SS", "--methods", "po", "--trials", "2", "--executor", "ray",

@@ -11,7 +11,7 @@ from ts_drake.bench.plots import ci_charts, path_overlays
 from ts_drake.bench.protocol import PAPER, PAPER_ACS, PAPER_POSE_QUERIES_PER_M, PAPER_VS_PLUS_DISTANCE_M, templates_of
 from ts_drake.bench.provenance import provenance
 from ts_drake.bench.rows import METRICS, completed, failed_or_crashed, methods_of, select, suites_of, values
-from ts_drake.bench.stats import mean_ci, welch
+from ts_drake.bench.stats import mean_ci, paired_t, welch
 from ts_drake.bench.store import read_csv, write_atomic
 
 PAPER_LABEL = "paper"  # column prefix of the paper's own numbers (Feng et al. 2022, simulation, 5 trials)
@@ -155,7 +155,9 @@ def stats_md(rows, header):
     lines = ["# Bench statistics", "", *[f"- {h}" for h in header], "",
              "95 % confidence intervals of the mean (Student's t) and two-sided Welch t-test p-values "
              "(scipy.stats.ttest_ind, equal_var=False), over the completed trials of each suite's templates "
-             "pooled, as the paper's Figs. 6 and 10; per-template intervals below.", ""]
+             "pooled, as the paper's Figs. 6 and 10; then, since trial k of every method runs seed k, the paired "
+             "t-test (scipy.stats.ttest_rel) of each pair over the (template, seed) runs both completed; "
+             "per-template intervals below.", ""]
     for suite, templates in suites_of(rows).items():
         done = completed(select(rows, templates=templates))
         methods = methods_of(done)
@@ -176,6 +178,19 @@ def stats_md(rows, header):
                                   _fmt(t), "—" if not np.isfinite(p) else f"{p:.2g}"])
             if pairs:
                 lines += [*_table(["pair", "mean difference", "Welch t", "p"], pairs), ""]
+            same = []  # the same (template, seed): the same plant and sensor noise draws
+            for i, a in enumerate(methods):
+                for b in methods[i + 1:]:
+                    runs_a, runs_b = ({(r["trajectory"], r["seed"]): r.get(key) for r in select(done, m)}
+                                      for m in (a, b))
+                    both = sorted(set(runs_a) & set(runs_b))
+                    mean, lo, hi, t, p = paired_t([runs_a[k] for k in both], [runs_b[k] for k in both])
+                    if np.isfinite(t):
+                        same.append([f"{a} - {b}", str(len(both)), f"{_fmt(mean)} [{_fmt(lo)}, {_fmt(hi)}]", _fmt(t),
+                                     f"{p:.2g}"])
+            if same:
+                lines += ["Paired by (template, seed), both completed:", "",
+                          *_table(["pair", "pairs", "mean difference [95 % CI]", "paired t", "p"], same), ""]
             body = []
             for name in templates:
                 cells = [name]

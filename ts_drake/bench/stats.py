@@ -1,4 +1,5 @@
-"""The statistics of the report: t-based confidence intervals and Welch's unequal-variance t-test."""
+"""The statistics of the report: t-based confidence intervals, Welch's unequal-variance t-test and the paired
+t-test of two methods run on the same seeds."""
 
 import numpy as np
 from scipy import stats
@@ -24,3 +25,15 @@ def welch(a, b):
         return np.nan, np.nan
     result = stats.ttest_ind(a, b, equal_var=False)
     return float(result.statistic), float(result.pvalue)
+
+
+def paired_t(a, b):
+    """(mean of a - b, its 95 % interval low, high, t, p) of the paired two-sided t-test over the pairs (a[i],
+    b[i]) where both are finite; NaN below 2 pairs."""
+    pairs = [(x, y) for x, y in zip(a, b) if x is not None and y is not None and np.isfinite(x) and np.isfinite(y)]
+    d = np.array([x - y for x, y in pairs], dtype=float)
+    mean, lo, hi = mean_ci(d)
+    if d.size < 2:
+        return mean, lo, hi, np.nan, np.nan
+    result = stats.ttest_rel([x for x, _ in pairs], [y for _, y in pairs])
+    return mean, lo, hi, float(result.statistic), float(result.pvalue)
