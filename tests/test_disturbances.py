@@ -8,9 +8,22 @@ from ts_drake.diagram import build_loop
 from ts_drake.disturbances import DisturbanceConfig, blackout_seconds
 from ts_drake.feature_set import FeatureSet
 from ts_drake.scenario import Scenario, ScenarioError, load_scenario, world_sdf
-from ts_drake.sensors.faults import calibration_scales, expose, frame_fate, miscalibrated, rotation_blur
+from ts_drake.sensors.camera import intrinsic_matrix, left_camera_pose, project_camera_points
+from ts_drake.sensors.faults import (
+    FrameFate,
+    believed_intrinsics,
+    calibration_scales,
+    expose,
+    frame_fate,
+    miscalibrated,
+    received_images,
+    rotation_blur,
+)
+from ts_drake.sensors.pose_sources import GroundTruthPoseAtImages, GroundTruthPoseConfig
 from ts_drake.servo.controller import TrajectoryServoController
-from ts_drake.servo.generator import DesiredFeatures
+from ts_drake.servo.feature_trajectory import desired_features
+from ts_drake.servo.generator import NO_DESIRED_FEATURES, DesiredFeatures, FeaturePool
+from ts_drake.servo.supervisor import ReplenishmentConfig, ReplenishmentSupervisor
 from ts_drake.servo.law import ServoLaw
 from ts_drake.slam.camera_model import stereo_rig
 from ts_drake.slam.system import time_lost
@@ -97,6 +110,110 @@ def test_calibration_error_scales_the_estimators_camera():
     assert (wrong.cx, wrong.cy, wrong.width, wrong.height) == (rig.cx, rig.cy, rig.width, rig.height)
     signs = {tuple(np.sign(calibration_scales(config, seed) - 1)) for seed in range(20)}
     assert len(signs) > 2  # the signs come from the seed
+
+
+def _measured_by_miscalibrated_stereo(camera, scales, n=50):
+    """(pixels from the true camera, the points a rig with fx, fy, B scaled by `scales` triangulates from them)."""
+    sx, sy, sb = scales
+    K = intrinsic_matrix(camera)
+    rng = np.random.default_rng(3)
+    p_true = np.column_stack([rng.uniform(-2, 2, n), rng.uniform(-1, 1, n), rng.uniform(2, 8, n)])
+    u, v, z = project_camera_points(camera, p_true)
+    z_b = z * sx * sb  # the disparity d = fx B / Z, read as depth fx_b B_b / d
+    return np.column_stack([u, v]), np.column_stack([(u - K[0, 2]) / (sx * K[0, 0]) * z_b,
+                                                     (v - K[1, 2]) / (sy * K[1, 1]) * z_b, z_b])
+
+
+def test_the_servo_projects_pools_with_the_estimators_calibration():
+    # A pool measured by the miscalibrated rig, projected back with the same belief, gives S* = S at the
+    # pool's own pose; with the true intrinsics it would be 1 % of (u - cx) off, an error no robot sees.
+    camera = Scenario().camera
+    config = DisturbanceConfig(calibration_error_pct=1.0)
+    scales = calibration_scales(config, 0)
+    uv, p_C = _measured_by_miscalibrated_stereo(camera, scales)
+    X_RC, pose, K = left_camera_pose(camera), np.array([1.0, 2.0, 0.3]), intrinsic_matrix(camera)
+    K_b, baseline_b = believed_intrinsics(camera, config, 0)
+    u, v, _, _ = desired_features(p_C, pose, pose, X_RC, camera, K=K_b)
+    np.testing.assert_allclose(np.column_stack([u, v]), uv, atol=1e-9)
+    u_true, _, _, _ = desired_features(p_C, pose, pose, X_RC, camera)
+    np.testing.assert_allclose(u_true - K[0, 2], (uv[:, 0] - K[0, 2]) / scales[0], rtol=1e-9)
+    assert np.abs(u_true - uv[:, 0]).max() > 1.0
+    # In the diagram the law and the generator use the estimator's own rig, and the generator's S* of such
+    # a pool at its pose is S.
+    loop = build_loop(load_scenario(None, "{method: ts, trajectory: {name: SS}, outputs: {replay: false}, "
+                                          "disturbances: {calibration_error_pct: 1.0}}"))
+    rig, law = loop.slam.estimator.rig, loop.controller.law
+    assert (law.K[0, 0], law.K[1, 1], law.baseline) == pytest.approx((rig.fx, rig.fy, rig.baseline), rel=1e-12)
+    assert baseline_b == pytest.approx(rig.baseline, rel=1e-12)
+    generator = loop.diagram.GetSubsystemByName("feature_trajectory_generator")
+    context = generator.CreateDefaultContext()
+    context.SetTime(0.0)
+    ids = np.arange(len(uv))
+    generator.pool_input.FixValue(context, FeaturePool(0, 0.0, loop.trajectory.pose(0.0), ids, p_C))
+    desired = generator.desired_features_output.Eval(context)
+    np.testing.assert_allclose(desired.uv, uv[desired.ids], atol=1e-9)
+    assert len(desired.ids) > 40
+    # Without the error nothing changes: the camera's own intrinsics.
+    exact = build_loop(load_scenario(None, "{method: ts, trajectory: {name: SS}, outputs: {replay: false}}"))
+    np.testing.assert_array_equal(exact.controller.law.K, K)
+
+
+def test_the_read_noise_comes_after_the_blur_and_the_gain():
+    # A flat grey pair, blurred at a fast turn and brightened 1.5x: what the estimator receives has the
+    # gained mean and the stated noise; blurring the noise first would average it down (to ~1.3 grey
+    # levels at 0.38 rad/s), and a gain after it would scale it.
+    grey = np.full((480, 640, 3), 100, np.uint8)
+    K = np.array([[381.4, 0, 319.5], [0, 381.4, 239.5], [0, 0, 1]])
+    fate = FrameFate(False, 0.0, False, 1.5)
+    left, right = received_images(grey, grey, fate, 2.0, 7, 11, (K, [0.0, -0.38, 0.0], 0.01))
+    for image in (left, right):
+        assert image.mean() == pytest.approx(150.0, abs=0.05)
+        assert image[40:-40, 40:-40].std() == pytest.approx(2.0, rel=0.03)
+    assert not np.array_equal(left, right)  # each image its own draws
+    again = received_images(grey, grey, fate, 2.0, 7, 11, (K, [0.0, -0.38, 0.0], 0.01))
+    np.testing.assert_array_equal(again[0], left)  # the same frame of the same seed, the same noise
+    # No noise, no gain, no blur: the rendered pair itself.
+    plain = received_images(grey, None, FrameFate(False, 0.0, False, 1.0), 0.0, 7, 11)
+    assert plain[0] is grey and plain[1] is None
+
+
+def test_ts_po_poses_each_feature_set_at_its_image():
+    # The ground truth of a replenishment is the pose of the image whose features are published: a set
+    # held over a dropped frame, or published late, is posed at its image, not at the latest tick.
+    sensor = GroundTruthPoseAtImages(GroundTruthPoseConfig(rate_hz=30.0), seed=0, history=4)
+    context = sensor.CreateDefaultContext()
+
+    def tick(k):
+        context.SetTime(k / 30)
+        sensor.true_pose_input.FixValue(context, [float(k), 0.5 * k, 0.0])
+        context.SetDiscreteState(sensor.EvalUniquePeriodicDiscreteUpdate(context).value(0))
+
+    def pose_of(frame):
+        features = FeatureSet(frame, frame / 30, True, np.zeros(0, int), np.zeros((0, 2)), np.zeros(0),
+                              np.zeros((0, 3)), np.zeros((0, 3)))
+        sensor.features_input.FixValue(context, features)
+        return sensor.pose_output.Eval(context)
+
+    for k in range(6):
+        tick(k)
+    np.testing.assert_array_equal(pose_of(5), [5.0, 2.5, 0.0])
+    np.testing.assert_array_equal(pose_of(3), [3.0, 1.5, 0.0])  # two ticks late
+    assert np.all(np.isnan(pose_of(1)))  # older than the history of 4
+    # Without a pose of its image the supervisor takes no pool, and takes it on the next set that has one.
+    supervisor = ReplenishmentSupervisor(ReplenishmentConfig(), 30.0)
+    simulator = Simulator(supervisor)
+    sup = simulator.get_mutable_context()
+    ids = np.arange(20)
+    features = FeatureSet(7, 7 / 30, True, ids, np.zeros((20, 2)), np.ones(20), np.ones((20, 3)), np.ones((20, 3)))
+    supervisor.features_input.FixValue(sup, features)
+    supervisor.desired_features_input.FixValue(sup, NO_DESIRED_FEATURES)
+    supervisor.pose_input.FixValue(sup, np.full(3, np.nan))
+    simulator.AdvanceTo(0.05)  # two updates
+    assert supervisor.pool(sup).index == -1 and not supervisor.pools
+    supervisor.pose_input.FixValue(sup, [7.0, 3.5, 0.0])
+    simulator.AdvanceTo(0.08)
+    assert supervisor.pool(sup).index == 0
+    np.testing.assert_array_equal(supervisor.pool(sup).pose, [7.0, 3.5, 0.0])
 
 
 def test_time_lost_runs_from_each_lost_image_to_the_next_processed_one():
@@ -225,6 +342,27 @@ def test_after_a_blackout_ts_replenishes_from_the_recovered_pose():
     pool = supervisor.pools[k + 1]
     assert pool.time == image_time
     np.testing.assert_array_equal(pool.pose, after.pose)
+
+
+def test_ts_po_in_the_loop_poses_its_pools_at_their_images_under_drops_and_stalls():
+    # TS+PO on SS with short segments, 10 % of the frames dropped and half of them stalled 0.1 s: some
+    # pools are taken from a feature set published late. Each is posed at the true pose of its own image
+    # (within a plant step's travel), not at the latest camera tick (3 cm on).
+    text = ("{method: ts_po, trajectory: {name: SS}, replenishment: {horizon_s: 0.2}, outputs: {replay: false}, "
+            "disturbances: {frame_drop_prob: 0.1, latency_spike_prob: 0.5}}")
+    scenario = load_scenario(None, text)
+    loop = build_loop(scenario)
+    simulator = Simulator(loop.diagram)
+    simulator.AdvanceTo(2.0)
+    supervisor, period, latency = loop.supervisor, 1 / scenario.camera.rate_hz, scenario.slam.latency
+    truth = loop.pose_log.FindLog(simulator.get_context())
+    times, poses = truth.sample_times(), truth.data()
+    late = [r for r, pool in zip(supervisor.replenishments, supervisor.pools[1:])
+            if pool.time + latency < r.time - 0.5 * period]
+    assert len(supervisor.pools) >= 5 and late
+    for pool in supervisor.pools:
+        at_image = [np.interp(pool.time, times, poses[i]) for i in range(2)]
+        assert np.linalg.norm(pool.pose[:2] - at_image) < 0.003
 
 
 def test_the_slam_judges_its_map_points_by_the_scenes_walkers():

@@ -17,7 +17,7 @@ Trajectory servoing (controller "servo"):
                          with servo.features "ground_truth")            | u --> plant
 
 The pose the supervisor queries is the method's `replenish_from`: the SLAM
-estimate, or ground truth sampled with each image; with exact features, the
+estimate, or ground truth at the features' image (GroundTruthPoseAtImages); with exact features, the
 true pose; a method that never replenishes takes its first pool with its
 feature source's own pose.
 """
@@ -37,8 +37,9 @@ from ts_drake.plant.geometry import add_scene_geometry
 from ts_drake.plant.unicycle import UnicyclePlant
 from ts_drake.scenario import Scenario, rendered_world_sdf, uses_camera, world_sdf
 from ts_drake.sensors.camera import add_cameras
+from ts_drake.sensors.faults import believed_intrinsics
 from ts_drake.sensors.frame_grabber import CameraFrameGrabber
-from ts_drake.sensors.pose_sources import GroundTruthPoseSensor, WheelOdometry
+from ts_drake.sensors.pose_sources import GroundTruthPoseAtImages, GroundTruthPoseSensor, WheelOdometry
 from ts_drake.servo.controller import TrajectoryServoController, servo_gain
 from ts_drake.servo.generator import FeatureTrajectoryGenerator
 from ts_drake.servo.law import ServoLaw
@@ -137,11 +138,12 @@ def add_feature_source(builder, scenario, method, plant, camera_consumer):
         return sensor.features_output, plant.pose_output, 0.0
     pose = camera_consumer.pose_output
     if method.replenish_from == "ground_truth":
-        # Ground truth sampled with each image and held until its features are published.
+        # Ground truth sampled with each image; the pose of the image whose features are published.
         config = dataclasses.replace(scenario.ground_truth, rate_hz=scenario.camera.rate_hz)
-        sensor = builder.AddSystem(GroundTruthPoseSensor(config, scenario.random_seed))
+        sensor = builder.AddSystem(GroundTruthPoseAtImages(config, scenario.random_seed))
         sensor.set_name("ground_truth_pose_at_images")
         builder.Connect(plant.pose_output, sensor.true_pose_input)
+        builder.Connect(camera_consumer.features_output, sensor.features_input)
         pose = sensor.pose_output
     return camera_consumer.features_output, pose, camera_consumer.latency
 
@@ -165,7 +167,13 @@ def add_servo_loop(builder, scenario, method, trajectory, source, plant, camera_
         replenishment = dataclasses.replace(replenishment, enabled=False)
     supervisor = builder.AddSystem(ReplenishmentSupervisor(replenishment, rate, offset))
     supervisor.set_name("replenishment_supervisor")
-    generator = builder.AddSystem(FeatureTrajectoryGenerator(trajectory, scenario.camera))
+    # A miscalibrated estimator measures the pools with its camera model, and the law and the generator use the
+    # same one (the robot's calibration); exact features come from the true camera.
+    believed = None
+    if scenario.disturbances.calibration_error_pct > 0 and scenario.servo.features != "ground_truth":
+        believed = believed_intrinsics(scenario.camera, scenario.disturbances, scenario.random_seed)
+    generator = builder.AddSystem(FeatureTrajectoryGenerator(trajectory, scenario.camera,
+                                                             None if believed is None else believed[0]))
     generator.set_name("feature_trajectory_generator")
     builder.Connect(features, supervisor.features_input)
     builder.Connect(pose, supervisor.pose_input)
@@ -177,6 +185,8 @@ def add_servo_loop(builder, scenario, method, trajectory, source, plant, camera_
                               max_linear_velocity=servo.max_linear_velocity, weighting=servo.weighting,
                               smoothing_s=servo.smoothing_s,
                               disparity_sigma=scenario.slam.estimator.backend.disparity_sigma)
+    if believed is not None:
+        law = dataclasses.replace(law, K=believed[0], baseline=believed[1])
     controller = builder.AddSystem(TrajectoryServoController(law, rate, offset, trajectory.twist(0.0),
                                                              servo.latency_compensation))
     controller.set_name("trajectory_servo_controller")

@@ -148,10 +148,11 @@ def project_points(config: CameraConfig, X_WC: RigidTransform, points_W):
     return project_camera_points(config, X_WC.inverse().multiply(np.asarray(points_W, float).T).T)
 
 
-def project_camera_points(config: CameraConfig, p_C):
-    """Pinhole projection of points in the camera frame (N x 3): (u, v, depth), Drake's pixel convention."""
+def project_camera_points(config: CameraConfig, p_C, K=None):
+    """Pinhole projection of points in the camera frame (N x 3): (u, v, depth), Drake's pixel convention.
+    K: the intrinsics to project with (default: the camera's own)."""
     p_C = np.asarray(p_C, float)
-    K = intrinsic_matrix(config)
+    K = intrinsic_matrix(config) if K is None else K
     z = p_C[:, 2]
     with np.errstate(divide="ignore", invalid="ignore"):
         return K[0, 0] * p_C[:, 0] / z + K[0, 2], K[1, 1] * p_C[:, 1] / z + K[1, 2], z

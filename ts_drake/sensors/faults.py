@@ -15,7 +15,7 @@ import numpy as np
 
 from ts_drake import noise
 from ts_drake.disturbances import DisturbanceConfig
-from ts_drake.sensors.camera import camera_info, left_camera_pose
+from ts_drake.sensors.camera import camera_info, intrinsic_matrix, left_camera_pose
 
 # Stream numbers of the draws below (see ts_drake.noise).
 FRAME_DROP, LATENCY_SPIKE, EXPOSURE_GAIN, CALIBRATION_SIGNS = 0xD409, 0x1A7E, 0xE7A0, 0xCA1B
@@ -57,6 +57,22 @@ def expose(image, fate: FrameFate):
     return np.clip(np.rint(image.astype(np.float32) * fate.gain), 0, 255).astype(np.uint8)
 
 
+def received_images(left, right, fate: FrameFate, pixel_noise_std, seed, k, blur=None):
+    """The pair (right may be None) the estimator receives of frame k's rendered one, in the sensor's order:
+    the scene blurred over the exposure (blur: (K, omega_C, exposure_s) of `rotation_blur`, or None), the
+    frame's gain, then the read noise of `pixel_noise_std` grey levels (frame k's stream). Black frames
+    never reach here (nothing is rendered)."""
+    from ts_drake.sensors.frame_grabber import add_frame_noise
+
+    if blur is not None:
+        left = rotation_blur(left, *blur)
+        right = None if right is None else rotation_blur(right, *blur)
+    left, right = expose(left, fate), expose(right, fate)
+    if pixel_noise_std > 0:
+        left, right = add_frame_noise(left, right, pixel_noise_std, seed, k)
+    return left, right
+
+
 def calibration_scales(config: DisturbanceConfig, seed):
     """(fx, fy, baseline) factors of the estimator's camera model: each 1 +- calibration_error_pct / 100."""
     if config.calibration_error_pct == 0:
@@ -70,6 +86,17 @@ def miscalibrated(rig, config: DisturbanceConfig, seed):
     baseline scaled."""
     sx, sy, sb = calibration_scales(config, seed)
     return dataclasses.replace(rig, fx=rig.fx * sx, fy=rig.fy * sy, baseline=rig.baseline * sb)
+
+
+def believed_intrinsics(camera, config: DisturbanceConfig, seed):
+    """(K, baseline) of the camera model the robot believes in, Drake's pixel convention: the one `miscalibrated`
+    gives its estimator, which every consumer of its features (the servo law, the feature-trajectory generator)
+    shares, as one calibration file on a real robot."""
+    sx, sy, sb = calibration_scales(config, seed)
+    K = intrinsic_matrix(camera).astype(float)
+    K[0, 0] *= sx
+    K[1, 1] *= sy
+    return K, camera.baseline * sb
 
 
 MAX_BLUR_STEP_PX = 0.5  # the views averaged by rotation_blur are at most this far apart

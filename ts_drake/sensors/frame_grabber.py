@@ -38,6 +38,14 @@ def add_pixel_noise(image, sigma, rng):
     return np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
 
 
+def add_frame_noise(left, right, sigma, seed, k):
+    """The pair (right may be None) with the sensor's read noise, read-only: frame k's own stream, the left
+    image's draws first."""
+    rng = noise.generator(seed, noise.PIXEL_NOISE, k)
+    left = _readonly(add_pixel_noise(left, sigma, rng))
+    return left, (None if right is None else _readonly(add_pixel_noise(right, sigma, rng)))
+
+
 def rgb(image):
     """The RGB copy of an ImageRgba8U (OpenCV's copy is 30x faster than numpy's strided one)."""
     return cv2.cvtColor(image.data, cv2.COLOR_RGBA2RGB)
@@ -57,9 +65,9 @@ def declare_image_inputs(system, mode):
 
 
 def capture_frame(context, left_input, right_input, depth_input, rate_hz, pixel_noise_std, seed):
-    """Evaluates the image inputs once (this renders them) into a CameraFrame; returns (frame, seconds)."""
+    """Evaluates the image inputs once (this renders them) into a CameraFrame, with the pixel noise; returns
+    (frame, seconds)."""
     k = int(round(context.get_time() * rate_hz))
-    rng = noise.generator(seed, noise.PIXEL_NOISE, k)
     start = time.perf_counter()
     left = rgb(left_input.Eval(context))
     right = depth = None
@@ -68,9 +76,7 @@ def capture_frame(context, left_input, right_input, depth_input, rate_hz, pixel_
     else:
         depth = np.array(depth_input.Eval(context).data[:, :, 0])
     seconds = time.perf_counter() - start
-    left = _readonly(add_pixel_noise(left, pixel_noise_std, rng))
-    if right is not None:
-        right = _readonly(add_pixel_noise(right, pixel_noise_std, rng))
+    left, right = add_frame_noise(left, right, pixel_noise_std, seed, k)
     frame = CameraFrame(k, context.get_time(), left, right, None if depth is None else _readonly(depth))
     return frame, seconds
 

@@ -6,7 +6,8 @@ state and the time: the result of the image taken at t_k appears at exactly
 t_k + latency, and until then the previous one is shown. The scenario's sensor
 disturbances act here: a dropped frame is never processed; a stalled one is
 published its stall later, and the frames that arrive before then are skipped;
-dark and flickering images are what the source receives. Whatever the source
+dark, blurred and flickering images, with the pixel noise added last (the sensor's
+read noise, `faults.received_images`), are what the source receives. Whatever the source
 keeps between frames (a map, the last frame's features) lives in a Python
 object outside the context, so Drake never copies it; an initialization event
 resets it, so each simulation starts afresh.
@@ -120,16 +121,15 @@ class ImageFeatureSource(LeafSystem):
             frame = self._dark_frame(k, t)  # nothing to render: the lens is covered
         else:
             frame, seconds = capture_frame(context, self.left_input, self.right_input, self.depth_input,
-                                           self._camera.rate_hz, self._camera.pixel_noise_std, self._seed)
+                                           self._camera.rate_hz, 0.0, self._seed)  # the noise comes last
             self.render_seconds.append(seconds)
-            left, right = frame.left, frame.right
+            blur = None
             if self.robot_twist_input is not None:
                 omega_C = self._yaw_axis_C * self.robot_twist_input.Eval(context)[1]
-                blur = self._disturbances.exposure_s
-                left = faults.rotation_blur(left, self._K, omega_C, blur)
-                right = None if right is None else faults.rotation_blur(right, self._K, omega_C, blur)
-            frame = CameraFrame(frame.index, frame.time, faults.expose(left, fate), faults.expose(right, fate),
-                                frame.depth)
+                blur = (self._K, omega_C, self._disturbances.exposure_s)
+            left, right = faults.received_images(frame.left, frame.right, fate, self._camera.pixel_noise_std,
+                                                 self._seed, k, blur)
+            frame = CameraFrame(frame.index, frame.time, left, right, frame.depth)
         if fate.stall_s > 0:
             self._count("latency_spikes", t)
         result = self.process(frame, latest)

@@ -1,9 +1,13 @@
-"""Pose sources for pose-based control: ground truth, exact by default (PO), and wheel odometry (RO)."""
+"""Pose sources: ground truth, exact by default (PO; and TS+PO's replenishment pose, at its features' image),
+and wheel odometry (RO)."""
 
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from ts_drake.feature_set import empty_features
 
 from ts_drake.noise import SeededNoise
 from ts_drake.plant.unicycle import body_twist
@@ -59,6 +63,57 @@ class GroundTruthPoseSensor(LeafSystem):
     def _update(self, context, discrete_state):
         k = int(round(context.get_time() * self._config.rate_hz))
         discrete_state.set_value(self._pose, self.true_pose_input.Eval(context) + self._sigma * self._noise.at(k))
+
+
+class GroundTruthPoseAtImages(LeafSystem):
+    """The true pose (noisy as GroundTruthPoseSensor's) at the image of the `features` input: TS+PO's
+    replenishment pose.
+
+    .. pydrake_system::
+
+        name: GroundTruthPoseAtImages
+        input_ports:
+        - true_pose
+        - features
+        output_ports:
+        - pose
+
+    It samples the pose at every camera tick (`config.rate_hz`, the camera's rate) and keeps the last
+    `history` samples; `pose` is the sample of the features' image. A feature set published late (a latency
+    spike) or held over a dropped frame is thus posed where its image was taken, not at the latest tick.
+    NaN when that image is older than the history or there is none.
+    """
+
+    def __init__(self, config: GroundTruthPoseConfig, seed: int, history=64):
+        super().__init__()
+        self._config = config
+        self._noise = SeededNoise(seed, "pose_sensor", 3)  # the same draws as GroundTruthPoseSensor's
+        self._sigma = np.array([config.position_noise_m, config.position_noise_m, config.yaw_noise_rad])
+        self.true_pose_input = self.DeclareVectorInputPort("true_pose", 3)
+        self.features_input = self.DeclareAbstractInputPort("features", AbstractValue.Make(empty_features()))
+        # Rows (image index, x, y, theta), oldest first; index -1: empty.
+        empty = np.full((history, 4), np.nan)
+        empty[:, 0] = -1
+        self._samples = self.DeclareDiscreteState(BasicVector(empty.reshape(-1)))
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / config.rate_hz, 0.0, self._update)
+        self.pose_output = self.DeclareVectorOutputPort("pose", 3, self._calc,
+                                                        {self.xd_ticket(), self.features_input.ticket()})
+
+    def _update(self, context, discrete_state):
+        k = int(round(context.get_time() * self._config.rate_hz))
+        rows = context.get_discrete_state(self._samples).get_value().reshape(-1, 4)
+        if rows[-1, 0] == k:  # the initialization and the first periodic update share t = 0
+            rows = rows[:-1]
+        else:
+            rows = rows[1:]
+        pose = self.true_pose_input.Eval(context) + self._sigma * self._noise.at(k)
+        discrete_state.set_value(self._samples, np.vstack([rows, [k, *pose]]).reshape(-1))
+
+    def _calc(self, context, output):
+        rows = context.get_discrete_state(self._samples).get_value().reshape(-1, 4)
+        found = rows[rows[:, 0] == self.features_input.Eval(context).frame]
+        output.SetFromVector(found[-1, 1:] if len(found) else np.full(3, np.nan))
 
 
 class WheelOdometry(LeafSystem):

@@ -55,15 +55,15 @@ def pool_from(features: FeatureSet, pose, index=0):
     return FeaturePool(index, features.time, np.asarray(pose, float).copy(), features.ids.copy(), features.p_C.copy())
 
 
-def desired_feature_set(pool: FeaturePool, trajectory, t, X_RC, camera: CameraConfig):
-    """S*(t) of `pool` along `trajectory`."""
+def desired_feature_set(pool: FeaturePool, trajectory, t, X_RC, camera: CameraConfig, K=None):
+    """S*(t) of `pool` along `trajectory`, projected with K (default: the camera's intrinsics)."""
     if pool.index < 0:
         return DesiredFeatures(t, -1, np.zeros(0, int), np.zeros((0, 2)), np.zeros(0))
     desired_pose = trajectory.pose(t)
-    u, v, z, visible = desired_features(pool.p_C, pool.pose, desired_pose, X_RC, camera, camera.near)
+    u, v, z, visible = desired_features(pool.p_C, pool.pose, desired_pose, X_RC, camera, camera.near, K)
     p_C = pool.p_C[visible]
     return DesiredFeatures(t, pool.index, pool.ids[visible], np.column_stack([u[visible], v[visible]]), z[visible],
-                           p_C[:, 2].copy(), desired_depth_sensitivity(p_C, pool.pose, desired_pose, X_RC, camera))
+                           p_C[:, 2].copy(), desired_depth_sensitivity(p_C, pool.pose, desired_pose, X_RC, camera, K))
 
 
 class FeatureTrajectoryGenerator(LeafSystem):
@@ -78,12 +78,13 @@ class FeatureTrajectoryGenerator(LeafSystem):
         - desired_features
 
     `pool` is a FeaturePool, `desired_features` DesiredFeatures. Stateless:
-    the pool comes from the supervisor.
+    the pool comes from the supervisor. K: the intrinsics the robot believes in, those its feature
+    source measured the pool with (default: the camera's own).
     """
 
-    def __init__(self, trajectory, camera: CameraConfig):
+    def __init__(self, trajectory, camera: CameraConfig, K=None):
         super().__init__()
-        self._trajectory, self._camera = trajectory, camera
+        self._trajectory, self._camera, self._K = trajectory, camera, K
         self._X_RC = left_camera_pose(camera)
         self.pool_input = self.DeclareAbstractInputPort("pool", AbstractValue.Make(NO_POOL))
         self.desired_features_output = self.DeclareAbstractOutputPort(
@@ -92,4 +93,4 @@ class FeatureTrajectoryGenerator(LeafSystem):
 
     def _calc(self, context, output):
         output.set_value(desired_feature_set(self.pool_input.Eval(context), self._trajectory, context.get_time(),
-                                             self._X_RC, self._camera))
+                                             self._X_RC, self._camera, self._K))

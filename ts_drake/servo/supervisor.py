@@ -134,9 +134,13 @@ class ReplenishmentSupervisor(LeafSystem):
         t = context.get_time()
         if decision.matched is not None:
             self.checks.append((t, decision.matched))
+        if decision.action not in ("first", "replenish"):
+            return
+        pose = self.pose_input.Eval(context).copy()
+        if not np.all(np.isfinite(pose)):  # no pose of this image (out of the pose source's history): next image
+            return
         if decision.action == "first":
-            self._take(state, features, self.pose_input.Eval(context), 0)
-        elif decision.action == "replenish":
-            pose = self.pose_input.Eval(context).copy()
+            self._take(state, features, pose, 0)
+        else:
             self.replenishments.append(Replenishment(t, decision.matched, decision.reason, pose))
             self._take(state, features, pose, pool.index + 1)
