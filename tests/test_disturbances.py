@@ -53,6 +53,20 @@ def test_bad_values_are_one_line_errors_naming_the_field(text, message):
     assert message in str(error.value) and "\n" not in str(error.value)
 
 
+def test_a_sensor_disturbance_without_an_estimator_is_an_error():
+    for text, message in (
+            ("{method: po, disturbances: {frame_drop_prob: 0.1}}",
+             "disturbances.frame_drop_prob acts between the cameras and an estimator, and method po has none"),
+            ("{method: ts, servo: {features: ground_truth}, disturbances: {motion_blur: true}}",
+             "disturbances.motion_blur acts between the cameras and an estimator, and method ts with "
+             "servo.features ground_truth has none")):
+        with pytest.raises(ScenarioError) as error:
+            load_scenario(None, text)
+        assert message in str(error.value) and "\n" not in str(error.value)
+    # The world's and the plant's disturbances act on any method.
+    load_scenario(None, "{method: po, disturbances: {walkers: 3, slip_patches: [[0, 0, 1, 1, 0.05]]}}")
+
+
 def test_the_defaults_disturb_nothing():
     config = Scenario().disturbances
     image = np.full((4, 4, 3), 100, np.uint8)

@@ -44,6 +44,12 @@ class DisturbanceConfig:
     # wheels' slip has this standard deviation instead of plant.slip_std.
     slip_patches: list[list[float]] = field(default_factory=list)
 
+    def sensor_fields_set(self):
+        """The names of the set fields that act between the scene and the estimator (`acts_on_sensors`)."""
+        names = ("frame_drop_prob", "latency_spike_prob", "blackouts", "exposure_gain_std", "motion_blur",
+                 "calibration_error_pct")
+        return [n for n in names if getattr(self, n)]
+
     def acts_on_sensors(self):
         """Whether any fault acts between the scene and the estimator: on the frames (drops, stalls),
         the images (blackouts, gain, blur) or the estimator's camera model (calibration)."""

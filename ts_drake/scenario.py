@@ -453,6 +453,12 @@ def validate(s: Scenario):
     trajectory = _check_trajectory(s, plan)
     _check_camera(s)
     check_disturbances(s.disturbances, ScenarioError)
+    if s.disturbances.sensor_fields_set() and not needs_images(s):
+        users = ", ".join(m.name for m in METHODS.values() if m.needs_images)
+        name = s.disturbances.sensor_fields_set()[0]
+        raise ScenarioError(f"disturbances.{name} acts between the cameras and an estimator, and method "
+                            f"{s.method}{' with servo.features ground_truth' if METHODS[s.method].needs_images else ''}"
+                            f" has none (methods with one: {users}; not with servo.features ground_truth)")
     _require(not s.disturbances.textureless or is_corridors(s), "disturbances.textureless draws plain regions "
              f"into the generated corridors world only, not into world {show(s.world)}")
 
