@@ -136,6 +136,20 @@ def test_bad_images_are_reported(rig):
     assert slam.losses == 1
 
 
+def test_a_start_in_the_dark_is_not_a_relocalisation(camera_views, rig):
+    # The first two images black (a blackout at t = 0): the map starts on the third, and the images after
+    # it are tracked as usual, not relocalised (the ground motion check runs on them).
+    g = make_trajectory(load_scenario(None, "{trajectory: {name: SWT}}").trajectory)
+    slam = slam_on_the_robot(rig)
+    black = np.zeros((rig.height, rig.width, 3), np.uint8)
+    statuses = [slam.process(k, k / 30, black, black).status for k in range(2)]
+    for k in range(2, 6):
+        camera_views.set_pose(g.pose(k / 30))
+        statuses.append(slam.process(k, k / 30, camera_views.color(), camera_views.color("right")).status)
+    assert statuses == ["lost", "lost", "initialised", "ok", "ok", "ok"]
+    assert slam.losses == 1 and len(slam.prediction_errors) == 3
+
+
 def test_dropped_frames_and_a_blank_view_mid_run(camera_views, rig):
     g = make_trajectory(load_scenario(None, "{trajectory: {name: SWT}}").trajectory)
     slam = slam_on_the_robot(rig)
@@ -342,6 +356,16 @@ def test_after_a_blackout_during_motion_the_slam_relocalises_within_a_second(cam
     errors = [np.linalg.norm(r.T_MC[:3, 3] - T[:3, 3]) for r, T in zip(results[first:], truth[first:])]
     assert max(errors) < 0.05
     assert slam.losses == 1
+    # While blind the published pose goes on at the last velocity for lost_extrapolation_s (0.5 s) after
+    # the last tracked image, then stands: on the straight, 15 frames' steps in all, not 16.
+    good = max(k for k, t in enumerate(times) if t < 1.5)
+    lost = [r.T_MC[:3, 3] for r, d in zip(results, dark) if d]
+    step = np.linalg.norm(lost[1] - lost[0])
+    assert step > 0.005  # 0.3 m/s at 30 Hz
+    standing = [k for k in range(1, len(lost)) if np.linalg.norm(lost[k] - lost[k - 1]) < 1e-12]
+    assert standing and times[good] + 0.5 < times[good + 1 + standing[0]] <= times[good] + 0.5 + 1 / 30 + 1e-9
+    travelled = np.linalg.norm(lost[-1] - results[good].T_MC[:3, 3])
+    assert travelled == pytest.approx(step * 0.5 * 30, rel=1e-3)
 
 
 def test_back_at_the_start_of_a_loop_place_recognition_finds_its_first_keyframes(camera_views, rig):

@@ -188,6 +188,7 @@ class StereoSlam:
             return self._result(frame, time_s, "lost", np.eye(4), empty, np.zeros((0, 2)), timings)
         T = np.eye(4)
         fi, ids = self._new_keyframe(frame, time_s, T, features, empty, empty)
+        self.lost = False  # a start that failed on earlier frames (black, plain) is over: nothing to relocalise
         self.T_last = self.T_good = T
         self.last_time = self.last_good_time = time_s
         self.velocity = np.zeros(6)
@@ -198,6 +199,8 @@ class StereoSlam:
         if motion is not None:
             return self.T_last @ motion
         dt = time_s - self.last_time
+        if self.lost:  # extrapolate up to lost_extrapolation_s after the last good frame, then stand still
+            dt = max(0.0, min(time_s, self.last_good_time + self.config.lost_extrapolation_s) - self.last_time)
         return self.T_last @ gtsam.Pose3.Expmap(self.velocity * dt).matrix()
 
     def _track(self, frame, time_s, features, timings, motion=None):
