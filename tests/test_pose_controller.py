@@ -50,3 +50,32 @@ def test_converges_from_an_offset():
     assert errors[0] == pytest.approx(0.15, abs=1e-3)
     assert errors[-1] < 0.01
     assert np.all(np.diff(errors[3:]) < 1e-3)  # no oscillation once it has turned in
+
+
+def test_po_acts_on_the_pose_of_its_own_instant():
+    # The ground-truth sensor and the controller both sample at 100 Hz, offset 0: the command at t_k is the
+    # law at the true pose of t_k (the sensor's sample of that instant, not the one 10 ms before).
+    from ts_drake.sensors.pose_sources import GroundTruthPoseConfig, GroundTruthPoseSensor
+
+    g = make_trajectory(load_scenario(None, "{trajectory: {name: STT}}").trajectory)
+    builder = DiagramBuilder()
+    source = builder.AddSystem(TrajectorySource(g))
+    plant = builder.AddSystem(UnicyclePlant(PlantConfig(slip_std=0.05), 3, g.pose(0.0) + [0.0, 0.05, 0.05],
+                                            g.twist(0.0)))
+    sensor = builder.AddSystem(GroundTruthPoseSensor(GroundTruthPoseConfig(), 0))
+    config = PoseControllerConfig()
+    controller = builder.AddSystem(PoseTrackingController(config, 100.0, g.twist(0.0)))
+    builder.Connect(plant.pose_output, sensor.true_pose_input)
+    builder.Connect(sensor.pose_output, controller.pose_input)
+    builder.Connect(source.pose_output, controller.desired_pose_input)
+    builder.Connect(source.twist_output, controller.desired_twist_input)
+    builder.Connect(controller.command_output, plant.command_input)
+    simulator = Simulator(builder.Build())
+    root = simulator.get_mutable_context()
+    for k in (10, 57, 133, 400):
+        t = k / 100
+        simulator.AdvanceTo(t)  # the state of t_k, before the updates at t_k
+        pose = plant.pose_output.Eval(plant.GetMyContextFromRoot(root)).copy()
+        simulator.AdvanceTo(t + 1e-6)
+        command = controller.command_output.Eval(controller.GetMyContextFromRoot(root))
+        np.testing.assert_allclose(command, pose_tracking_law(pose, g.pose(t), g.twist(t), config), atol=1e-12)

@@ -56,13 +56,16 @@ class GroundTruthPoseSensor(LeafSystem):
         self._sigma = np.array([config.position_noise_m, config.position_noise_m, config.yaw_noise_rad])
         self.true_pose_input = self.DeclareVectorInputPort("true_pose", 3)
         self._pose = self.DeclareDiscreteState(3)
-        self.DeclareInitializationDiscreteUpdateEvent(self._update)
-        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / config.rate_hz, 0.0, self._update)
+        # Unrestricted updates: at an instant Drake applies them before it computes the discrete ones, so a
+        # controller sampling at the same instant reads the pose of that instant, not the last sample's.
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(1.0 / config.rate_hz, 0.0, self._update)
         self.pose_output = self.DeclareStateOutputPort("pose", self._pose)
 
-    def _update(self, context, discrete_state):
+    def _update(self, context, state):
         k = int(round(context.get_time() * self._config.rate_hz))
-        discrete_state.set_value(self._pose, self.true_pose_input.Eval(context) + self._sigma * self._noise.at(k))
+        pose = self.true_pose_input.Eval(context) + self._sigma * self._noise.at(k)
+        state.get_mutable_discrete_state(self._pose).set_value(pose)
 
 
 class GroundTruthPoseAtImages(LeafSystem):
