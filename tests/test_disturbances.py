@@ -23,8 +23,8 @@ from ts_drake.sensors.pose_sources import GroundTruthPoseAtImages, GroundTruthPo
 from ts_drake.servo.controller import TrajectoryServoController
 from ts_drake.servo.feature_trajectory import desired_features
 from ts_drake.servo.generator import NO_DESIRED_FEATURES, DesiredFeatures, FeaturePool
-from ts_drake.servo.supervisor import ReplenishmentConfig, ReplenishmentSupervisor
 from ts_drake.servo.law import ServoLaw
+from ts_drake.servo.supervisor import ReplenishmentConfig, ReplenishmentSupervisor
 from ts_drake.slam.camera_model import stereo_rig
 from ts_drake.slam.system import time_lost
 from ts_drake.trajectory.desired import make_trajectory

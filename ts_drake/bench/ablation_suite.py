@@ -208,11 +208,12 @@ def ablation_md(rows, header):
                     values = [r[key] for r in done if r.get(key) is not None]
                     cells.append(fmt(float(np.mean(values))) if values else "—")
             failed = sum(failed_or_crashed(r) for r in mine)
+            ran = sum(r["status"] != "interrupted" for r in mine)
             extra = []
             for key in ("features_downweighted", "slam_prediction_cm_median"):
                 values = [r[key] for r in completed(mine) if r.get(key) is not None]
                 extra.append(fmt(float(np.mean(values))) if values else "—")
-            out.append("| " + " | ".join([v, *cells, f"{failed}/{sum(r['status'] != 'interrupted' for r in mine)}", *extra]) + " |")
+            out.append("| " + " | ".join([v, *cells, f"{failed}/{ran}", *extra]) + " |")
         out.append("")
     if any(r["method"] == REFERENCE and r.get("condition") == REFERENCE for r in rows):
         overrides, reasons = choose_ts_plus(rows)

@@ -8,7 +8,6 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ts_drake.feature_set import empty_features
-
 from ts_drake.noise import SeededNoise
 from ts_drake.plant.unicycle import body_twist
 from ts_drake.se2 import integrate_unicycle
