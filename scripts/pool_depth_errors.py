@@ -23,6 +23,7 @@ import numpy as np  # noqa: E402
 
 from ts_drake.scenario import load_scenario, world_sdf  # noqa: E402
 from ts_drake.sensors.camera import project_camera_points  # noqa: E402
+from ts_drake.sensors.faults import servo_intrinsics  # noqa: E402
 from ts_drake.simulation import run  # noqa: E402
 from ts_drake.world.views import CameraViews  # noqa: E402
 
@@ -51,7 +52,7 @@ def main():
         end = pools[i + 1].time if i + 1 < len(pools) else log.times[-1]
         views.set_pose([np.interp(start, log.times, log.actual[:, j]) for j in range(3)])
         depth = views.depth("left")
-        u, v, _ = project_camera_points(s.camera, pool.p_C)
+        u, v, _ = project_camera_points(s.camera, pool.p_C, servo_intrinsics(s))  # as the SLAM measured them
         u = np.clip(np.floor(u).astype(int), 0, s.camera.width - 1)
         v = np.clip(np.floor(v).astype(int), 0, s.camera.height - 1)
         true = depth[v, u]

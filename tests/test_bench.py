@@ -236,6 +236,9 @@ def test_stats_pair_the_methods_by_template_and_seed():
     assert welch_p > 0.5
     line = text.split("| po - ts |")[1].split("\n")[0]
     assert line.startswith(" 4 | -0.13 [") and float(line.split("|")[-2]) < 0.01
+    # The same difference on every pair: no spread to test against, but the difference is still reported.
+    rows = [row("po", k, v) for k, v in enumerate(base)] + [row("ts", k, v + 0.25) for k, v in enumerate(base)]
+    assert "| po - ts | 5 | -0.25 [-0.25, -0.25] | — | — |" in stats_md(rows, ["command: test"])
 
 
 def test_ray_executor_runs_the_same_trials(tiny, tmp_path):
@@ -422,15 +425,18 @@ def test_the_disturbance_suite_runs_every_condition_on_the_same_seeds():
     walkers = suite_trials(None, 3, only=["walkers"])  # --conditions walkers: the same trials, only those
     assert walkers == [t for t in trials if t.condition == "walkers"] and len(walkers) == 3 * 2 * 3
     assert {t.method for t in trials} == {"slam", "ts", "ts_po"} and {t.trajectory for t in trials} == {"STT", "LRU"}
+    # A method without an estimator (po) runs only the conditions that act on the world and the plant.
+    po = suite_trials(["po"], 1)
+    assert {t.condition for t in po} == {UNDISTURBED, "walkers", "slippery", "textureless"} and len(po) == 2 * 4
     for template in ("STT", "LRU"):
         texts = conditions(template)
-        base = load_scenario(None, f"{{trajectory: {{name: {template}}}}}")
+        base = load_scenario(None, f"{{method: ts, trajectory: {{name: {template}}}}}")
         for text in filter(None, texts.values()):
             layer_text(base, text)  # every condition is a valid scenario on its template
-        combined = load_scenario(None, texts[COMBINED]).disturbances
+        combined = layer_text(base, texts[COMBINED]).disturbances
         assert combined.frame_drop_prob == 0.1 and combined.motion_blur and combined.slip_patches
         assert not combined.walkers and not combined.blackouts and not combined.textureless  # the severe ones
-        blackout = load_scenario(None, texts["blackout"]).disturbances.blackouts[0]
+        blackout = layer_text(base, texts["blackout"]).disturbances.blackouts[0]
         assert blackout[1] - blackout[0] == pytest.approx(2.0)
 
 

@@ -23,6 +23,7 @@ feature source's own pose.
 """
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
@@ -37,7 +38,7 @@ from ts_drake.plant.geometry import add_scene_geometry
 from ts_drake.plant.unicycle import UnicyclePlant
 from ts_drake.scenario import Scenario, rendered_world_sdf, uses_camera, world_sdf
 from ts_drake.sensors.camera import add_cameras
-from ts_drake.sensors.faults import believed_intrinsics
+from ts_drake.sensors.faults import believed_intrinsics, servo_intrinsics
 from ts_drake.sensors.frame_grabber import CameraFrameGrabber
 from ts_drake.sensors.pose_sources import GroundTruthPoseAtImages, GroundTruthPoseSensor, WheelOdometry
 from ts_drake.servo.controller import TrajectoryServoController, servo_gain
@@ -140,7 +141,10 @@ def add_feature_source(builder, scenario, method, plant, camera_consumer):
     if method.replenish_from == "ground_truth":
         # Ground truth sampled with each image; the pose of the image whose features are published.
         config = dataclasses.replace(scenario.ground_truth, rate_hz=scenario.camera.rate_hz)
-        sensor = builder.AddSystem(GroundTruthPoseAtImages(config, scenario.random_seed))
+        # Its history spans the longest stall, and as long again of dropped frames.
+        stall = scenario.disturbances.latency_spike_s if scenario.disturbances.latency_spike_prob > 0 else 0.0
+        history = max(64, 2 * math.ceil((stall + scenario.slam.latency) * scenario.camera.rate_hz) + 2)
+        sensor = builder.AddSystem(GroundTruthPoseAtImages(config, scenario.random_seed, history))
         sensor.set_name("ground_truth_pose_at_images")
         builder.Connect(plant.pose_output, sensor.true_pose_input)
         builder.Connect(camera_consumer.features_output, sensor.features_input)
@@ -169,11 +173,8 @@ def add_servo_loop(builder, scenario, method, trajectory, source, plant, camera_
     supervisor.set_name("replenishment_supervisor")
     # A miscalibrated estimator measures the pools with its camera model, and the law and the generator use the
     # same one (the robot's calibration); exact features come from the true camera.
-    believed = None
-    if scenario.disturbances.calibration_error_pct > 0 and scenario.servo.features != "ground_truth":
-        believed = believed_intrinsics(scenario.camera, scenario.disturbances, scenario.random_seed)
-    generator = builder.AddSystem(FeatureTrajectoryGenerator(trajectory, scenario.camera,
-                                                             None if believed is None else believed[0]))
+    K = servo_intrinsics(scenario)
+    generator = builder.AddSystem(FeatureTrajectoryGenerator(trajectory, scenario.camera, K))
     generator.set_name("feature_trajectory_generator")
     builder.Connect(features, supervisor.features_input)
     builder.Connect(pose, supervisor.pose_input)
@@ -185,8 +186,9 @@ def add_servo_loop(builder, scenario, method, trajectory, source, plant, camera_
                               max_linear_velocity=servo.max_linear_velocity, weighting=servo.weighting,
                               smoothing_s=servo.smoothing_s,
                               disparity_sigma=scenario.slam.estimator.backend.disparity_sigma)
-    if believed is not None:
-        law = dataclasses.replace(law, K=believed[0], baseline=believed[1])
+    if K is not None:
+        law = dataclasses.replace(law, K=K, baseline=believed_intrinsics(scenario.camera, scenario.disturbances,
+                                                                         scenario.random_seed)[1])
     controller = builder.AddSystem(TrajectoryServoController(law, rate, offset, trajectory.twist(0.0),
                                                              servo.latency_compensation))
     controller.set_name("trajectory_servo_controller")

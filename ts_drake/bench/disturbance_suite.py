@@ -86,6 +86,8 @@ def condition_names():
 def suite_trials(methods=None, trials=3, first_trial=0, templates=None, scenario_text="", only=None):
     """The suite's trials (ts_drake.bench.trials.Trial), trial index outermost; `only`: these conditions."""
     from ts_drake.bench.trials import Trial
+    from ts_drake.disturbances import DisturbanceConfig
+    from ts_drake.methods import METHODS as ALL_METHODS
 
     out = []
     names = [n for n in TEMPLATES if not templates or n in templates]
@@ -95,8 +97,13 @@ def suite_trials(methods=None, trials=3, first_trial=0, templates=None, scenario
             for condition, text in texts[name].items():
                 if only and condition not in only:
                     continue
+                overrides = json.loads(text) if text else {}
+                on_images = bool(DisturbanceConfig(**overrides.get("disturbances", {})).sensor_fields_set()
+                                 or overrides.get("camera"))
                 layers = tuple(t for t in (scenario_text, text) if t)
                 for method in methods or METHODS:
+                    if on_images and not ALL_METHODS[method].needs_images:
+                        continue  # a fault of the images and no estimator to receive them (po, ro): nothing to run
                     out.append(Trial(method, name, k, layers if len(layers) > 1 else (layers[0] if layers else ""),
                                      condition))
     return out

@@ -185,9 +185,10 @@ def stats_md(rows, header):
                                       for m in (a, b))
                     both = sorted(set(runs_a) & set(runs_b))
                     mean, lo, hi, t, p = paired_t([runs_a[k] for k in both], [runs_b[k] for k in both])
-                    if np.isfinite(t):
+                    if np.isfinite(mean) and np.isfinite(lo):  # two pairs or more; no t when every difference
+                        # is the same (no spread to test against)
                         same.append([f"{a} - {b}", str(len(both)), f"{_fmt(mean)} [{_fmt(lo)}, {_fmt(hi)}]", _fmt(t),
-                                     f"{p:.2g}"])
+                                     "—" if not np.isfinite(p) else f"{p:.2g}"])
             if same:
                 lines += ["Paired by (template, seed), both completed:", "",
                           *_table(["pair", "pairs", "mean difference [95 % CI]", "paired t", "p"], same), ""]

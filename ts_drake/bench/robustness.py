@@ -151,7 +151,7 @@ def robustness_chart(rows, folder, header):
     for i, c in enumerate(conditions_):
         texts.append([])
         for j, (m, t) in enumerate(columns):
-            trials = trials_of(rows, m, t, (c,))
+            trials = [r for r in trials_of(rows, m, t, (c,)) if r["status"] != INTERRUPTED]  # those run
             failed = sum(failed_or_crashed(r) for r in trials)
             text = "—" if not np.isfinite(values_[i, j]) else f"{values_[i, j]:.2f}"
             texts[-1].append(text + (f"\n{failed}/{len(trials)} failed" if failed else ""))
@@ -225,7 +225,8 @@ def targets_md(rows):
             loss = largest_loss_s(trials)
             met = "—" if np.isnan(loss) and not misses(trials) else _verdict(
                 misses(trials) or loss > RECOVERY_S, pending(trials, (c,)), True)
-            lines.append(f"| {m} | {t} | {c} | {len(completed(trials))} of {len(trials)} | {largest_loss(trials)} | "
+            ran = sum(r["status"] != INTERRUPTED for r in trials)
+            lines.append(f"| {m} | {t} | {c} | {len(completed(trials))} of {ran} | {largest_loss(trials)} | "
                          f"{met} |")
     crashed = [r for r in rows if r["status"] == CRASHED]
     lines += ["", f"Crashed trials: {len(crashed)} of {len(rows)}."

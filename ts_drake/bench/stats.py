@@ -33,7 +33,7 @@ def paired_t(a, b):
     pairs = [(x, y) for x, y in zip(a, b) if x is not None and y is not None and np.isfinite(x) and np.isfinite(y)]
     d = np.array([x - y for x, y in pairs], dtype=float)
     mean, lo, hi = mean_ci(d)
-    if d.size < 2:
+    if d.size < 2 or d.std(ddof=1) <= 1e-12 * max(1.0, abs(mean)):  # no spread to test a difference against
         return mean, lo, hi, np.nan, np.nan
     result = stats.ttest_rel([x for x, _ in pairs], [y for _, y in pairs])
     return mean, lo, hi, float(result.statistic), float(result.pvalue)

@@ -34,6 +34,7 @@ from ts_drake.report import foxglove_messages as msg
 from ts_drake.scenario import world_sdf
 from ts_drake.se2 import lateral_offsets
 from ts_drake.sensors.camera import camera_info, left_camera_pose
+from ts_drake.sensors.faults import servo_intrinsics
 from ts_drake.servo.generator import desired_feature_set
 from ts_drake.world.floor_plan import floor_plan
 from ts_drake.world.layout import WALL_HEIGHT
@@ -129,6 +130,7 @@ def _step_at(steps, step_times, t):
 def _image_messages(out, log, recording, steps, pools, replenishment_times):
     camera = log.scenario.camera
     info, X_RC = camera_info(camera), left_camera_pose(camera)
+    K = servo_intrinsics(log.scenario)  # S* as the law saw it (the estimator's calibration)
     published = {f.frame: f for f in recording.features}
     step_times = [s.time for s in steps]
     for image in recording.images:
@@ -141,7 +143,7 @@ def _image_messages(out, log, recording, steps, pools, replenishment_times):
         desired_uv, pairs, matched = np.zeros((0, 2)), (np.zeros((0, 2)), np.zeros((0, 2))), None
         text = "" if features.tracking else "lost"
         if step is not None and step.pool >= 0:
-            desired = desired_feature_set(pools[step.pool], log.trajectory, step.time, X_RC, camera)
+            desired = desired_feature_set(pools[step.pool], log.trajectory, step.time, X_RC, camera, K)
             desired_uv, pairs = desired.uv, (step.uv, step.uv_desired)
             matched = np.isin(features.ids, step.ids)
             if any(abs(t - step.time) < 1e-9 for t in replenishment_times):
