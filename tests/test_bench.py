@@ -673,6 +673,25 @@ def test_once_ts_plus_is_registered_the_ablation_runs_it_as_a_variant_of_ts(monk
     assert trial_scenario(trials[0]).servo.linear_velocity and "ts_plus" not in VARIANTS
 
 
+def test_the_protocol_runs_every_method_where_it_can_and_ts_plus_once_registered(monkeypatch):
+    from ts_drake.bench import disturbance_suite
+    from ts_drake.bench.protocol import protocol_trials
+    from ts_drake.methods import METHODS, Method
+
+    def methods_on(trials, template):
+        return sorted({t.method for t in trials if t.trajectory == template})
+
+    trials = protocol_trials("all", trials=1)
+    assert methods_on(trials, "SS") == ["po", "slam", "ts", "ts_po", "vs_plus"]
+    assert methods_on(trials, "LZZ") == ["po", "slam", "ts", "ts_po"]  # VS+ only where the paper ran it
+    assert "ts_plus" not in {t.method for t in disturbance_suite.suite_trials(None, 1)}
+    monkeypatch.setitem(METHODS, "ts_plus", Method("ts_plus", "a test's TS+", "servo", True, feature_source="slam",
+                                                   replenish_from="slam", scenario="{servo: {linear_velocity: true}}"))
+    trials = protocol_trials("all", trials=1)
+    assert "ts_plus" in methods_on(trials, "SS") and "ts_plus" in methods_on(trials, "LZZ")
+    assert len([t for t in disturbance_suite.suite_trials(None, 3) if t.method == "ts_plus"]) == 3 * 2 * 12
+
+
 def test_the_summary_checks_ts_plus_targets_against_ts_and_po():
     from ts_drake.bench.protocol import templates_of
     from ts_drake.bench.report import summary_md

@@ -9,6 +9,7 @@ import numpy as np
 SUITE = "disturbances"  # its name for --suite
 TEMPLATES = ("STT", "LRU")
 METHODS = ("slam", "ts", "ts_po")
+LATER_METHODS = ("ts_plus",)  # run beside them once registered (issue 17)
 UNDISTURBED = "none"
 COMBINED = "mild_combined"
 SLIP_FACTOR = 3.0  # the slippery patch's slip std, times plant.slip_std
@@ -78,6 +79,13 @@ def conditions(template):
             COMBINED: json.dumps(combined)}
 
 
+def suite_methods():
+    """METHODS, then the later methods that are registered."""
+    from ts_drake.methods import METHODS as ALL_METHODS
+
+    return METHODS + tuple(m for m in LATER_METHODS if m in ALL_METHODS)
+
+
 def condition_names():
     """The suite's conditions, in the report's order."""
     return [UNDISTURBED, *ORDER, COMBINED]
@@ -101,7 +109,7 @@ def suite_trials(methods=None, trials=3, first_trial=0, templates=None, scenario
                 on_images = bool(DisturbanceConfig(**overrides.get("disturbances", {})).sensor_fields_set()
                                  or overrides.get("camera"))
                 layers = tuple(t for t in (scenario_text, text) if t)
-                for method in methods or METHODS:
+                for method in methods or suite_methods():
                     if on_images and not ALL_METHODS[method].needs_images:
                         continue  # a fault of the images and no estimator to receive them (po, ro): nothing to run
                     out.append(Trial(method, name, k, layers if len(layers) > 1 else (layers[0] if layers else ""),

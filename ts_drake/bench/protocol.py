@@ -8,7 +8,18 @@ from ts_drake.bench.trials import Trial
 from ts_drake.trajectory.templates import TEMPLATES
 
 # The paper's methods per suite (Tables I and II; VS+ only on the short paths, TS+PO only on the long).
-SUITE_METHODS = {"short": ("po", "slam", "ts", "vs_plus"), "long": ("po", "slam", "ts", "ts_po")}
+PAPER_METHODS = {"short": ("po", "slam", "ts", "vs_plus"), "long": ("po", "slam", "ts", "ts_po")}
+# The project's protocol: the paper's, with TS+PO on the short paths too, and TS+ on both once it is
+# registered (issue 17). VS+ stays on the short paths, where the paper ran it (it fails within half a metre).
+SUITE_METHODS = {"short": ("po", "slam", "ts", "ts_po", "vs_plus"), "long": ("po", "slam", "ts", "ts_po")}
+LATER_METHODS = ("ts_plus",)  # methods beyond the paper, run on every suite once registered
+
+
+def suite_methods(suite):
+    """The methods the protocol runs on a suite's templates ('short' or 'long')."""
+    from ts_drake.methods import METHODS
+
+    return SUITE_METHODS[suite] + tuple(m for m in LATER_METHODS if m in METHODS)
 SUITES = ("short", "long", "all")
 
 # The paper's Tables I and II (simulation, mean of 5 trials, cm): template -> {method: (ALE, TE)}.
@@ -38,12 +49,12 @@ def templates_of(suite, names=None):
 def protocol_trials(suite, methods=None, trials=5, first_trial=0, templates=None, scenario_text=""):
     """The suite's trials, trial index outermost so that a cut-short run holds whole trials.
 
-    `methods` None means each template's paper methods (SUITE_METHODS); given methods run on every
+    `methods` None means each template's protocol methods (`suite_methods`); given methods run on every
     template of the suite.
     """
     out = []
     for k in range(first_trial, trials):
         for name in templates_of(suite, templates):
-            for method in methods or SUITE_METHODS[TEMPLATES[name].suite]:
+            for method in methods or suite_methods(TEMPLATES[name].suite):
                 out.append(Trial(method, name, k, scenario_text))
     return out

@@ -3,7 +3,7 @@ the time lost and the relocalisations (robustness.md), the targets, and the heat
 
 import numpy as np
 
-from ts_drake.bench.disturbance_suite import COMBINED, HARD, METHODS, MILD, ORDER, TEMPLATES, UNDISTURBED
+from ts_drake.bench.disturbance_suite import COMBINED, HARD, MILD, ORDER, TEMPLATES, UNDISTURBED, suite_methods
 from ts_drake.bench.rows import completed, failed_or_crashed, select
 from ts_drake.bench.store import CRASHED, INTERRUPTED
 
@@ -55,7 +55,7 @@ def _cells(rows):
             conditions_.append(r["condition"])
     order = [UNDISTURBED, *ORDER, COMBINED]
     conditions_.sort(key=lambda c: order.index(c) if c in order else len(order))
-    columns = [(m, t) for t in TEMPLATES for m in METHODS
+    columns = [(m, t) for t in TEMPLATES for m in suite_methods()
                if any(r["method"] == m and r["trajectory"] == t for r in rows)]
     # Other methods (--methods) after the suite's, template by template as theirs.
     extra = sorted({(r["method"], r["trajectory"]) for r in rows} - set(columns),
