@@ -327,16 +327,22 @@ def test_motion_blur_in_the_loop_follows_the_robots_yaw_rate():
     assert slam.robot_twist_input.HasValue(slam.GetMyContextFromRoot(simulator.get_context()))
 
 
+def _run_loop(text, seconds):
+    """(scenario, loop, simulator) of the scenario text, simulated for `seconds`."""
+    scenario = load_scenario(None, text)
+    loop = build_loop(scenario)
+    simulator = Simulator(loop.diagram)
+    simulator.AdvanceTo(seconds)
+    return scenario, loop, simulator
+
+
 def test_after_a_blackout_ts_replenishes_from_the_recovered_pose():
     # TS on SS with a 0.5 s horizon, so that segments end on their own, and both cameras black
     # from 0.6 to 1.2 s: no pool is made from the lost feature sets, and the first pool after the
     # light is posed with the relocalised estimate of its image, within 2 cm of the truth.
     text = ("{method: ts, trajectory: {name: SS}, replenishment: {horizon_s: 0.5}, outputs: {replay: false}, "
             "disturbances: {blackouts: [[0.6, 1.2]]}}")
-    scenario = load_scenario(None, text)
-    loop = build_loop(scenario)
-    simulator = Simulator(loop.diagram)
-    simulator.AdvanceTo(2.0)
+    scenario, loop, simulator = _run_loop(text, 2.0)
     slam, supervisor, latency = loop.slam, loop.supervisor, scenario.slam.latency
     records = slam.frame_records
     relocalised = next(r.time for r in records if r.time >= 1.2 and r.status == "relocalised")
@@ -364,10 +370,7 @@ def test_ts_po_in_the_loop_poses_its_pools_at_their_images_under_drops_and_stall
     # (within a plant step's travel), not at the latest camera tick (3 cm on).
     text = ("{method: ts_po, trajectory: {name: SS}, replenishment: {horizon_s: 0.2}, outputs: {replay: false}, "
             "disturbances: {frame_drop_prob: 0.1, latency_spike_prob: 0.5}}")
-    scenario = load_scenario(None, text)
-    loop = build_loop(scenario)
-    simulator = Simulator(loop.diagram)
-    simulator.AdvanceTo(2.0)
+    scenario, loop, simulator = _run_loop(text, 2.0)
     supervisor, period, latency = loop.supervisor, 1 / scenario.camera.rate_hz, scenario.slam.latency
     truth = loop.pose_log.FindLog(simulator.get_context())
     times, poses = truth.sample_times(), truth.data()
