@@ -38,7 +38,7 @@ from ts_drake.plant.geometry import add_scene_geometry
 from ts_drake.plant.unicycle import UnicyclePlant
 from ts_drake.scenario import Scenario, rendered_world_sdf, uses_camera, world_sdf
 from ts_drake.sensors.camera import add_cameras
-from ts_drake.sensors.faults import believed_intrinsics, servo_intrinsics
+from ts_drake.sensors.faults import servo_camera_model
 from ts_drake.sensors.frame_grabber import CameraFrameGrabber
 from ts_drake.sensors.pose_sources import GroundTruthPoseAtImages, GroundTruthPoseSensor, WheelOdometry
 from ts_drake.servo.controller import TrajectoryServoController, servo_gain
@@ -173,8 +173,9 @@ def add_servo_loop(builder, scenario, method, trajectory, source, plant, camera_
     supervisor.set_name("replenishment_supervisor")
     # A miscalibrated estimator measures the pools with its camera model, and the law and the generator use the
     # same one (the robot's calibration); exact features come from the true camera.
-    K = servo_intrinsics(scenario)
-    generator = builder.AddSystem(FeatureTrajectoryGenerator(trajectory, scenario.camera, K))
+    believed = servo_camera_model(scenario)
+    generator = builder.AddSystem(FeatureTrajectoryGenerator(trajectory, scenario.camera,
+                                                             None if believed is None else believed[0]))
     generator.set_name("feature_trajectory_generator")
     builder.Connect(features, supervisor.features_input)
     builder.Connect(pose, supervisor.pose_input)
@@ -186,9 +187,8 @@ def add_servo_loop(builder, scenario, method, trajectory, source, plant, camera_
                               max_linear_velocity=servo.max_linear_velocity, weighting=servo.weighting,
                               smoothing_s=servo.smoothing_s,
                               disparity_sigma=scenario.slam.estimator.backend.disparity_sigma)
-    if K is not None:
-        law = dataclasses.replace(law, K=K, baseline=believed_intrinsics(scenario.camera, scenario.disturbances,
-                                                                         scenario.random_seed)[1])
+    if believed is not None:
+        law = dataclasses.replace(law, K=believed[0], baseline=believed[1])
     controller = builder.AddSystem(TrajectoryServoController(law, rate, offset, trajectory.twist(0.0),
                                                              servo.latency_compensation))
     controller.set_name("trajectory_servo_controller")

@@ -99,13 +99,19 @@ def believed_intrinsics(camera, config: DisturbanceConfig, seed):
     return K, camera.baseline * sb
 
 
-def servo_intrinsics(scenario):
-    """The K that the servo law and the feature-trajectory generator project pools with: the estimator's
-    (miscalibrated) one under a calibration error, else None (the camera's own). Exact features come from the
+def servo_camera_model(scenario):
+    """(K, baseline) that the servo law and the feature-trajectory generator use: the estimator's
+    (miscalibrated) ones under a calibration error, else None (the camera's own). Exact features come from the
     true camera, so they keep it."""
     if scenario.disturbances.calibration_error_pct > 0 and scenario.servo.features != "ground_truth":
-        return believed_intrinsics(scenario.camera, scenario.disturbances, scenario.random_seed)[0]
+        return believed_intrinsics(scenario.camera, scenario.disturbances, scenario.random_seed)
     return None
+
+
+def servo_intrinsics(scenario):
+    """The K of `servo_camera_model`, or None."""
+    model = servo_camera_model(scenario)
+    return None if model is None else model[0]
 
 
 MAX_BLUR_STEP_PX = 0.5  # the views averaged by rotation_blur are at most this far apart
