@@ -7,7 +7,8 @@ RUN_DIR is a `ts-drake run` output folder (desired.tum, actual.tum, estimate.tum
 wrote one, gives the replenishment times). Both errors are split along the desired heading (+: ahead)
 and across it (+: to the left):
 - the tracking error, actual - desired;
-- minus the estimator's error, -(estimate - actual).
+- minus the estimator's error, -(estimate - actual);
+and the table adds the estimator's heading error.
 A servo that poses its pools at the estimate steers the robot onto the path as seen from that estimate,
 so where the pool's pose is off by e, the robot settles towards -e. The plot draws both, with the
 replenishments; the table prints them every --every s.
@@ -35,6 +36,12 @@ def error_components(desired, actual, estimate):
         return along_track_offsets(actual, frames), lateral_offsets(actual, frames)
 
     return {"tracking error": split(desired[:, :2]), "minus the estimator's error": split(estimate[:, :2])}
+
+
+def heading_error(actual, estimate):
+    """The estimator's heading error, estimate - actual yaw wrapped to [-pi, pi) [rad]: a heading off by d
+    makes the estimate's position error grow across the path at d per metre driven."""
+    return (estimate[:, 2] - actual[:, 2] + np.pi) % (2 * np.pi) - np.pi
 
 
 def replenishment_times(mcap_path):
@@ -66,12 +73,15 @@ def main():
     mcap = args.run_dir / "run.mcap"
     pools = replenishment_times(mcap) if mcap.is_file() else []
 
-    print("| t [s] | tracking error along [cm] | across | minus the estimator's error along | across |")
-    print("|---|---|---|---|---|")
+    heading = np.degrees(heading_error(poses["actual"], poses["estimate"]))
+    print("| t [s] | tracking error along [cm] | across | minus the estimator's error along | across "
+          "| estimator's heading error [deg] |")
+    print("|---|---|---|---|---|---|")
     for t in np.arange(0.0, times[-1] + 1e-9, args.every):
         i = min(int(np.searchsorted(times, t)), len(times) - 1)
         (ta, tc), (ea, ec) = parts["tracking error"], parts["minus the estimator's error"]
-        print(f"| {times[i]:.1f} | {100 * ta[i]:.1f} | {100 * tc[i]:.1f} | {100 * ea[i]:.1f} | {100 * ec[i]:.1f} |")
+        print(f"| {times[i]:.1f} | {100 * ta[i]:.1f} | {100 * tc[i]:.1f} | {100 * ea[i]:.1f} | {100 * ec[i]:.1f} "
+              f"| {heading[i]:.2f} |")
     if pools:
         print("replenishments at " + ", ".join(f"{t:.1f}" for t in pools) + " s")
 

@@ -31,3 +31,12 @@ def test_offsets_split_along_the_desired_heading_and_to_its_left():
     along, across = parts["minus the estimator's error"]
     np.testing.assert_allclose(along, [0.0, 0.01], atol=1e-12)  # 1 cm west: ahead when heading west
     np.testing.assert_allclose(across, [0.01, 0.0], atol=1e-12)  # to the left when heading north
+
+
+def test_heading_error_is_estimate_minus_actual_wrapped_across_pi():
+    ec = load_script()
+    # Facing west (yaw pi): an estimate at -179 deg is 1 deg to the left of the robot, not 359 deg.
+    actual = np.array([[0.0, 0.0, np.pi], [0.0, 0.0, 0.1]])
+    estimate = np.array([[0.0, 0.0, np.radians(-179.0)], [0.0, 0.0, 0.08]])
+    np.testing.assert_allclose(np.degrees(ec.heading_error(actual, estimate)), [1.0, np.degrees(-0.02)],
+                               atol=1e-9)
