@@ -189,6 +189,24 @@ def test_bad_arguments_give_one_line_errors(tmp_path):
     assert not (tmp_path / "bad").exists()
 
 
+def test_a_sensor_disturbance_in_the_scenario_text_is_checked_on_each_trials_method(tmp_path):
+    """A frame drop is valid for `ts` (it has an estimator), not for `po`: the bench checks the text on each
+    trial's scenario, so it accepts the first and names the method in a one-line error for the second."""
+    from ts_drake.bench.run import _check, _durations, suite_trials
+    from ts_drake.cli import _parser
+
+    text = ["--scenario-text", "{disturbances: {frame_drop_prob: 0.1}}"]
+    ok = _parser().parse_args(["bench", "--suite", "short", "--templates", "SS", "--methods", "ts", "--trials", "1",
+                               *text])
+    _check(ok)
+    assert [t.method for t in suite_trials(ok)] == ["ts"] and all(d > 0 for d in _durations(suite_trials(ok)).values())
+    done = bench("--suite", "short", "--templates", "SS", "--methods", "po", "--trials", "1", *text,
+                 "--out", str(tmp_path / "po"), check=False)
+    assert done.returncode == 2 and "frame_drop_prob acts between the cameras and an estimator, and method po has " \
+        "none" in done.stderr, done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1 and not (tmp_path / "po").exists()
+
+
 def test_mean_ci_against_hand_computed_values():
     mean, lo, hi = stats.mean_ci([1.0, 2.0, 3.0, 4.0, 5.0])
     # s = sqrt(2.5), t(0.975, 4) = 2.776445105: half width 2.776445105 * 1.58113883 / sqrt(5) = 1.963243

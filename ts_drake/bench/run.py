@@ -20,7 +20,7 @@ BENCH_FIELDS = {"method": "--methods", "random_seed": "--trials and --first-tria
 def _check(args):
     from ts_drake import yaml_schema
     from ts_drake.methods import METHODS
-    from ts_drake.scenario import Scenario, layer_text, load_scenario
+    from ts_drake.scenario import Scenario
     from ts_drake.trajectory.templates import TEMPLATES
 
     for m in args.methods or ():
@@ -58,7 +58,8 @@ def _check(args):
             if name in fields:
                 raise BenchError(f"--scenario-text may not set {name}: the bench sets it for each trial "
                                  f"(use {option})")
-        layer_text(load_scenario(), args.scenario_text)  # raises ScenarioError with the field named
+        # Its values are checked on each trial's scenario (_durations), not on the default one: a sensor
+        # disturbance is valid for the trials' methods with an estimator, not for the default's `po`.
 
 
 def suite_templates(suite):
