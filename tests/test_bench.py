@@ -473,11 +473,11 @@ def test_the_robustness_report_gives_ratios_to_the_undisturbed_seeds(tmp_path):
     assert ratio(rows, "ts", "STT", "none", "ale_cm") == pytest.approx(1.0)
     assert np.isnan(ratio(rows, "slam", "STT", "walkers", "ale_cm"))
     text = robustness_md(rows, ["command: test"])
-    assert "| walkers | 4.00 |" in text and "| walkers | 1/3 |" in text and "seed 1.0 `walkers`: lost" in text
+    assert "| walkers | 4.00 |" in text and "| walkers | 1/3 |" in text and "seed 1 `walkers`: lost" in text
     assert "| walkers | 4.50 |" in text.split("## ALE [cm] (completed trials)")[1]  # not the failed seed's 9
     interrupted = {**row("ts", 3, "walkers", 1.0, failed=True), "status": "interrupted"}
     text_ = robustness_md(rows + [interrupted], ["command: test"])
-    assert "| walkers | 1/3 |" in text_ and "seed 3.0" not in text_  # still to run: no failure
+    assert "| walkers | 1/3 |" in text_ and "seed 3 " not in text_  # still to run: no failure
     # Per seed: one pair (seed 0, 4 / 1; the TE ratio is 4 too), then a second seed with its own ratio (2 / 3).
     assert "## ALE ratio per seed (lowest-highest)" in text and text.count("| walkers | 4.00 |") == 3  # and TE
     assert "| walkers | 0.67-4.00 |" in robustness_md(rows + [row("ts", 1, "walkers", 2.0)], ["command: test"])

@@ -65,7 +65,7 @@ def _cells(rows):
 
 def failure_reasons(rows):
     """Markdown lines naming each failed trial of a condition and its reason (none: no lines)."""
-    reasons = [f"- {r['trajectory']} {r['method']} seed {r['seed']} `{r['condition']}`: {r['failure_reason']}"
+    reasons = [f"- {r['trajectory']} {r['method']} seed {r['seed']:g} `{r['condition']}`: {r['failure_reason']}"
                for r in rows if failed_or_crashed(r) and r.get("condition")]
     return ["## Why the failed trials failed", "", *reasons, ""] if reasons else []
 
