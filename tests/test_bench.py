@@ -574,7 +574,14 @@ def test_the_ablation_runs_each_option_alone_on_development_seeds_only():
 
 
 def test_the_ablation_report_gives_ratios_to_ts_on_the_same_seeds(tmp_path):
-    from ts_drake.bench.ablation_suite import ablation_chart, ablation_md
+    from ts_drake.bench.ablation_suite import (
+        ONLY_ON,
+        VARIANTS,
+        ablation_chart,
+        ablation_md,
+        templates,
+        trials_missing_for_the_choice,
+    )
 
     def row(template, seed, condition, ale, failed=False):
         return {"trajectory": template, "method": "ts", "seed": float(seed), "condition": condition, "status": "done",
@@ -590,8 +597,16 @@ def test_the_ablation_report_gives_ratios_to_ts_on_the_same_seeds(tmp_path):
     # the same drops under the constant-velocity one.
     assert "| linear_velocity | 0.50 | — | 0.50 | — |" in text and "| frame_drops | 2.00 |" in text
     assert "| frame_drops_commanded | 0.50 |" in text and "`linear_velocity`: lost" in text
-    assert "## The rule's choice of `ts_plus`" in text
-    assert "1. linear_velocity: TE ratios (short, long) 0.500, —" in text
+    # Part of the ablation: the rule waits for all of it (seeds 100-104, every variant and template).
+    assert "Not made yet: " in text and "`ts_plus` = `ts` with" not in text
+    full = [row(name, 100 + k, v, 1.0 if v == "ts" else 0.9) for k in range(5) for name in templates()
+            for v in VARIANTS if name in ONLY_ON.get(v, (name,))]
+    assert trials_missing_for_the_choice(full) == []
+    text = ablation_md(full, ["command: test"])
+    assert "Not made yet" not in text and "`ts_plus` = `ts` with" in text
+    assert "1. linear_velocity: TE ratios (short, long) 0.900, 0.900" in text
+    interrupted = [dict(full[0], status="interrupted")] + full[1:]
+    assert trials_missing_for_the_choice(interrupted) == [(full[0]["trajectory"], 100, full[0]["condition"])]
     (chart,) = ablation_chart(rows, tmp_path, ["command: test"])
     assert chart.stat().st_size > 10_000
 

@@ -15,6 +15,7 @@ from ts_drake.bench.rows import completed, did_not_complete, failed_or_crashed
 
 SUITE = "ablation"  # its name for --suite
 DEV_SEED = 100  # trial k runs seed DEV_SEED + k
+CHOICE_TRIALS = 5  # the rule chooses ts_plus on seeds DEV_SEED .. DEV_SEED + 4, once all their trials are done
 REFERENCE = "ts"  # the paper's law: the reference of every ratio
 METHODS = ("ts",)
 # name: scenario overrides. The smoothing's time constant is the wheels' response time (0.1 s), set
@@ -80,6 +81,16 @@ def suite_trials(methods=None, trials=5, first_trial=0, templates_=None, scenari
                     out.append(Trial(method, name, DEV_SEED + k,
                                      layers if len(layers) > 1 else (layers[0] if layers else ""), variant))
     return out
+
+
+def trials_missing_for_the_choice(rows, method=REFERENCE):
+    """The (template, seed, variant) runs of the rule's variants on its CHOICE_TRIALS seeds that the rows do not
+    hold done (interrupted ones are still to run); the rule chooses only when there are none."""
+    done = {(r["trajectory"], int(r["seed"]), r.get("condition")) for r in rows
+            if r["method"] == method and r["status"] != "interrupted"}
+    expected = {(name, DEV_SEED + k, v) for k in range(CHOICE_TRIALS) for name in templates() for v in VARIANTS
+                if name in ONLY_ON.get(v, (name,))}
+    return sorted(expected - done)
 
 
 # -- the rule that chooses ts_plus (docs/ts_plus.md, written before any ablation result was seen) ------------
@@ -215,11 +226,17 @@ def ablation_md(rows, header):
                 extra.append(fmt(float(np.mean(values))) if values else "—")
             out.append("| " + " | ".join([v, *cells, f"{failed}/{ran}", *extra]) + " |")
         out.append("")
-    if any(r["method"] == REFERENCE and r.get("condition") == REFERENCE for r in rows):
+    missing = trials_missing_for_the_choice(rows)
+    if not missing:
         overrides, reasons = choose_ts_plus(rows)
         out += ["## The rule's choice of `ts_plus`", "",
                 "The rule of docs/ts_plus.md, applied to the suite ratios above (`choose_ts_plus`):", "",
                 *reasons, "", f"`ts_plus` = `ts` with `{json.dumps(overrides)}`", ""]
+    else:
+        out += ["## The rule's choice of `ts_plus`", "",
+                f"Not made yet: {len(missing)} of the ablation's trials on seeds {DEV_SEED}-"
+                f"{DEV_SEED + CHOICE_TRIALS - 1} are still to run (the rule chooses on all of them, never on a "
+                "part).", ""]
     return "\n".join(out + failure_reasons(rows))
 
 
