@@ -25,7 +25,7 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 
 from ts_drake.report.files import read_tum  # noqa: E402
-from ts_drake.se2 import along_track_offsets, lateral_offsets  # noqa: E402
+from ts_drake.se2 import along_track_offsets, lateral_offsets, wrap_angle  # noqa: E402
 
 
 def error_components(desired, actual, estimate):
@@ -41,7 +41,7 @@ def error_components(desired, actual, estimate):
 def heading_error(actual, estimate):
     """The estimator's heading error, estimate - actual yaw wrapped to [-pi, pi) [rad]: a heading off by d
     makes the estimate's position error grow across the path at d per metre driven."""
-    return (estimate[:, 2] - actual[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    return wrap_angle(estimate[:, 2] - actual[:, 2])
 
 
 def replenishment_times(mcap_path):

@@ -88,8 +88,7 @@ def trials_missing_for_the_choice(rows, method=REFERENCE):
     hold done (interrupted ones are still to run); the rule chooses only when there are none."""
     done = {(r["trajectory"], int(r["seed"]), r.get("condition")) for r in rows
             if r["method"] == method and r["status"] != "interrupted"}
-    expected = {(name, DEV_SEED + k, v) for k in range(CHOICE_TRIALS) for name in templates() for v in VARIANTS
-                if name in ONLY_ON.get(v, (name,))}
+    expected = {(t.trajectory, t.seed, t.condition) for t in suite_trials((method,), CHOICE_TRIALS, only=VARIANTS)}
     return sorted(expected - done)
 
 
@@ -227,16 +226,15 @@ def ablation_md(rows, header):
             out.append("| " + " | ".join([v, *cells, f"{failed}/{ran}", *extra]) + " |")
         out.append("")
     missing = trials_missing_for_the_choice(rows)
-    if not missing:
-        overrides, reasons = choose_ts_plus(rows)
-        out += ["## The rule's choice of `ts_plus`", "",
-                "The rule of docs/ts_plus.md, applied to the suite ratios above (`choose_ts_plus`):", "",
-                *reasons, "", f"`ts_plus` = `ts` with `{json.dumps(overrides)}`", ""]
-    else:
-        out += ["## The rule's choice of `ts_plus`", "",
-                f"Not made yet: {len(missing)} of the ablation's trials on seeds {DEV_SEED}-"
+    out += ["## The rule's choice of `ts_plus`", ""]
+    if missing:
+        out += [f"Not made yet: {len(missing)} of the ablation's trials on seeds {DEV_SEED}-"
                 f"{DEV_SEED + CHOICE_TRIALS - 1} are still to run (the rule chooses on all of them, never on a "
                 "part).", ""]
+    else:
+        overrides, reasons = choose_ts_plus(rows)
+        out += ["The rule of docs/ts_plus.md, applied to the suite ratios above (`choose_ts_plus`):", "",
+                *reasons, "", f"`ts_plus` = `ts` with `{json.dumps(overrides)}`", ""]
     return "\n".join(out + failure_reasons(rows))
 
 
