@@ -20,6 +20,9 @@ from ts_drake.bench.trials import Trial, trial_scenario
 from ts_drake.scenario import layer_text, load_scenario
 from ts_drake.simulation import run
 
+# One worker runs this file: its tests share the tiny suite's bench, and the cluster fixture's
+# `ray stop --force` would stop a Ray instance that another worker's test had started.
+pytestmark = pytest.mark.xdist_group("bench")
 ROOT = Path(__file__).resolve().parents[1]
 # Low resolution and rate keep the camera method cheap; the harness does not care.
 LOW_RES = "{camera: {width: 320, height: 240, rate_hz: 15}}"

@@ -19,6 +19,8 @@ from ts_drake.scenario import load_scenario
 from ts_drake.sensors.faults import frame_fate
 from ts_drake.simulation import run
 
+# One worker runs this file: its tests share one logged run.
+pytestmark = pytest.mark.xdist_group("mcap")
 ROOT = os.path.dirname(os.path.dirname(__file__))
 # TS on SS (13 s) with 5 % of the frames dropped, and the images logged at half the camera rate.
 SCENARIO = ("{method: ts, trajectory: {name: SS}, disturbances: {frame_drop_prob: 0.05}, "
