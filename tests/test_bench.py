@@ -14,6 +14,7 @@ import pytest
 from scipy import stats as scipy_stats
 
 from ts_drake.bench import stats
+from ts_drake.bench.provenance import cpu_model
 from ts_drake.bench.report import suite_average, template_mean
 from ts_drake.bench.store import read_csv
 from ts_drake.bench.trials import Trial, trial_scenario
@@ -84,6 +85,9 @@ def test_tiny_suite_writes_every_report_file(tiny):
     for name in ("results.csv", "summary.md", "stats.md"):
         head = (tiny / name).read_text()[:1000]
         assert "command: `ts-drake bench" in head and "commit: " in head and "machine: " in head, name
+    # Each record names the processor that ran it: wall times are comparable only on one.
+    workers = [json.loads(p.read_text())["worker"] for p in (tiny / "trials").glob("*.json")]
+    assert len(workers) == 8 and {w["cpu"] for w in workers} == {cpu_model()}
 
 
 def test_report_numbers_equal_those_recomputed_from_results_csv(tiny):

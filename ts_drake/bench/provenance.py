@@ -20,15 +20,18 @@ def commit():
         return "unknown"
 
 
-def machine():
-    cpu = platform.processor() or platform.machine()
+def cpu_model():
+    """The processor's model name (/proc/cpuinfo), or what `platform` knows where there is none."""
     try:
-        cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
+        return next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
     except (OSError, StopIteration):
-        pass
+        return platform.processor() or platform.machine()
+
+
+def machine():
     from importlib.metadata import version
 
-    return (f"{platform.node()}: {cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+    return (f"{platform.node()}: {cpu_model()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
             f"drake {version('drake')}")
 
 

@@ -140,7 +140,7 @@ class ResultStore:
         record = {"trial": asdict(trial), "status": status,
                   "row": {**labels, **row, "trial": trial.seed, "status": status}}
         if worker is not None:
-            record["worker"] = worker  # where it ran: node id and the code's path there
+            record["worker"] = worker  # where it ran: node id, processor and the code's path there
         write_atomic(self.trials_dir / f"{trial.key}.json", json.dumps(record, indent=1) + "\n")
 
     def failed_row(self, trial: Trial, status: str, reason: str):

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ts_drake.bench.provenance import cpu_model
 from ts_drake.bench.store import write_atomic
 from ts_drake.bench.trials import Trial
 
@@ -20,7 +21,8 @@ PATH_PERIOD_S = 0.1  # the driven path is kept at 10 Hz for the overlay plots
 
 
 def where():
-    """{"node": the Ray node id (under Ray) or the host name, "code": the ts_drake package that ran}."""
+    """{"node": the Ray node id (under Ray) or the host name, "cpu": its processor (wall times differ between
+    processors), "code": the ts_drake package that ran}."""
     import ts_drake
 
     node = platform.node()
@@ -29,7 +31,7 @@ def where():
 
         if ray.is_initialized():
             node = ray.get_runtime_context().get_node_id()
-    return {"node": node, "code": str(Path(ts_drake.__file__).resolve().parent)}
+    return {"node": node, "cpu": cpu_model(), "code": str(Path(ts_drake.__file__).resolve().parent)}
 
 
 def execute(trial: Trial):
