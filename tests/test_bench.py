@@ -14,7 +14,7 @@ import pytest
 from scipy import stats as scipy_stats
 
 from ts_drake.bench import stats
-from ts_drake.bench.provenance import cpu_model
+from ts_drake.bench.provenance import cpu_model, rewritten_provenance
 from ts_drake.bench.report import suite_average, template_mean
 from ts_drake.bench.store import read_csv
 from ts_drake.bench.trials import Trial, trial_scenario
@@ -150,6 +150,14 @@ def test_resume_after_a_killed_run_finishes_the_rest_and_loses_nothing(tmp_path)
     assert len(rows) == 5 * 2 and all(r["status"] == "done" and not r["failed"] for r in rows)
     for name, data in done_before.items():  # finished trials were kept, byte for byte
         assert (out / "trials" / name).read_bytes() == data
+
+
+def test_a_resumed_commands_runs_are_named_once_with_their_count():
+    first, resumed = "ts-drake bench --trials 5", "ts-drake bench --trials 5 --resume"
+    header = rewritten_provenance("ts-drake bench --report-only", [first, resumed, resumed, resumed, first],
+                                  ["abc1234"])
+    assert header[0] == f"command: `{first}`; then `{resumed}` (3 runs); then `{first}`"
+    assert rewritten_provenance("x", [], [])[:2] == ["command: unknown", "commit: unknown"]
 
 
 def test_a_run_killed_outright_is_still_logged_with_its_command(tmp_path):

@@ -1,5 +1,6 @@
 """Where a bench file came from: the command, the commit and the machine, in every report's header."""
 
+import itertools
 import os
 import platform
 import subprocess
@@ -42,7 +43,9 @@ def provenance(command_line):
 
 def rewritten_provenance(command_line, run_commands, row_commits):
     """The header of a report rewritten from a folder's records (--report-only): the commands and commits
-    that ran its trials, then what rewrote it."""
-    ran = "; then ".join(f"`{c}`" for c in run_commands) or "unknown"
+    that ran its trials (a command run several times in a row, as a long run resumed is, named once with
+    its count), then what rewrote it."""
+    runs = [(c, len(list(group))) for c, group in itertools.groupby(run_commands)]
+    ran = "; then ".join(f"`{c}`" + (f" ({n} runs)" if n > 1 else "") for c, n in runs) or "unknown"
     return [f"command: {ran}", f"commit: {', '.join(row_commits) or 'unknown'}",
             f"report: rewritten by `{command_line}` at commit {commit()} on {machine()}"]
