@@ -468,10 +468,10 @@ def test_the_ground_motion_check_keeps_a_close_walker_from_moving_the_pose(rig):
             worst[after, check] = max(errors[check])
             assert (slam.off_ground_poses > 0) == check
             assert 0 < len(slam.off_ground_shifts) <= slam.off_ground_poses or not check
-    assert min(worst[after, False] for after in (1.0, 1.6)) > 0.25
-    # With the check: below 6 cm on an Intel Xeon host, 7.3 cm with the same code on an AMD EPYC one (which
-    # library's numerics differ by CPU was not measured); without it: more than 25 cm.
-    assert max(worst[after, True] for after in (1.0, 1.6)) < 0.1
+    assert min(worst[after, False] for after in (1.0, 1.6)) > 0.25, worst
+    # With the check: below 6 cm on an Intel Xeon host, 7.3 cm with the same code on an AMD EPYC one (what
+    # differs is not known: docs/testing.md, "Numbers that depend on the host"); without it: more than 25 cm.
+    assert max(worst[after, True] for after in (1.0, 1.6)) < 0.1, worst
 
 
 def test_a_ground_motion_check_without_the_mount_is_refused(rig):
