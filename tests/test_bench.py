@@ -14,12 +14,14 @@ import pytest
 from scipy import stats as scipy_stats
 
 from ts_drake.bench import stats
+from ts_drake.bench.protocol import protocol_trials
 from ts_drake.bench.provenance import cpu_model, rewritten_provenance
 from ts_drake.bench.report import suite_average, template_mean
 from ts_drake.bench.store import read_csv
 from ts_drake.bench.trials import Trial, trial_scenario
 from ts_drake.scenario import layer_text, load_scenario
 from ts_drake.simulation import run
+from ts_drake.trajectory.desired import make_trajectory
 
 # One worker runs this file: its tests share the tiny suite's bench, and the cluster fixture's
 # `ray stop --force` would stop a Ray instance that another worker's test had started.
@@ -145,7 +147,12 @@ def test_resume_after_a_killed_run_finishes_the_rest_and_loses_nothing(tmp_path)
     done_before = {k: v for k, v in records.items() if json.loads(v)["status"] == "done"}
     assert {p.name: p.read_bytes() for p in (out / "trials").glob("*.json")} == records
 
-    bench(*args, "--resume")
+    resumed = bench(*args, "--resume")
+    # The progress bar counts only the simulated seconds still to run, so it ends full.
+    left = [t for t in protocol_trials("short", ["po"], 2) if t.key + ".json" not in done_before]
+    expected = sum(make_trajectory(trial_scenario(t).trajectory).duration for t in left)
+    shown, total = re.findall(r"(\d+)/(\d+) sim s", resumed.stderr)[-1]
+    assert shown == total == f"{expected:.0f}"
     rows = read_csv(out / "results.csv")
     assert len(rows) == 5 * 2 and all(r["status"] == "done" and not r["failed"] for r in rows)
     for name, data in done_before.items():  # finished trials were kept, byte for byte

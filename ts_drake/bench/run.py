@@ -128,7 +128,7 @@ def bench(args, command_line):
     jobs = args.jobs or (2 if args.executor == "local" else "all")
     print(f"bench: {len(trials)} trials, {len(trials) - len(todo)} already done, {len(todo)} to run "
           f"({args.executor}, {jobs} at a time) -> {store.dir}", file=sys.stderr)
-    bar = tqdm(total=sum(durations.values()), unit="sim s", desc="bench", dynamic_ncols=True,
+    bar = tqdm(total=sum(durations[t.key] for t in todo), unit="sim s", desc="bench", dynamic_ncols=True,
                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.0f}/{total:.0f} sim s [{elapsed}<{remaining}] "
                           "{postfix}")
     failures = []
