@@ -460,11 +460,11 @@ def test_the_disturbance_suite_runs_every_condition_on_the_same_seeds():
     from ts_drake.bench.disturbance_suite import COMBINED, ORDER, UNDISTURBED, conditions, suite_trials
 
     trials = suite_trials(None, 3)
-    assert len(trials) == 3 * 2 * 12 * 3 and len({t.key for t in trials}) == len(trials)
+    assert len(trials) == 3 * 2 * 12 * 4 and len({t.key for t in trials}) == len(trials)
     assert {t.condition for t in trials} == {UNDISTURBED, *ORDER, COMBINED}
     walkers = suite_trials(None, 3, only=["walkers"])  # --conditions walkers: the same trials, only those
-    assert walkers == [t for t in trials if t.condition == "walkers"] and len(walkers) == 3 * 2 * 3
-    assert {t.method for t in trials} == {"slam", "ts", "ts_po"} and {t.trajectory for t in trials} == {"STT", "LRU"}
+    assert walkers == [t for t in trials if t.condition == "walkers"] and len(walkers) == 3 * 2 * 4
+    assert {t.method for t in trials} == {"slam", "ts", "ts_po", "ts_plus"} and {t.trajectory for t in trials} == {"STT", "LRU"}
     # A method without an estimator (po) runs only the conditions that act on the world and the plant.
     po = suite_trials(["po"], 1)
     assert {t.condition for t in po} == {UNDISTURBED, "walkers", "slippery", "textureless"} and len(po) == 2 * 4
@@ -578,11 +578,11 @@ def test_the_ablation_runs_each_option_alone_on_development_seeds_only():
     from ts_drake.bench.ablation_suite import DEV_SEED, ONLY_ON, REFERENCE, VARIANTS, suite_trials
     from ts_drake.bench.trials import trial_scenario
 
-    trials = suite_trials(None, 5)
-    assert len(trials) == 5 * (9 * (len(VARIANTS) - len(ONLY_ON)) + 2 * len(ONLY_ON))
+    trials = suite_trials(None, 5)  # each variant, then the registered ts_plus on all nine templates
+    assert len(trials) == 5 * (9 * (len(VARIANTS) - len(ONLY_ON)) + 2 * len(ONLY_ON)) + 5 * 9
     assert len({t.key for t in trials}) == len(trials)
     assert {t.seed for t in trials} == set(range(DEV_SEED, DEV_SEED + 5)) and min(t.seed for t in trials) >= 100
-    assert {t.method for t in trials} == {"ts"} and {t.condition for t in trials} == set(VARIANTS)
+    assert {t.method for t in trials} == {"ts"} and {t.condition for t in trials} == {*VARIANTS, "ts_plus"}
     assert suite_trials(None, 5, only=["ts", "frame_drops"]) == [t for t in trials
                                                                 if t.condition in ("ts", "frame_drops")]
     by_variant = {t.condition: trial_scenario(t) for t in trials if t.trajectory == "STT" and t.seed == DEV_SEED}
@@ -714,36 +714,30 @@ def test_the_rule_chooses_ts_plus_from_the_suite_ratios():
     assert reasons[0].endswith("it failed 1 runs that ts completed: out") and "(huber; it failed 1 runs" in reasons[1]
 
 
-def test_once_ts_plus_is_registered_the_ablation_runs_it_as_a_variant_of_ts(monkeypatch):
+def test_the_ablation_runs_the_registered_ts_plus_as_a_variant_of_ts():
     from ts_drake.bench.ablation_suite import DEV_SEED, VARIANTS, suite_trials
     from ts_drake.bench.trials import trial_scenario
-    from ts_drake.methods import METHODS, Method
 
-    assert "ts_plus" not in {t.condition for t in suite_trials(None, 1)}
-    monkeypatch.setitem(METHODS, "ts_plus", Method("ts_plus", "a test's TS+", "servo", True, feature_source="slam",
-                                                   replenish_from="slam", scenario="{servo: {linear_velocity: true}}"))
     trials = [t for t in suite_trials(None, 2) if t.condition == "ts_plus"]
     assert len(trials) == 2 * 9 and {t.method for t in trials} == {"ts"} and {t.seed for t in trials} == {
         DEV_SEED, DEV_SEED + 1}
-    assert trial_scenario(trials[0]).servo.linear_velocity and "ts_plus" not in VARIANTS
+    scenario = trial_scenario(trials[0])
+    assert (scenario.servo.weighting, scenario.servo.smoothing_s, scenario.slam.motion_prior) == ("depth", 0.1,
+                                                                                                  "commanded")
+    assert not scenario.servo.linear_velocity and not scenario.servo.latency_compensation
+    assert "ts_plus" not in VARIANTS
 
 
-def test_the_protocol_runs_every_method_where_it_can_and_ts_plus_once_registered(monkeypatch):
+def test_the_protocol_runs_every_method_where_it_can_and_ts_plus_everywhere():
     from ts_drake.bench import disturbance_suite
     from ts_drake.bench.protocol import protocol_trials
-    from ts_drake.methods import METHODS, Method
 
     def methods_on(trials, template):
         return sorted({t.method for t in trials if t.trajectory == template})
 
     trials = protocol_trials("all", trials=1)
-    assert methods_on(trials, "SS") == ["po", "slam", "ts", "ts_po", "vs_plus"]
-    assert methods_on(trials, "LZZ") == ["po", "slam", "ts", "ts_po"]  # VS+ only where the paper ran it
-    assert "ts_plus" not in {t.method for t in disturbance_suite.suite_trials(None, 1)}
-    monkeypatch.setitem(METHODS, "ts_plus", Method("ts_plus", "a test's TS+", "servo", True, feature_source="slam",
-                                                   replenish_from="slam", scenario="{servo: {linear_velocity: true}}"))
-    trials = protocol_trials("all", trials=1)
-    assert "ts_plus" in methods_on(trials, "SS") and "ts_plus" in methods_on(trials, "LZZ")
+    assert methods_on(trials, "SS") == ["po", "slam", "ts", "ts_plus", "ts_po", "vs_plus"]
+    assert methods_on(trials, "LZZ") == ["po", "slam", "ts", "ts_plus", "ts_po"]  # VS+ only where the paper ran it
     assert len([t for t in disturbance_suite.suite_trials(None, 3) if t.method == "ts_plus"]) == 3 * 2 * 12
 
 

@@ -51,7 +51,7 @@ BAD = {
     "tracker latency": ("{method: vs_plus, frame_tracker: {latency: 0.05}}",
                         "frame_tracker.latency must be in [0, 0.0333)"),
     "camera off for images": ("{method: vs_plus, camera: {enabled: 'off'}}", "needs the camera images"),
-    "unknown method": ("{method: gps}", "unknown method 'gps' (accepted: po, ro, slam, ts, ts_po, vs_plus)"),
+    "unknown method": ("{method: gps}", "unknown method 'gps' (accepted: po, ro, slam, ts, ts_po, vs_plus, ts_plus)"),
     "malformed yaml": ("{method: [po", "malformed YAML"),
     "not a mapping": ("[1, 2]", "expected a mapping"),
 }

@@ -68,5 +68,10 @@ for _method in (
            "servo", True, feature_source="slam", replenish_from="ground_truth"),
     Method("vs_plus", "the TS law on a map-less frame-to-frame tracker, never replenished", "servo", True,
            feature_source="frame_tracker"),
+    # TS+: `ts` with the options the ablation's fixed rule chose on development seeds 100-104
+    # (docs/ts_plus.md, docs/results/ablation/ablation.md).
+    Method("ts_plus", "trajectory servoing with depth weighting, 0.1 s smoothing and the commanded motion prior",
+           "servo", True, feature_source="slam", replenish_from="slam",
+           scenario="{servo: {weighting: depth, smoothing_s: 0.1}, slam: {motion_prior: commanded}}"),
 ):
     register(_method)
