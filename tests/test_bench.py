@@ -464,7 +464,8 @@ def test_the_disturbance_suite_runs_every_condition_on_the_same_seeds():
     assert {t.condition for t in trials} == {UNDISTURBED, *ORDER, COMBINED}
     walkers = suite_trials(None, 3, only=["walkers"])  # --conditions walkers: the same trials, only those
     assert walkers == [t for t in trials if t.condition == "walkers"] and len(walkers) == 3 * 2 * 4
-    assert {t.method for t in trials} == {"slam", "ts", "ts_po", "ts_plus"} and {t.trajectory for t in trials} == {"STT", "LRU"}
+    assert {t.method for t in trials} == {"slam", "ts", "ts_po", "ts_plus"}
+    assert {t.trajectory for t in trials} == {"STT", "LRU"}
     # A method without an estimator (po) runs only the conditions that act on the world and the plant.
     po = suite_trials(["po"], 1)
     assert {t.condition for t in po} == {UNDISTURBED, "walkers", "slippery", "textureless"} and len(po) == 2 * 4
