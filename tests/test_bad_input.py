@@ -124,6 +124,10 @@ def test_help_shows_the_defaults_and_the_exit_statuses():
     assert done.returncode == 0 and "about 3 minutes" in text and "(default: diagrams/default.yaml)" in text
     bench = " ".join(cli("bench", "--help").stdout.split())
     assert "(default: 5)" in bench and "(default: short)" in bench and "(default: local)" in bench
+    from ts_drake.bench.protocol import protocol_trials
+
+    short = dict.fromkeys(t.method for t in protocol_trials("short", trials=1))  # what --suite short runs
+    assert f"short {' '.join(short)};" in bench
     assert "3 a run that completed as FAILED" in " ".join(cli("--help").stdout.split())
 
 

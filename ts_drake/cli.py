@@ -29,6 +29,16 @@ class CliError(Exception):
     """A user-facing error: printed as one line, exit status 2."""
 
 
+def _suite_methods():
+    """Each bench suite's default methods, as --methods' help names them."""
+    from ts_drake.bench import ablation_suite, disturbance_suite
+    from ts_drake.bench.protocol import suite_methods
+
+    suites = {"short": suite_methods("short"), "long": suite_methods("long"),
+              "disturbances": disturbance_suite.suite_methods(), "ablation": ablation_suite.METHODS}
+    return "; ".join(f"{name} {' '.join(methods)}" for name, methods in suites.items())
+
+
 def _load(args):
     from ts_drake.scenario import load_scenario
 
@@ -164,9 +174,8 @@ def _parser():
                        help="templates to run; 'disturbances': STT and LRU undisturbed, under each disturbance "
                             "and under the mild ones together (docs/disturbances.md); 'ablation': ts with each "
                             "TS+ option alone, all nine templates, on development seeds 100 + k (docs/ts_plus.md)")
-    bench.add_argument("--methods", nargs="+", help="methods (default: the paper's for each suite: short po slam "
-                                                   "ts vs_plus, long po slam ts ts_po; disturbances slam ts ts_po; "
-                                                   "ablation ts)")
+    bench.add_argument("--methods", nargs="+",
+                       help=f"methods (default: the protocol's for each suite: {_suite_methods()})")
     bench.add_argument("--templates", nargs="+", help="only these templates of the suite")
     bench.add_argument("--conditions", nargs="+", help="only these of the disturbance suite's conditions or the "
                                                       "ablation's variants (default: all)")
