@@ -2,6 +2,7 @@
 and nothing refers to files outside the repository."""
 
 import ast
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -142,3 +143,36 @@ def test_nothing_refers_to_files_outside_the_repository():
         path = ROOT / name
         if path.suffix in (".py", ".md", ".yaml", ".toml", ".sh", ".sdf", ".txt", "") and path.is_file():
             assert outside not in path.read_text(errors="ignore"), name
+
+
+def github_anchor(heading):
+    """The anchor GitHub gives a Markdown heading: lower case, punctuation but '-' and '_' dropped, spaces to '-'."""
+    return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
+
+
+def markdown_anchors(path):
+    text = re.sub(r"```.*?```", "", path.read_text(), flags=re.S)  # a '#' comment in a code block is no heading
+    return {github_anchor(m.group(1)) for m in re.finditer(r"^#+\s+(.*)$", text, re.M)}
+
+
+def test_github_anchor_follows_githubs_rule():
+    assert github_anchor("The paper's protocol: Tables I and II") == "the-papers-protocol-tables-i-and-ii"
+    assert github_anchor("What the suite gives (216 trials, seeds 0-2, complete)") == \
+        "what-the-suite-gives-216-trials-seeds-0-2-complete"
+
+
+def test_every_relative_link_of_the_docs_resolves_to_a_file_and_heading():
+    tracked = subprocess.run(["git", "ls-files", "*.md"], cwd=ROOT, capture_output=True, text=True).stdout.split()
+    if not tracked:
+        pytest.skip("not a git checkout")
+    broken = []
+    for name in tracked:
+        page = ROOT / name
+        for link in re.findall(r"\]\(([^)\s]+)\)", page.read_text()):
+            target, _, anchor = link.partition("#")
+            if "://" in link or link.startswith("mailto:"):
+                continue
+            path = (page.parent / target).resolve() if target else page
+            if not path.exists() or (anchor and path.suffix == ".md" and anchor not in markdown_anchors(path)):
+                broken.append(f"{name}: {link}")
+    assert not broken, broken
