@@ -2,6 +2,7 @@
 and nothing refers to files outside the repository."""
 
 import ast
+import functools
 import re
 import subprocess
 import sys
@@ -150,6 +151,7 @@ def github_anchor(heading):
     return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
 
 
+@functools.cache  # a page is linked to many times
 def markdown_anchors(path):
     text = re.sub(r"```.*?```", "", path.read_text(), flags=re.S)  # a '#' comment in a code block is no heading
     return {github_anchor(m.group(1)) for m in re.finditer(r"^#+\s+(.*)$", text, re.M)}
