@@ -23,8 +23,7 @@ from ts_drake.scenario import layer_text, load_scenario
 from ts_drake.simulation import run
 from ts_drake.trajectory.desired import make_trajectory
 
-# One worker runs this file: its tests share the tiny suite's bench, and the cluster fixture's
-# `ray stop --force` would stop a Ray instance that another worker's test had started.
+# One worker runs this file: its tests share the tiny suite's bench.
 pytestmark = pytest.mark.xdist_group("bench")
 ROOT = Path(__file__).resolve().parents[1]
 # Low resolution and rate keep the camera method cheap; the harness does not care.
@@ -349,10 +348,54 @@ def test_bench_perf_refuses_a_scenario_without_images(tmp_path):
     assert not (tmp_path / "perf").exists()
 
 
+def command_lines():
+    """{pid: command line} of every process of this machine that can be read."""
+    lines = {}
+    for process in Path("/proc").glob("[0-9]*"):
+        try:
+            lines[int(process.name)] = (process / "cmdline").read_bytes().decode(errors="replace")
+        except OSError:  # it ended while we looked
+            pass
+    return lines
+
+
+def stop_own_ray(temp_dirs, grace_s=20.0):
+    """Ends the process groups of the Ray nodes that use `temp_dirs`, and no other Ray.
+
+    `ray stop` (1.x-2.x) stops every Ray process of the machine, a user's own cluster too. Each node
+    here was started in a session of its own, so its processes, those Ray renames (ray::...)
+    included, share a process group: SIGTERM, then SIGKILL after the grace period, as `ray stop` does.
+    """
+    groups = set()
+    for pid, line in command_lines().items():
+        if any(d in line for d in temp_dirs):
+            try:
+                groups.add(os.getpgid(pid))
+            except ProcessLookupError:
+                pass
+    groups.discard(os.getpgrp())  # never this test's own group
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        deadline = time.monotonic() + grace_s
+        for group in list(groups):
+            try:
+                os.killpg(group, sig)
+            except ProcessLookupError:
+                groups.discard(group)
+        while groups and time.monotonic() < deadline:
+            time.sleep(0.2)
+            for group in list(groups):
+                try:
+                    os.killpg(group, 0)
+                except ProcessLookupError:
+                    groups.discard(group)
+        if not groups:
+            return
+
+
 @pytest.fixture
 def two_node_cluster():
     """A real Ray cluster of two nodes on this machine, one CPU each, stopped afterwards."""
-    import os
+    import shutil
     import socket
     import tempfile
 
@@ -369,18 +412,16 @@ def two_node_cluster():
                       "--include-dashboard", "false"],
                      ["--address", f"127.0.0.1:{port}", "--resources", '{"second_node": 1}', "--temp-dir", second]):
             done = subprocess.run([ray, "start", "--num-cpus", "1", *args], env=env, capture_output=True, text=True,
-                                  timeout=180)
+                                  timeout=180, start_new_session=True)
             assert done.returncode == 0, done.stderr[-2000:]
         yield f"127.0.0.1:{port}", env
     finally:
-        subprocess.run([ray, "stop", "--force"], env=env, capture_output=True, timeout=120)
-    def alive(process):
-        try:
-            return f"--gcs_server_port={port}" in process.read_bytes().decode(errors="replace")
-        except OSError:  # it ended while we looked
-            return False
-
-    assert not any(alive(p) for p in Path("/proc").glob("[0-9]*/cmdline")), "the cluster is stopped afterwards"
+        stop_own_ray((head, second))
+        for d in (head, second):
+            shutil.rmtree(d, ignore_errors=True)
+    left = [line for line in command_lines().values()
+            if f"--gcs_server_port={port}" in line or head in line or second in line]
+    assert not left, f"the cluster is stopped afterwards: {left[:1]}"
 
 
 def test_a_two_node_ray_cluster_runs_the_bench_with_the_code_shipped(tiny, tmp_path, two_node_cluster):
