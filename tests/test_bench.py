@@ -783,6 +783,27 @@ def test_the_protocol_runs_every_method_where_it_can_and_ts_plus_everywhere():
     assert len([t for t in disturbance_suite.suite_trials(None, 3) if t.method == "ts_plus"]) == 3 * 2 * 12
 
 
+def test_the_summary_headline_gives_suite_averages_beside_the_papers():
+    from ts_drake.bench.protocol import templates_of
+    from ts_drake.bench.report import summary_md
+
+    def row(method, template, ale, failed=False, distance=4.6):
+        return {"trajectory": template, "method": method, "trial": 0.0, "seed": 0.0, "status": "done",
+                "failed": failed, "failure_reason": "", "ale_cm": ale, "te_cm": 2 * ale, "acs": 0.1,
+                "servo_distance_m": distance}
+
+    names = templates_of("short")
+    rows = [row("po", n, 1.0 + i) for i, n in enumerate(names)]  # template means 1-5: average 3
+    rows += [row("vs_plus", n, 0.5, failed=True, distance=0.2 + 0.1 * i) for i, n in enumerate(names)]
+    rows += [row("ts_plus", n, 0.5) for n in names[1:]]  # SS missing: no suite average
+    text = summary_md(rows, ["command: test"])
+    # The paper's PO short averages: ALE 0.714, TE 2.136, ACS 0.174.
+    assert "| short | ALE cm | 3.00 / 0.71 | failed 5 of 5, after 0.40 m | — |" in text
+    assert "|  | TE cm | 6.00 / 2.14 | failed 5 of 5, after 0.40 m | — |" in text
+    assert "|  | ACS | 0.100 / 0.174 | failed 5 of 5, after 0.40 m | — |" in text
+    assert "| long |" not in text
+
+
 def test_the_summary_checks_ts_plus_targets_against_ts_and_po():
     from ts_drake.bench.protocol import templates_of
     from ts_drake.bench.report import summary_md

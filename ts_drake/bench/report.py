@@ -132,11 +132,46 @@ def ts_plus_targets(rows, suite, templates):
             *_table(["figure", TS_PLUS, "reference", "ratio", "target", f"{TS_PLUS} trials failed", "met"], body), ""]
 
 
+def _headline_cell(rows, method, suite, templates, key, index):
+    """One method's suite average as 'ours / the paper's' (the paper's where it ran the method), or how far
+    a method got when every one of its trials failed."""
+    trials = [r for r in select(rows, method, templates) if r["status"] != "interrupted"]
+    if trials and all(failed_or_crashed(r) for r in trials):
+        return f"failed {len(trials)} of {len(trials)}, after {_fmt(_mean(trials, 'servo_distance_m'))} m"
+    ours = suite_average(rows, method, templates, key)
+    if index is None:
+        paper = PAPER_ACS.get(suite, {}).get(method, np.nan)
+        ours_text, paper_text = _fmt(ours, 3), _fmt(paper, 3)
+    else:
+        paper = paper_average(method, templates, index)
+        ours_text, paper_text = _fmt(ours), _fmt(paper)
+    return ours_text + (f" / {paper_text}" if np.isfinite(paper) else "")
+
+
+def headline_table(rows):
+    """Markdown lines: each suite's averages of ALE, TE and ACS per method (the README's headline table)."""
+    suites = suites_of(rows)
+    methods = methods_of(rows)
+    body = []
+    for suite, templates in suites.items():
+        for label, key, index in (("ALE cm", "ale_cm", 0), ("TE cm", "te_cm", 1), ("ACS", "acs", None)):
+            cells = [suite if label == "ALE cm" else "", label]
+            for m in methods:
+                cells.append(_headline_cell(rows, m, suite, templates, key, index) if select(rows, m, templates)
+                             else "")
+            body.append(cells)
+    return ["## Headline", "", "Suite averages (the mean of the template means, given when every template of the "
+            f"suite has one), each as ours / the {PAPER_LABEL}'s where the paper ran the method.", "",
+            *_table(["suite", "metric", *[m.upper() for m in methods]], body), ""]
+
+
 def summary_md(rows, header):
     lines = ["# Bench summary", "", *[f"- {h}" for h in header], "",
              f"ALE and TE in cm, means over the completed trials; columns headed '{PAPER_LABEL}' are the paper's "
              "own results (Feng et al. 2022, Tables I-II, simulation, 5 trials), not ours. "
              "'avg' is the mean of the template means, given when every template has one.", ""]
+    if rows:
+        lines += headline_table(rows)
     for suite, templates in suites_of(rows).items():
         lines += [f"## {suite.capitalize()} templates (Table {'I' if suite == 'short' else 'II'})", "",
                   *tracking_table(rows, suite, templates), "", *methods_table(rows, suite, templates), "",
