@@ -40,3 +40,15 @@ def test_heading_error_is_estimate_minus_actual_wrapped_across_pi():
     estimate = np.array([[0.0, 0.0, np.radians(-179.0)], [0.0, 0.0, 0.08]])
     np.testing.assert_allclose(np.degrees(ec.heading_error(actual, estimate)), [1.0, np.degrees(-0.02)],
                                atol=1e-9)
+
+
+def test_terminal_split_of_a_bench_gives_the_last_poses_error_along_and_across():
+    spec = importlib.util.spec_from_file_location("terminal_error_split", SCRIPT.with_name("terminal_error_split.py"))
+    split = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(split)
+    # Only the last pose counts. Heading west: 5 cm west is ahead, 4 cm north is to the right.
+    desired = np.array([[0.0, 0.0, 0.0], [1.0, 2.0, np.pi]])
+    actual = desired + [[0.3, 0.3, 0.0], [-0.05, 0.04, 0.0]]
+    along, across = split.terminal_split(desired, actual)
+    assert abs(along - 0.05) < 1e-12
+    assert abs(across + 0.04) < 1e-12

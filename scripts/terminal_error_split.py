@@ -1,0 +1,74 @@
+#!/usr/bin/env python3
+"""A bench's terminal errors (TE) split along and across the desired path, per suite and method.
+
+Usage: scripts/terminal_error_split.py BENCH_DIR [--methods ts ts_plus]
+
+BENCH_DIR is a `ts-drake bench` folder (results.csv and paths/*.npz, as in docs/results/protocol/).
+For every completed trial the last pose's error, actual - desired, is split along the desired heading
+(+: ahead) and across it (+: to the left). The table gives the means of |along| and |across| and
+along-track's share of the summed squared TE. A servo law that holds v = v* (the paper's TS) does not
+regulate the along-track error, so where that share is large, only a law that regulates v can lower TE.
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import numpy as np  # noqa: E402
+
+from ts_drake.bench.rows import completed, methods_of, select, suites_of  # noqa: E402
+from ts_drake.bench.store import read_csv  # noqa: E402
+from ts_drake.se2 import along_track_offsets, lateral_offsets  # noqa: E402
+
+
+def terminal_split(desired, actual):
+    """(along, across) of the last pose's position error in metres; poses are N x 3 (x, y, yaw)."""
+    last_desired, last_actual = np.asarray(desired)[-1:], np.asarray(actual)[-1:]
+    return float(along_track_offsets(last_actual, last_desired)[0]), float(lateral_offsets(last_actual,
+                                                                                             last_desired)[0])
+
+
+def split_table(rows, paths_dir, methods=None):
+    """Markdown lines, one row per (suite, method), and the largest |TE - hypot(along, across)| in cm (the
+    paths' last sample against results.csv's TE; 0 when they are the same pose)."""
+    body, mismatch = [], 0.0
+    for suite, templates in suites_of(rows).items():
+        for method in methods or methods_of(rows):
+            done = completed(select(rows, method, templates))
+            if not done:
+                continue
+            along, across, te = [], [], []
+            for r in done:
+                path = np.load(paths_dir / f"{r['trajectory']}-{method}-{int(r['trial'])}.npz")
+                a, c = terminal_split(path["desired"], path["actual"])
+                along.append(100 * a)
+                across.append(100 * c)
+                te.append(r["te_cm"])
+                mismatch = max(mismatch, abs(np.hypot(along[-1], across[-1]) - r["te_cm"]))
+            along, across, te = np.array(along), np.array(across), np.array(te)
+            body.append(f"| {suite} | {method} | {len(done)} | {np.mean(te):.2f} | {np.mean(np.abs(along)):.2f} | "
+                        f"{np.mean(along):+.2f} | {np.mean(np.abs(across)):.2f} | "
+                        f"{np.sum(along ** 2) / np.sum(te ** 2):.2f} |")
+    header = ["| suite | method | trials | TE cm | mean abs along cm | mean along cm (+: ahead) | mean abs across cm | "
+              "along's share of TE^2 |", "|---|---|---|---|---|---|---|---|"]
+    return header + body, mismatch
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("bench_dir", type=Path)
+    parser.add_argument("--methods", nargs="+", help="only these methods (default: every method of the folder)")
+    args = parser.parse_args()
+    csv_path = args.bench_dir / "results.csv"
+    if not csv_path.is_file():
+        sys.exit(f"terminal_error_split: {csv_path} not found (BENCH_DIR: a `ts-drake bench` folder)")
+    lines, mismatch = split_table(read_csv(csv_path), args.bench_dir / "paths", args.methods)
+    print("\n".join(lines))
+    print(f"\nlargest |TE - hypot(along, across)|: {mismatch:.2g} cm (the paths' last pose against results.csv)")
+
+
+if __name__ == "__main__":
+    main()
