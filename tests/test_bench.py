@@ -650,7 +650,7 @@ def test_the_ablation_report_gives_ratios_to_ts_on_the_same_seeds(tmp_path):
     def row(template, seed, condition, ale, failed=False):
         return {"trajectory": template, "method": "ts", "seed": float(seed), "condition": condition, "status": "done",
                 "failed": failed, "failure_reason": "lost" if failed else "", "ale_cm": ale, "te_cm": 2 * ale,
-                "acs": 0.2}
+                "acs": 0.2, "slam_ate_cm": 3 * ale, "slam_drift_pct": 0.1, "time_lost_s": 0.0}
 
     rows = [row("STT", 100, "ts", 1.0), row("STT", 101, "ts", 3.0), row("LRU", 100, "ts", 2.0),
             row("STT", 100, "linear_velocity", 0.5), row("STT", 101, "linear_velocity", 1.5),
@@ -661,6 +661,9 @@ def test_the_ablation_report_gives_ratios_to_ts_on_the_same_seeds(tmp_path):
     # the same drops under the constant-velocity one.
     assert "| linear_velocity | 0.50 | — | 0.50 | — |" in text and "| frame_drops | 2.00 |" in text
     assert "| frame_drops_commanded | 0.50 |" in text and "`linear_velocity`: lost" in text
+    # Means of the completed runs: linear_velocity's short ALE 1.0, TE 2.0, ACS 0.2, one of three failed, no
+    # weights or prediction, SLAM ATE 3.0, drift 0.1 %, no time lost.
+    assert "| linear_velocity | 1.00 | 2.00 | 0.20 | — | — | — | 1/3 | — | — | 3.00 | 0.10 | 0.00 |" in text
     # Part of the ablation: the rule waits for all of it (seeds 100-104, every variant and template).
     assert "Not made yet: " in text and "`ts_plus` = `ts` with" not in text
     full = [row(name, 100 + k, v, 1.0 if v == "ts" else 0.9) for k in range(5) for name in templates()

@@ -183,6 +183,12 @@ def _suites(names):
     return [(suite, [n for n in templates_of(suite) if n in names]) for suite in ("short", "long")]
 
 
+# The means table's columns beyond the tracking metrics: the weights' effect, and the SLAM's prediction, error,
+# drift and time lost (the commanded motion prior's effect on tracking and drift), over the completed runs.
+EXTRA_MEANS = (("features_downweighted", "features downweighted"), ("slam_prediction_cm_median", "SLAM prediction cm"),
+               ("slam_ate_cm", "SLAM ATE cm"), ("slam_drift_pct", "SLAM drift %"), ("time_lost_s", "SLAM time lost s"))
+
+
 def ablation_md(rows, header):
     variants, names = _present(rows)
     suites = [(s, t) for s, t in _suites(names) if t]
@@ -196,7 +202,8 @@ def ablation_md(rows, header):
            f"seed) runs where both completed, of the variant, to the mean of `{REFERENCE}` on the same runs "
            f"(`frame_drops_commanded` is compared with `frame_drops`). Seeds: {DEV_SEED} and up.", ""]
     for method in methods:
-        for key, title in (("ale_cm", "ALE"), ("te_cm", "TE"), ("acs", "ACS")):
+        for key, title in (("ale_cm", "ALE"), ("te_cm", "TE"), ("acs", "ACS"), ("slam_ate_cm", "SLAM ATE"),
+                           ("slam_drift_pct", "SLAM drift")):
             head = ["variant", *[f"{s} suite" for s, _ in suites], *names]
             out += [f"## {title} ratio ({method})", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
             for v in variants:
@@ -206,9 +213,11 @@ def ablation_md(rows, header):
                 out.append("| " + " | ".join([v, *cells]) + " |")
             out.append("")
         out += [f"## Means of the completed runs ({method})", "",
+                "Each variant's own runs: `frame_drops` and `frame_drops_commanded` ran on STT and LRU only. The "
+                "columns after `failed` pool both suites.", "",
                 "| variant | " + " | ".join(f"{s} ALE cm | {s} TE cm | {s} ACS" for s, _ in suites)
-                + " | failed | features downweighted | SLAM prediction cm |",
-                "|" + "---|" * (2 + 3 * len(suites) + 2)]
+                + " | failed | " + " | ".join(label for _, label in EXTRA_MEANS) + " |",
+                "|" + "---|" * (2 + 3 * len(suites) + len(EXTRA_MEANS))]
         for v in variants:
             mine = [r for r in rows if r["method"] == method and r.get("condition") == v]
             cells = []
@@ -220,7 +229,7 @@ def ablation_md(rows, header):
             failed = sum(failed_or_crashed(r) for r in mine)
             ran = sum(r["status"] != "interrupted" for r in mine)
             extra = []
-            for key in ("features_downweighted", "slam_prediction_cm_median"):
+            for key, _ in EXTRA_MEANS:
                 values = [r[key] for r in completed(mine) if r.get(key) is not None]
                 extra.append(fmt(float(np.mean(values))) if values else "—")
             out.append("| " + " | ".join([v, *cells, f"{failed}/{ran}", *extra]) + " |")
