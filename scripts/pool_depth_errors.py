@@ -8,8 +8,10 @@ Runs the scenario (default: `ts` with `servo.linear_velocity` on SS), then, for 
 the left depth image at the true pose of the pool's image and compares it with the depth of the
 pool's SLAM points at their pixels. A pool whose depths are short by dZ makes the regulated v hold
 the robot dZ ahead of g*(t) (the image of a point at depth Z - d matches S* from Z + dZ - d* when
-d = d* - dZ), so the median along-track error of a segment should be about minus the median depth
-error of its pool. Development seeds only (100 and up).
+d = d* - dZ). A pool posed at a believed pose that lies e ahead of the true one holds the robot e
+behind. So the median along-track error of a segment should be about minus the sum of the two, the
+median depth error of its pool and its pose error along the desired heading (both printed, and the
+predicted offset). Development seeds only (100 and up).
 """
 
 import argparse
@@ -45,8 +47,9 @@ def main():
     offset = log.actual[:, :2] - log.desired[:, :2]
     along = np.cos(heading) * offset[:, 0] + np.sin(heading) * offset[:, 1]
     pools = log.loop.supervisor.pools
-    print("| pool | served s | points | median depth error cm | median along-track error cm |")
-    print("|---|---|---|---|---|")
+    print("| pool | served s | points | median depth error cm | pool pose error along cm | predicted along cm | "
+          "median along-track error cm |")
+    print("|---|---|---|---|---|---|---|")
     for i, pool in enumerate(pools):
         start = pool.time
         end = pools[i + 1].time if i + 1 < len(pools) else log.times[-1]
@@ -58,9 +61,14 @@ def main():
         true = depth[v, u]
         seen = np.isfinite(true)
         error = pool.p_C[seen, 2] - true[seen]
+        true_pose = np.array([np.interp(start, log.times, log.actual[:, j]) for j in range(3)])
+        desired_heading = np.interp(start, log.times, np.unwrap(heading))
+        pose_error = pool.pose[:2] - true_pose[:2]  # believed - true, along the desired heading
+        pose_along = np.cos(desired_heading) * pose_error[0] + np.sin(desired_heading) * pose_error[1]
         settled = (log.times > start + 1.0) & (log.times < end)  # after the first second of the segment
+        predicted = -np.median(error) - pose_along  # each moves the equilibrium by minus itself
         print(f"| {i} | {start:.2f}-{end:.2f} | {seen.sum()} | {100 * np.median(error):.2f} | "
-              f"{100 * np.median(along[settled]):.2f} |")
+              f"{100 * pose_along:.2f} | {100 * predicted:.2f} | {100 * np.median(along[settled]):.2f} |")
 
 
 if __name__ == "__main__":
