@@ -42,7 +42,11 @@ def split_table(rows, paths_dir, methods=None):
                 continue
             along, across, te = [], [], []
             for r in done:
-                path = np.load(paths_dir / f"{r['trajectory']}-{method}-{int(r['trial'])}.npz")
+                file = paths_dir / f"{r['trajectory']}-{method}-{int(r['trial'])}.npz"
+                if not file.is_file():
+                    sys.exit(f"terminal_error_split: {file} not found (every completed trial of BENCH_DIR needs "
+                             "its path)")
+                path = np.load(file)
                 a, c = terminal_split(path["desired"], path["actual"])
                 along.append(100 * a)
                 across.append(100 * c)
