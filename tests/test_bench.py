@@ -258,6 +258,35 @@ def test_paired_t_against_hand_computed_values():
     assert np.isnan(stats.paired_t([1.0], [2.0])[3])
 
 
+def test_spearman_against_hand_computed_values():
+    # Ranks 1-5 against 2 1 4 3 5: d^2 sums to 4, rho = 1 - 6 * 4 / (5 * 24) = 0.8; p from t = rho sqrt(3 / (1 -
+    # rho^2)) = 2.309401 on 3 df. A pair with a missing value is left out; a constant side has no rank order.
+    rho, p = stats.spearman([10.0, 20.0, 30.0, 40.0, 50.0, 7.0], [2.0, 1.0, 4.0, 3.0, 5.0, None])
+    assert rho == pytest.approx(0.8) and p == pytest.approx(2 * scipy_stats.t.sf(2.309401, 3), abs=1e-6)
+    assert np.isnan(stats.spearman([1.0, 2.0, 3.0], [1.0, 1.0, 1.0])[0])
+    assert np.isnan(stats.spearman([1.0, 2.0], [1.0, 2.0])[0])
+
+
+def test_stats_correlate_each_methods_tracking_error_with_its_slam_error():
+    from ts_drake.bench.report import stats_md
+
+    def row(method, seed, ale, ate):
+        return {"trajectory": "LRU", "method": method, "trial": float(seed), "seed": float(seed), "status": "done",
+                "failed": False, "failure_reason": "", "ale_cm": ale, "te_cm": ale, "acs": 0.1, "slam_ate_cm": ate}
+
+    ates = [1.0, 2.0, 3.0, 4.0, 5.0]
+    rows = [row("ts", k, ale, a) for k, (ale, a) in enumerate(zip([0.5, 1.5, 1.0, 2.0, 2.5], ates))]  # follows it
+    rows += [row("ts_po", k, ale, a) for k, (ale, a) in enumerate(zip([3.0, 1.0, 5.0, 2.0, 4.0], ates))]
+    rows += [row("po", k, 1.0 + 0.1 * k, None) for k in range(5)]  # no SLAM: no row
+    text = stats_md(rows, ["command: test"])
+    section = text[text.index("### Against the SLAM's error"):]
+    p = 2 * scipy_stats.t.sf(0.9 * np.sqrt(3 / (1 - 0.81)), 3)  # d^2 sums to 2: rho = 1 - 12 / 120
+    assert f"| ts | 5 | 3.00 | 0.90 | {p:.2g} | 0.90 | {p:.2g} |" in section
+    p = 2 * scipy_stats.t.sf(0.3 * np.sqrt(3 / (1 - 0.09)), 3)  # d^2 sums to 14: rho = 1 - 84 / 120
+    assert f"| ts_po | 5 | 3.00 | 0.30 | {p:.2g} | 0.30 | {p:.2g} |" in section
+    assert "| po |" not in section
+
+
 def test_stats_pair_the_methods_by_template_and_seed():
     from ts_drake.bench.report import stats_md
 

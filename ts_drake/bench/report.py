@@ -11,7 +11,7 @@ from ts_drake.bench.plots import ci_charts, path_overlays
 from ts_drake.bench.protocol import PAPER, PAPER_ACS, PAPER_POSE_QUERIES_PER_M, PAPER_VS_PLUS_DISTANCE_M, templates_of
 from ts_drake.bench.provenance import provenance
 from ts_drake.bench.rows import METRICS, completed, failed_or_crashed, methods_of, select, suites_of, values
-from ts_drake.bench.stats import mean_ci, paired_t, welch
+from ts_drake.bench.stats import mean_ci, paired_t, spearman, welch
 from ts_drake.bench.store import read_csv, write_atomic
 
 PAPER_LABEL = "paper"  # column prefix of the paper's own numbers (Feng et al. 2022, simulation, 5 trials)
@@ -235,7 +235,33 @@ def stats_md(rows, header):
                     cells.append(f"{_fmt(mean)} [{_fmt(lo)}, {_fmt(hi)}]")
                 body.append(cells)
             lines += [*_table(["template", *methods], body), ""]
+        lines += slam_error_correlation(done, methods)
     return "\n".join(lines)
+
+
+def slam_error_correlation(done, methods):
+    """Markdown lines: per method that ran a SLAM, Spearman's rho of each tracking metric with the trial's SLAM
+    ATE over the completed trials (a servo replenished from the SLAM pose inherits its error; one replenished
+    from the exact pose should not, although its SLAM runs alongside)."""
+    body = []
+    for m in methods:
+        mine = select(done, m)
+        ate = [r.get("slam_ate_cm") for r in mine]
+        if sum(a is not None for a in ate) < 3:
+            continue
+        cells = [m, str(sum(a is not None for a in ate)), _fmt(_mean(mine, "slam_ate_cm"))]
+        for key, _ in METRICS:
+            rho, p = spearman([r.get(key) for r in mine], ate)
+            cells += [_fmt(rho), "—" if not np.isfinite(p) else f"{p:.2g}"]
+        body.append(cells)
+    if not body:
+        return []
+    header = ["method", "trials", "SLAM ATE cm (mean)"]
+    for _, label in METRICS:
+        header += [f"{label.split()[0]} rho", "p"]
+    return ["### Against the SLAM's error", "", "Spearman's rank correlation (scipy.stats.spearmanr) of each "
+            "trial's tracking metric with its SLAM ATE, over the completed trials of the suite's templates pooled.",
+            "", *_table(header, body), ""]
 
 
 def write_report(store, command_line, header=None):

@@ -1,5 +1,5 @@
-"""The statistics of the report: t-based confidence intervals, Welch's unequal-variance t-test and the paired
-t-test of two methods run on the same seeds."""
+"""The statistics of the report: t-based confidence intervals, Welch's unequal-variance t-test, the paired
+t-test of two methods run on the same seeds, and Spearman's rank correlation of two metrics."""
 
 import numpy as np
 from scipy import stats
@@ -37,3 +37,13 @@ def paired_t(a, b):
         return mean, lo, hi, np.nan, np.nan
     result = stats.ttest_rel([x for x, _ in pairs], [y for _, y in pairs])
     return mean, lo, hi, float(result.statistic), float(result.pvalue)
+
+
+def spearman(a, b):
+    """(rho, p) of Spearman's rank correlation over the pairs (a[i], b[i]) where both are finite; NaN below 3
+    pairs or when either side is constant."""
+    pairs = [(x, y) for x, y in zip(a, b) if x is not None and y is not None and np.isfinite(x) and np.isfinite(y)]
+    if len(pairs) < 3 or len({x for x, _ in pairs}) < 2 or len({y for _, y in pairs}) < 2:
+        return np.nan, np.nan
+    result = stats.spearmanr([x for x, _ in pairs], [y for _, y in pairs])
+    return float(result.statistic), float(result.pvalue)
