@@ -836,6 +836,21 @@ def test_the_summary_headline_gives_suite_averages_beside_the_papers():
     assert "| long |" not in text
 
 
+def test_the_paired_scatter_draws_only_the_runs_both_methods_completed(tmp_path):
+    from ts_drake.bench.plots import paired_scatter
+
+    def row(method, template, seed, ale, status="done"):
+        return {"trajectory": template, "method": method, "trial": float(seed), "seed": float(seed), "status": status,
+                "failed": False, "failure_reason": "", "ale_cm": ale, "te_cm": 2 * ale, "acs": 0.1}
+
+    rows = [row("ts", "SS", 0, 1.0), row("ts_plus", "SS", 1, 0.5), row("ts_plus", "LRU", 0, 0.5, "interrupted"),
+            row("ts", "LRU", 0, 2.0)]
+    assert paired_scatter(rows, tmp_path, ["command: test"]) == []  # no (template, seed) pairs up
+    rows.append(row("ts_plus", "SS", 0, 0.8))
+    (chart,) = paired_scatter(rows, tmp_path, ["command: test"], bounds={"ale_cm": (0.8, ("short", "long"))})
+    assert chart.name == "ts_plus_vs_ts.png" and chart.stat().st_size > 10_000
+
+
 def test_the_summary_checks_ts_plus_targets_against_ts_and_po():
     from ts_drake.bench.protocol import templates_of
     from ts_drake.bench.report import summary_md

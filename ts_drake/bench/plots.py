@@ -120,3 +120,47 @@ def path_overlays(rows, store, header):
             plt.close(fig)
             files.append(out)
     return files
+
+
+def paired_scatter(rows, out_dir: Path, header, reference="ts", method="ts_plus", bounds=None):
+    """<method>_vs_<reference>.png: each (template, seed) both completed as one point, the reference's metric
+    against the method's, per metric (columns) and suite (marker), with y = x and the targets' bounds
+    (`bounds`: {metric key: (ratio, the suites it applies to)}) as lines; [] when no run pairs up."""
+    pairs = {}
+    for suite, templates in suites_of(rows).items():
+        done = completed(select(rows, templates=templates))
+        theirs = {(r["trajectory"], r["seed"]): r for r in select(done, reference)}
+        mine = {(r["trajectory"], r["seed"]): r for r in select(done, method)}
+        both = sorted(set(theirs) & set(mine))
+        if both:
+            pairs[suite] = [(theirs[k], mine[k]) for k in both]
+    if not pairs:
+        return []
+    fig, axes = plt.subplots(1, len(METRICS), figsize=(5.2 * len(METRICS), 4.8))
+    for ax, (key, label) in zip(axes, METRICS):
+        top = 0.0
+        for (suite, runs), marker in zip(pairs.items(), ("o", "s")):
+            x = np.array([a.get(key, np.nan) for a, _ in runs], float)
+            y = np.array([b.get(key, np.nan) for _, b in runs], float)
+            ax.scatter(x, y, marker=marker, s=22, alpha=0.8, label=f"{suite} ({len(runs)} runs)")
+            top = max(top, np.nanmax(x), np.nanmax(y))
+        line = np.array([0.0, 1.05 * top])
+        ax.plot(line, line, "k-", lw=0.8, label="equal")
+        if bounds and key in bounds:
+            bound, suites = bounds[key]
+            only = "" if set(pairs) <= set(suites) else f" ({', '.join(suites)})"
+            ax.plot(line, bound * line, "k--", lw=0.8, label=f"target {bound:g}x{only}")
+        ax.set_xlim(0, line[1])
+        ax.set_ylim(0, line[1])
+        ax.set_aspect("equal")
+        ax.set_xlabel(f"{reference} {label}")
+        ax.set_ylabel(f"{method} {label}")
+        ax.set_title(f"{label.split()[0]}: {method} against {reference}, same seed")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    footer(fig, header)
+    path = out_dir / f"{method}_vs_{reference}.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]

@@ -7,7 +7,7 @@ servo distance, which says how far a method got, uses every trial.
 
 import numpy as np
 
-from ts_drake.bench.plots import ci_charts, path_overlays
+from ts_drake.bench.plots import ci_charts, paired_scatter, path_overlays
 from ts_drake.bench.protocol import PAPER, PAPER_ACS, PAPER_POSE_QUERIES_PER_M, PAPER_VS_PLUS_DISTANCE_M, templates_of
 from ts_drake.bench.provenance import provenance
 from ts_drake.bench.rows import METRICS, completed, failed_or_crashed, methods_of, select, suites_of, values
@@ -289,4 +289,6 @@ def write_report(store, command_line, header=None):
     if rows:
         files += ci_charts(rows, store.dir, header)
         files += path_overlays(rows, store, header)
+        bounds = {key: (bound, suites) for _, key, reference, bound, suites in TS_PLUS_TARGETS if reference == "ts"}
+        files += paired_scatter(rows, store.dir, header, "ts", TS_PLUS, bounds)
     return files
