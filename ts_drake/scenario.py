@@ -54,7 +54,7 @@ class FailureConfig:
 
 @dataclass
 class OutputConfig:
-    # Write replay.html, the Meshcat replay (about 10 MB with the world's textures).
+    # Write replay.html, the Meshcat replay (about 13 MB with the world's textures).
     replay: bool = True
     # Rate at which the replay records the robot's pose [Hz].
     replay_rate_hz: float = 10.0

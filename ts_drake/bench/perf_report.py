@@ -32,12 +32,13 @@ STAGE_LABELS = {"render": "render (stereo pair)", "slam_frontend": "SLAM front e
                 "total": "total per frame"}
 
 
+PROTOCOL_RATIO = "protocol wall / ((render + SLAM) / cores)"
 # (figure, comparison, target): the speed asked of the main job and of the protocol on 2 cores.
 TARGETS = (("main job real-time factor", ">=", 1.0), ("render, stereo pair [ms]", "<=", 15.0),
            ("SLAM per frame: front end + tracking + back end mean [ms]", "<=", 20.0),
            ("diagram beyond render + SLAM [ms per frame]", "<=", 3.0),
            ("MCAP log: share of the main job's wall time [%]", "<=", 5.0),
-           ("protocol wall [min]", "<=", 90.0), ("protocol wall / ((render + SLAM) / cores)", "<=", 1.05))
+           ("protocol wall [min]", "<=", 90.0), (PROTOCOL_RATIO, "<=", 1.05))
 
 
 def mcap_share(m):
@@ -185,7 +186,7 @@ def bench_perf(args, command_line):
                   f"- {protocol['trials']} trials in {protocol['wall_s'] / 60:.1f} min of bench runs; their render + "
                   f"SLAM time {protocol['render_slam_s'] / 60:.1f} min / {protocol['cores']} cores = "
                   f"{protocol['render_slam_s'] / protocol['cores'] / 60:.1f} min: ratio {protocol['ratio']:.2f} "
-                  "(target <= 1.15)", ""]
+                  f"(target <= {next(t for f, _, t in TARGETS if f == PROTOCOL_RATIO):g})", ""]
         result["protocol"] = protocol
     figures = {"main job real-time factor": rtf, "render, stereo pair [ms]": stages["render"],
                "SLAM per frame: front end + tracking + back end mean [ms]":
