@@ -24,6 +24,7 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 
 from ts_drake.scenario import load_scenario, world_sdf  # noqa: E402
+from ts_drake.se2 import along_track_offsets  # noqa: E402
 from ts_drake.sensors.camera import project_camera_points  # noqa: E402
 from ts_drake.sensors.faults import servo_intrinsics  # noqa: E402
 from ts_drake.simulation import run  # noqa: E402
@@ -43,9 +44,8 @@ def main():
     s = load_scenario(None, args.scenario_text, args.seed)
     log = run(s, progress=True).log
     views = CameraViews(world_sdf(s), s.camera)
-    heading = log.desired[:, 2]
-    offset = log.actual[:, :2] - log.desired[:, :2]
-    along = np.cos(heading) * offset[:, 0] + np.sin(heading) * offset[:, 1]
+    heading = np.unwrap(log.desired[:, 2])
+    along = along_track_offsets(log.actual, log.desired)
     pools = log.loop.supervisor.pools
     print("| pool | served s | points | median depth error cm | pool pose error along cm | predicted along cm | "
           "median along-track error cm |")
@@ -53,7 +53,8 @@ def main():
     for i, pool in enumerate(pools):
         start = pool.time
         end = pools[i + 1].time if i + 1 < len(pools) else log.times[-1]
-        views.set_pose([np.interp(start, log.times, log.actual[:, j]) for j in range(3)])
+        true_pose = np.array([np.interp(start, log.times, log.actual[:, j]) for j in range(3)])
+        views.set_pose(true_pose)
         depth = views.depth("left")
         u, v, _ = project_camera_points(s.camera, pool.p_C, servo_intrinsics(s))  # as the SLAM measured them
         u = np.clip(np.floor(u).astype(int), 0, s.camera.width - 1)
@@ -61,10 +62,8 @@ def main():
         true = depth[v, u]
         seen = np.isfinite(true)
         error = pool.p_C[seen, 2] - true[seen]
-        true_pose = np.array([np.interp(start, log.times, log.actual[:, j]) for j in range(3)])
-        desired_heading = np.interp(start, log.times, np.unwrap(heading))
-        pose_error = pool.pose[:2] - true_pose[:2]  # believed - true, along the desired heading
-        pose_along = np.cos(desired_heading) * pose_error[0] + np.sin(desired_heading) * pose_error[1]
+        at_truth = np.array([[*true_pose[:2], np.interp(start, log.times, heading)]])  # with the desired heading
+        pose_along = along_track_offsets(np.asarray(pool.pose)[None, :2], at_truth)[0]  # believed - true
         settled = (log.times > start + 1.0) & (log.times < end)  # after the first second of the segment
         predicted = -np.median(error) - pose_along  # each moves the equilibrium by minus itself
         print(f"| {i} | {start:.2f}-{end:.2f} | {seen.sum()} | {100 * np.median(error):.2f} | "
