@@ -247,9 +247,10 @@ def slam_error_correlation(done, methods):
     for m in methods:
         mine = select(done, m)
         ate = [r.get("slam_ate_cm") for r in mine]
-        if sum(a is not None for a in ate) < 3:
+        with_ate = sum(a is not None for a in ate)
+        if with_ate < 3:
             continue
-        cells = [m, str(sum(a is not None for a in ate)), _fmt(_mean(mine, "slam_ate_cm"))]
+        cells = [m, str(with_ate), _fmt(_mean(mine, "slam_ate_cm"))]
         for key, _ in METRICS:
             rho, p = spearman([r.get(key) for r in mine], ate)
             cells += [_fmt(rho), "—" if not np.isfinite(p) else f"{p:.2g}"]

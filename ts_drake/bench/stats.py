@@ -27,10 +27,15 @@ def welch(a, b):
     return float(result.statistic), float(result.pvalue)
 
 
+def _finite_pairs(a, b):
+    """The pairs (a[i], b[i]) where both are finite numbers."""
+    return [(x, y) for x, y in zip(a, b) if x is not None and y is not None and np.isfinite(x) and np.isfinite(y)]
+
+
 def paired_t(a, b):
     """(mean of a - b, its 95 % interval low, high, t, p) of the paired two-sided t-test over the pairs (a[i],
     b[i]) where both are finite; NaN below 2 pairs."""
-    pairs = [(x, y) for x, y in zip(a, b) if x is not None and y is not None and np.isfinite(x) and np.isfinite(y)]
+    pairs = _finite_pairs(a, b)
     d = np.array([x - y for x, y in pairs], dtype=float)
     mean, lo, hi = mean_ci(d)
     if d.size < 2 or d.std(ddof=1) <= 1e-12 * max(1.0, abs(mean)):  # no spread to test a difference against
@@ -42,7 +47,7 @@ def paired_t(a, b):
 def spearman(a, b):
     """(rho, p) of Spearman's rank correlation over the pairs (a[i], b[i]) where both are finite; NaN below 3
     pairs or when either side is constant."""
-    pairs = [(x, y) for x, y in zip(a, b) if x is not None and y is not None and np.isfinite(x) and np.isfinite(y)]
+    pairs = _finite_pairs(a, b)
     if len(pairs) < 3 or len({x for x, _ in pairs}) < 2 or len({y for _, y in pairs}) < 2:
         return np.nan, np.nan
     result = stats.spearmanr([x for x, _ in pairs], [y for _, y in pairs])
