@@ -836,6 +836,26 @@ def test_the_summary_headline_gives_suite_averages_beside_the_papers():
     assert "| long |" not in text
 
 
+def test_the_reports_name_the_processors_when_the_trials_ran_on_several(tmp_path):
+    from ts_drake.bench.report import stats_md, summary_md
+    from ts_drake.bench.store import ResultStore
+
+    store = ResultStore(tmp_path / "bench")
+    store.open("", resume=False)
+    metrics = {"failed": False, "failure_reason": "", "ale_cm": 1.0, "te_cm": 2.0, "acs": 0.1}
+    for seed, cpu in ((0, "Intel Xeon"), (1, "AMD EPYC"), (2, "AMD EPYC")):
+        store.record(Trial("po", "SS", seed), "done", metrics, worker={"node": "vm", "cpu": cpu, "code": "x"})
+    store.record(Trial("po", "SWT", 0), "done", metrics)  # an old record without its worker
+    rows = store.rows()
+    assert [r.get("cpu") for r in rows] == ["Intel Xeon", "AMD EPYC", "AMD EPYC", None]
+    store.write_csv(["command: test"])
+    assert [r["cpu"] for r in read_csv(store.dir / "results.csv")] == ["Intel Xeon", "AMD EPYC", "AMD EPYC", None]
+    line = "more than one processor: AMD EPYC (2 trials), Intel Xeon (1 trial)"
+    assert line in summary_md(rows, ["command: test"]) and line in stats_md(rows, ["command: test"])
+    one = [r for r in rows if r.get("cpu") != "Intel Xeon"]
+    assert "processor" not in summary_md(one, ["command: test"])
+
+
 def test_the_paired_scatter_draws_only_the_runs_both_methods_completed(tmp_path):
     from ts_drake.bench.plots import paired_scatter
 

@@ -5,6 +5,8 @@ cover only its run up to the failure); failures are counted beside them, and the
 servo distance, which says how far a method got, uses every trial.
 """
 
+from collections import Counter
+
 import numpy as np
 
 from ts_drake.bench.plots import ci_charts, paired_scatter, path_overlays
@@ -165,8 +167,20 @@ def headline_table(rows):
             *_table(["suite", "metric", *[m.upper() for m in methods]], body), ""]
 
 
+def processors_lines(rows):
+    """Markdown lines naming the processors the trials ran on, when there are several: a trial that renders
+    gives another run on another processor, so its row is reproduced on its own (docs/results.md)."""
+    counts = Counter(r["cpu"] for r in rows if r.get("cpu"))
+    if len(counts) < 2:
+        return []
+    ran = ", ".join(f"{cpu} ({n} trial{'s' if n != 1 else ''})" for cpu, n in sorted(counts.items()))
+    return [f"The trials ran on more than one processor: {ran} (results.csv's `cpu`). A trial that renders "
+            "gives another run on another processor, as another seed's would be, so each row is reproduced on "
+            "its own processor and commit.", ""]
+
+
 def summary_md(rows, header):
-    lines = ["# Bench summary", "", *[f"- {h}" for h in header], "",
+    lines = ["# Bench summary", "", *[f"- {h}" for h in header], "", *processors_lines(rows),
              f"ALE and TE in cm, means over the completed trials; columns headed '{PAPER_LABEL}' are the paper's "
              "own results (Feng et al. 2022, Tables I-II, simulation, 5 trials), not ours. "
              "'avg' is the mean of the template means, given when every template has one.", ""]
@@ -187,7 +201,7 @@ def summary_md(rows, header):
 
 
 def stats_md(rows, header):
-    lines = ["# Bench statistics", "", *[f"- {h}" for h in header], "",
+    lines = ["# Bench statistics", "", *[f"- {h}" for h in header], "", *processors_lines(rows),
              "95 % confidence intervals of the mean (Student's t) and two-sided Welch t-test p-values "
              "(scipy.stats.ttest_ind, equal_var=False), over the completed trials of each suite's templates "
              "pooled, as the paper's Figs. 6 and 10; then, since trial k of every method runs seed k, the paired "

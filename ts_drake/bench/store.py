@@ -192,7 +192,9 @@ class ResultStore:
         from ts_drake.trajectory.templates import TEMPLATES
 
         order = list(TEMPLATES)
-        rows = [r["row"] for r in self.records().values()]
+        # The processor joins the row (results.csv's `cpu`): a trial that renders gives another run on another.
+        rows = [{**r["row"], **({"cpu": r["worker"]["cpu"]} if isinstance(r.get("worker"), dict)
+                                and r["worker"].get("cpu") else {})} for r in self.records().values()]
         return sorted(rows, key=lambda r: (order.index(r["trajectory"]) if r["trajectory"] in order else 99,
                                            r["method"], r["trial"]))
 
@@ -219,7 +221,7 @@ def read_csv(path: Path):
                     row[k] = None
                 elif k == "failed":
                     row[k] = v == "True"
-                elif k in ("trajectory", "method", "status", "failure_reason", "commit", "node"):
+                elif k in ("trajectory", "method", "status", "failure_reason", "commit", "node", "cpu"):
                     row[k] = v
                 else:
                     try:
