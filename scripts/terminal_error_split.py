@@ -3,7 +3,8 @@
 
 Usage: scripts/terminal_error_split.py BENCH_DIR [--methods ts ts_plus]
 
-BENCH_DIR is a `ts-drake bench` folder (results.csv and paths/*.npz, as in docs/results/protocol/).
+BENCH_DIR is a `ts-drake bench` folder (results.csv and paths/*.npz, as in docs/results/protocol/); in one of
+the disturbance suite or the ablation, each condition or variant has its own row.
 For every completed trial the last pose's error, actual - desired, is split along the desired heading
 (+: ahead) and across it (+: to the left). The table gives the means of |along| and |across| and
 along-track's share of the summed squared TE. A servo law that holds v = v* (the paper's TS) does not
@@ -31,31 +32,42 @@ def terminal_split(desired, actual):
                                                                                              last_desired)[0])
 
 
+def trial_key(row):
+    """The trial's file stem, as the bench names it: TEMPLATE-METHOD-SEED, then -CONDITION in a folder of the
+    disturbance suite or the ablation."""
+    key = f"{row['trajectory']}-{row['method']}-{int(row['trial'])}"
+    return f"{key}-{row['condition']}" if row.get("condition") else key
+
+
 def split_table(rows, paths_dir, methods=None):
-    """Markdown lines, one row per (suite, method), and the largest |TE - hypot(along, across)| in cm (the
-    paths' last sample against results.csv's TE; 0 when they are the same pose)."""
+    """Markdown lines, one row per (suite, method, condition), and the largest |TE - hypot(along, across)| in cm
+    (the paths' last sample against results.csv's TE; 0 when they are the same pose)."""
     body, mismatch = [], 0.0
+    conditions = list(dict.fromkeys(r.get("condition") or "" for r in rows))
     for suite, templates in suites_of(rows).items():
         for method in methods or methods_of(rows):
-            done = completed(select(rows, method, templates))
-            if not done:
-                continue
-            along, across, te = [], [], []
-            for r in done:
-                file = paths_dir / f"{r['trajectory']}-{method}-{int(r['trial'])}.npz"
-                if not file.is_file():
-                    sys.exit(f"terminal_error_split: {file} not found (every completed trial of BENCH_DIR needs "
-                             "its path)")
-                path = np.load(file)
-                a, c = terminal_split(path["desired"], path["actual"])
-                along.append(100 * a)
-                across.append(100 * c)
-                te.append(r["te_cm"])
-                mismatch = max(mismatch, abs(np.hypot(along[-1], across[-1]) - r["te_cm"]))
-            along, across, te = np.array(along), np.array(across), np.array(te)
-            body.append(f"| {suite} | {method} | {len(done)} | {np.mean(te):.2f} | {np.mean(np.abs(along)):.2f} | "
-                        f"{np.mean(along):+.2f} | {np.mean(np.abs(across)):.2f} | "
-                        f"{np.sum(along ** 2) / np.sum(te ** 2):.2f} |")
+            for condition in conditions:
+                done = [r for r in completed(select(rows, method, templates))
+                        if (r.get("condition") or "") == condition]
+                if not done:
+                    continue
+                along, across, te = [], [], []
+                for r in done:
+                    file = paths_dir / f"{trial_key(r)}.npz"
+                    if not file.is_file():
+                        sys.exit(f"terminal_error_split: {file} not found (every completed trial of BENCH_DIR "
+                                 "needs its path)")
+                    path = np.load(file)
+                    a, c = terminal_split(path["desired"], path["actual"])
+                    along.append(100 * a)
+                    across.append(100 * c)
+                    te.append(r["te_cm"])
+                    mismatch = max(mismatch, abs(np.hypot(along[-1], across[-1]) - r["te_cm"]))
+                along, across, te = np.array(along), np.array(across), np.array(te)
+                label = f"{method} ({condition})" if condition else method
+                body.append(f"| {suite} | {label} | {len(done)} | {np.mean(te):.2f} | {np.mean(np.abs(along)):.2f} | "
+                            f"{np.mean(along):+.2f} | {np.mean(np.abs(across)):.2f} | "
+                            f"{np.sum(along ** 2) / np.sum(te ** 2):.2f} |")
     header = ["| suite | method | trials | TE cm | mean abs along cm | mean along cm (+: ahead) | mean abs across cm | "
               "along's share of TE^2 |", "|---|---|---|---|---|---|---|---|"]
     return header + body, mismatch

@@ -52,3 +52,21 @@ def test_terminal_split_of_a_bench_gives_the_last_poses_error_along_and_across()
     along, across = split.terminal_split(desired, actual)
     assert abs(along - 0.05) < 1e-12
     assert abs(across + 0.04) < 1e-12
+
+
+def test_terminal_split_gives_each_condition_of_a_suite_its_own_row(tmp_path):
+    spec = importlib.util.spec_from_file_location("terminal_error_split", SCRIPT.with_name("terminal_error_split.py"))
+    split = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(split)
+    # The ablation's rows: method ts, one row per variant, each path in TEMPLATE-METHOD-SEED-CONDITION.npz.
+    desired = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    rows = []
+    for condition, error in (("ts", [0.03, 0.0]), ("ts_plus", [0.0, -0.02])):
+        row = {"trajectory": "SS", "method": "ts", "trial": 100.0, "condition": condition, "status": "done",
+               "failed": False, "te_cm": 100 * float(np.hypot(*error))}
+        np.savez(tmp_path / f"{split.trial_key(row)}.npz", desired=desired, actual=desired + [[0, 0, 0], [*error, 0]])
+        rows.append(row)
+    lines, mismatch = split.split_table(rows, tmp_path)
+    assert split.trial_key(rows[1]) == "SS-ts-100-ts_plus" and mismatch < 1e-9
+    assert lines[2] == "| short | ts (ts) | 1 | 3.00 | 3.00 | +3.00 | 0.00 | 1.00 |"
+    assert lines[3] == "| short | ts (ts_plus) | 1 | 2.00 | 0.00 | +0.00 | 2.00 | 0.00 |"
