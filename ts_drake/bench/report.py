@@ -169,14 +169,15 @@ def headline_table(rows):
 
 def processors_lines(rows):
     """Markdown lines naming the processors the trials ran on, when there are several: a trial that renders
-    gives another run on another processor, so its row is reproduced on its own (docs/results.md)."""
+    gives another run on another processor, so its row is reproduced on its own (docs/results.md,
+    docs/results/protocol_host_check)."""
     counts = Counter(r["cpu"] for r in rows if r.get("cpu"))
     if len(counts) < 2:
         return []
     ran = ", ".join(f"{cpu} ({n} trial{'s' if n != 1 else ''})" for cpu, n in sorted(counts.items()))
     return [f"The trials ran on more than one processor: {ran} (results.csv's `cpu`). A trial that renders "
-            "gives another run on another processor, as another seed's would be, so each row is reproduced on "
-            "its own processor and commit.", ""]
+            "gives another run on another processor (for some methods as different as another seed's), so each "
+            "row is reproduced on its own processor and commit.", ""]
 
 
 def summary_md(rows, header):
