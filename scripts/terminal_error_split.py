@@ -22,6 +22,7 @@ import numpy as np  # noqa: E402
 
 from ts_drake.bench.rows import completed, methods_of, select, suites_of  # noqa: E402
 from ts_drake.bench.store import read_csv  # noqa: E402
+from ts_drake.bench.trials import Trial  # noqa: E402
 from ts_drake.se2 import along_track_offsets, lateral_offsets  # noqa: E402
 
 
@@ -33,10 +34,9 @@ def terminal_split(desired, actual):
 
 
 def trial_key(row):
-    """The trial's file stem, as the bench names it: TEMPLATE-METHOD-SEED, then -CONDITION in a folder of the
-    disturbance suite or the ablation."""
-    key = f"{row['trajectory']}-{row['method']}-{int(row['trial'])}"
-    return f"{key}-{row['condition']}" if row.get("condition") else key
+    """The trial's file stem, the bench's own (Trial.key): TEMPLATE-METHOD-SEED, then -CONDITION in a folder of
+    the disturbance suite or the ablation."""
+    return Trial(row["method"], row["trajectory"], int(row["trial"]), condition=row.get("condition") or "").key
 
 
 def split_table(rows, paths_dir, methods=None):
