@@ -46,9 +46,9 @@ def split_table(rows, paths_dir, methods=None):
     conditions = list(dict.fromkeys(r.get("condition") or "" for r in rows))
     for suite, templates in suites_of(rows).items():
         for method in methods or methods_of(rows):
+            mine = completed(select(rows, method, templates))
             for condition in conditions:
-                done = [r for r in completed(select(rows, method, templates))
-                        if (r.get("condition") or "") == condition]
+                done = [r for r in mine if (r.get("condition") or "") == condition]
                 if not done:
                     continue
                 along, across, te = [], [], []
