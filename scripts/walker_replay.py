@@ -30,7 +30,7 @@ from ts_drake.sensors.camera import left_camera_pose, robot_pose_transform  # no
 from ts_drake.slam.backend import BackEndConfig  # noqa: E402
 from ts_drake.slam.camera_model import stereo_rig  # noqa: E402
 from ts_drake.slam.estimator import SlamConfig, StereoSlam  # noqa: E402
-from ts_drake.slam.system import points_on_walkers  # noqa: E402
+from ts_drake.slam.evaluation import points_on_walkers  # noqa: E402
 from ts_drake.trajectory.desired import make_trajectory  # noqa: E402
 from ts_drake.world.floor_plan import floor_plan  # noqa: E402
 from ts_drake.world.views import CameraViews  # noqa: E402
@@ -77,7 +77,7 @@ def main():
     for walkers in ([walker], []):
         frames, slam = replay(scenario, walkers, times, backend=not args.no_backend,
                               ground_motion_check=not args.no_ground_motion_check)
-        made, on = points_on_walkers(slam, left_camera_pose(scenario.camera), times, poses, [walker])
+        made, on = points_on_walkers(slam, left_camera_pose(scenario.camera).GetAsMatrix4(), times, poses, [walker])
         walker_ids = set(made[on >= 0].tolist())
         shifts = 100 * np.array(slam.off_ground_shifts or [np.nan])
         print(f"\n{'with' if walkers else 'without'} the walker: {len(walker_ids)} map points made on it, "

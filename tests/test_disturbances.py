@@ -26,7 +26,7 @@ from ts_drake.servo.generator import NO_DESIRED_FEATURES, DesiredFeatures, Featu
 from ts_drake.servo.law import ServoLaw
 from ts_drake.servo.supervisor import ReplenishmentConfig, ReplenishmentSupervisor
 from ts_drake.slam.camera_model import stereo_rig
-from ts_drake.slam.system import time_lost
+from ts_drake.slam.evaluation import time_lost
 from ts_drake.trajectory.desired import make_trajectory
 from ts_drake.world.floor_plan import floor_plan
 from ts_drake.world.walkers import walker_paths

@@ -16,7 +16,7 @@ def test_direct_projection_equals_the_integrated_feature_dynamics():
     rng = np.random.default_rng(0)
     p_C = np.column_stack([rng.uniform(-2, 2, 40), rng.uniform(-0.25, 0.25, 40), rng.uniform(5, 10, 40)])
     start = g.pose(2.0)
-    M = robot_to_camera_twist(X_RC)
+    M = robot_to_camera_twist(X_RC.rotation().matrix(), X_RC.translation())
 
     def dynamics(t, P):
         # A static point seen from a moving camera: P' = -v_C - omega_C x P, (v_C, omega_C) = M (v*, w*).

@@ -17,7 +17,7 @@ def test_visp_check_value():
 
 def test_level_camera_twist_matches_the_closed_form():
     tx, ty, tz = 0.1, 0.03, 0.3
-    M = robot_to_camera_twist(RigidTransform(R_RC_LEVEL, [tx, ty, tz]))
+    M = robot_to_camera_twist(R_RC_LEVEL.matrix(), [tx, ty, tz])
     v, w = 0.3, 0.2
     np.testing.assert_allclose(M @ [v, w], [-w * tx, 0.0, v - w * ty, 0.0, -w, 0.0], atol=1e-12)
 
@@ -35,7 +35,7 @@ def test_columns_are_the_derivative_of_the_projection(seed):
     points_C = np.column_stack([rng.uniform(-1, 1, 20), rng.uniform(-0.7, 0.7, 20), rng.uniform(1, 6, 20)])
     points_W = X_WC.multiply(points_C.T).T
     u, v, Z = project_points(config, X_WC, points_W)
-    L1, L2 = feature_columns(u, v, Z, K, X_RC)
+    L1, L2 = feature_columns(u, v, Z, K, robot_to_camera_twist(X_RC.rotation().matrix(), X_RC.translation()))
 
     def image_after(v_robot, w_robot, dt):
         moved = robot_pose_transform(integrate_unicycle(pose, v_robot, w_robot, dt)) @ X_RC
@@ -54,8 +54,8 @@ def test_columns_are_the_interaction_matrix_times_the_twist_map():
     rng = np.random.default_rng(7)
     K = intrinsic_matrix(CameraConfig())
     X_RC = RigidTransform(RollPitchYaw(0.05, -0.1, 0.2).ToRotationMatrix() @ R_RC_LEVEL, [0.1, -0.05, 0.3])
-    M = robot_to_camera_twist(X_RC)
+    M = robot_to_camera_twist(X_RC.rotation().matrix(), X_RC.translation())
     u, v, Z = rng.uniform(0, 640, 50), rng.uniform(0, 480, 50), rng.uniform(0.3, 10.0, 50)
     J = pixel_interaction_matrix(u, v, Z, K) @ M
-    L1, L2 = feature_columns(u, v, Z, K, X_RC)
+    L1, L2 = feature_columns(u, v, Z, K, robot_to_camera_twist(X_RC.rotation().matrix(), X_RC.translation()))
     assert np.array_equal(L1, J[:, :, 0].reshape(-1)) and np.array_equal(L2, J[:, :, 1].reshape(-1))

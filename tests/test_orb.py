@@ -3,13 +3,14 @@
 import cv2
 import numpy as np
 import pytest
+import reference_distribution  # tests/reference_distribution.py
 from scipy.spatial import cKDTree
 
 from ts_drake.scenario import Scenario, load_scenario
 from ts_drake.slam.camera_model import stereo_rig
 from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
 from ts_drake.slam.frontend_truth import OFF_PX, disparity_errors, distinct_count
-from ts_drake.slam.orb import OrbExtractor, level_quotas, quadtree_select
+from ts_drake.slam.orb import OrbExtractor, distribute, level_quotas, quadtree_select
 from ts_drake.trajectory.desired import make_trajectory
 
 
@@ -40,6 +41,37 @@ def test_quadtree_keeps_isolated_points_and_the_strongest_of_a_cluster():
 def test_quadtree_returns_everything_when_under_budget():
     uv = np.array([[1.0, 1.0], [5.0, 5.0]])
     assert list(quadtree_select(uv, np.ones(2), 10)) == [0, 1]
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_the_compiled_quadtree_keeps_what_the_numpy_one_keeps(seed):
+    """Random clouds with clusters, coincident points, equal responses and budgets around their size."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(1, 900))
+    uv = rng.uniform(0, [640, 480], (n, 2))
+    if seed % 3 == 0:  # clusters and exact duplicates
+        uv[: n // 2] = rng.uniform(100, 104, (n // 2, 2))
+        uv[: n // 8] = uv[0]
+    if seed % 4 == 0:  # integer pixels, as on level 0
+        uv = np.round(uv)
+    response = rng.integers(0, 5, n).astype(float) if seed % 2 else rng.uniform(0, 1, n)
+    for budget in (1, max(1, n // 10), max(1, n // 2), n - 1, n, n + 5):
+        budget = max(budget, 1)
+        assert np.array_equal(quadtree_select(uv, response, budget),
+                              reference_distribution.quadtree_select(uv, response, budget)), (n, budget)
+
+
+def test_the_compiled_distribution_keeps_what_the_numpy_one_keeps_on_rendered_views(camera_views):
+    config = FrontEndConfig()
+    extractor = OrbExtractor(config)
+    orb = cv2.ORB_create(nfeatures=config.candidates_per_feature * config.n_features, scaleFactor=config.scale_factor,
+                         nlevels=config.n_levels, fastThreshold=config.fast_threshold)
+    for x in (0.5, 2.0, 3.5):
+        camera_views.set_pose([x, 0.0, 0.2 * x])
+        for side in ("left", "right"):
+            keypoints = orb.detect(cv2.cvtColor(camera_views.color(side), cv2.COLOR_RGB2GRAY), None)
+            args = (keypoints, extractor.quotas, config.scale_factor, config.duplicate_px)
+            assert np.array_equal(distribute(*args), reference_distribution.distribute(*args))
 
 
 def test_features_of_a_rendered_view_are_distinct_and_follow_the_quotas(camera_views):

@@ -25,7 +25,7 @@ IDS = np.arange(60)
 
 
 def law(gain, feedforward=True):
-    return ServoLaw(K, X_RC, gain, feedforward)
+    return ServoLaw(K, X_RC.rotation().matrix(), X_RC.translation(), gain, feedforward)
 
 
 def S(ids, uv, depth):

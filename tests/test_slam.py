@@ -11,8 +11,8 @@ from ts_drake.scenario import Scenario, load_scenario, world_sdf
 from ts_drake.sensors.camera import left_camera_pose, robot_pose_transform
 from ts_drake.slam.camera_model import stereo_rig
 from ts_drake.slam.estimator import SlamConfig, StereoSlam
+from ts_drake.slam.evaluation import walker_point_metrics
 from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
-from ts_drake.slam.system import walker_point_metrics
 from ts_drake.trajectory.desired import make_trajectory
 from ts_drake.world.floor_plan import floor_plan
 from ts_drake.world.views import CameraViews
@@ -241,7 +241,7 @@ def test_back_end_lowers_the_error_of_front_end_only_tracking(camera_views, rig,
 
 
 def test_largest_jump_is_the_change_of_the_error_between_images():
-    from ts_drake.slam.system import largest_jump
+    from ts_drake.slam.evaluation import largest_jump
 
     times = np.arange(10) / 30.0
     errors = np.tile([0.02, -0.01], (10, 1))  # a constant offset is no jump
@@ -250,20 +250,6 @@ def test_largest_jump_is_the_change_of_the_error_between_images():
     jump, when = largest_jump(times, errors)
     assert jump == pytest.approx(0.5) and when == pytest.approx(times[6])
     assert largest_jump(times[:1], errors[:1])[0] == 0.0
-
-
-def test_a_frame_without_close_map_points_becomes_a_keyframe(rig):
-    # ORB-SLAM2's stereo rule: few tracked points within close_depth_m, many close untracked
-    # features with depth -> a keyframe once keyframe_min_interval frames have passed.
-    slam = slam_on_the_robot(rig)
-    cfg = slam.config
-    slam.last_keyframe_frame, slam.last_keyframe_tracked = 100, 200
-    tracked = 200  # as many as at the last keyframe: the ratio rule alone would wait
-    enough = cfg.keyframe_close_new + 1
-    assert not slam._needs_keyframe(101, tracked, 0, enough)  # too soon
-    assert slam._needs_keyframe(100 + cfg.keyframe_min_interval, tracked, 0, enough)
-    assert not slam._needs_keyframe(100 + cfg.keyframe_min_interval, tracked, cfg.keyframe_close_tracked, enough)
-    assert not slam._needs_keyframe(100 + cfg.keyframe_min_interval, tracked, 0, cfg.keyframe_close_new)
 
 
 def test_the_pose_follows_the_last_frame_not_an_inconsistent_copy_of_the_scene(camera_views, rig):
@@ -429,7 +415,7 @@ def test_points_made_on_a_walker_leave_the_map_and_do_not_move_the_pose(rig):
             result = slam.process(k, t, views.color(), views.color("right"))
             assert result.tracking
             errors.append(np.linalg.norm(result.T_MC[:3, 3] - T[:3, 3]))
-        counts = walker_point_metrics(slam, left_camera_pose(scenario.camera), times, poses, [walker])
+        counts = walker_point_metrics(slam, left_camera_pose(scenario.camera).GetAsMatrix4(), times, poses, [walker])
         runs[bool(walkers)] = counts, max(errors)
     (seen, error), (unseen, error_without) = runs[True], runs[False]
     # The SLAM makes points on the walker, and the test finds them (and next to none without it) ...

@@ -153,7 +153,7 @@ def test_depth_weights_give_w_the_least_variance_the_propagated_noise_allows():
                                                               0.15)[:, None])).reshape(-1)
     assert sigma.max() > 3 * sigma.min()  # the spread differs enough between rows to matter
     tracked = S(desired.ids, uv_d + 2.0, z)
-    L2 = feature_columns(uv_d[:, 0] + 2.0, uv_d[:, 1] + 2.0, z, K, X_RC)[1]
+    L2 = feature_columns(uv_d[:, 0] + 2.0, uv_d[:, 1] + 2.0, z, K, LAW.twist_map)[1]
 
     def gradient(weighting):
         law = replace(LAW, feedforward=False, weighting=weighting)
@@ -180,8 +180,8 @@ def test_the_options_solve_their_least_squares(weighting):
     desired = S(IDS, *features(np.zeros(3)), depth_sensitivity=rng.normal(0, 30, (80, 2)),
                 pool_depth=rng.uniform(1, 8, 80))
     law = replace(LAW, linear_velocity=True, weighting=weighting, smoothing_s=0.1, period_s=1 / 30)
-    L1, L2 = feature_columns(uv[:, 0], uv[:, 1], z, K, X_RC)
-    L1_d, L2_d = feature_columns(desired.uv[:, 0], desired.uv[:, 1], desired.depth, K, X_RC)
+    L1, L2 = feature_columns(uv[:, 0], uv[:, 1], z, K, LAW.twist_map)
+    L1_d, L2_d = feature_columns(desired.uv[:, 0], desired.uv[:, 1], desired.depth, K, LAW.twist_map)
     target = 0.3 * L1_d + 0.1 * L2_d - LAW.gain * (uv - desired.uv).reshape(-1)
     root_w = np.ones_like(target)
     if weighting == "depth":  # each row whitened by its std
@@ -277,15 +277,14 @@ def test_the_commanded_motion_prior_predicts_a_known_arc_exactly():
         context.SetTime(0.005 * k)
         system.command_input.FixValue(context, [0.3, 0.0 if k < 2 else 0.4])
         system._record_command(context)
-    assert [c[0] for c in system._commands] == [0.0, 0.01]  # changes only
-    system.estimator.last_time = 0.0
-    predicted = system._commanded_motion(1 / 30)
+    model = system.estimator.motion_model
+    assert [c[0] for c in model.commands.rows] == [0.0, 0.01]  # changes only
+    predicted = model.commanded_motion(0.0, 1 / 30)
     poses = [np.zeros(3), integrate_unicycle(integrate_unicycle(np.zeros(3), 0.3, 0.0, 0.01), 0.3, 0.4, 1 / 30 - 0.01)]
     X_WC = [(robot_pose_transform(p) @ X_RC).GetAsMatrix4() for p in poses]
     np.testing.assert_allclose(predicted, np.linalg.inv(X_WC[0]) @ X_WC[1], atol=1e-12)
     # The estimator's guess is the last pose moved by it.
-    system.estimator.T_last = X_WC[0]
-    np.testing.assert_allclose(system.estimator._predict(1 / 30, predicted), X_WC[1], atol=1e-12)
+    np.testing.assert_allclose(model.predict(X_WC[0], 0.0, 1 / 30, False, 0.0), X_WC[1], atol=1e-12)
 
 
 def test_the_slam_in_the_loop_predicts_from_the_commands():
@@ -298,5 +297,5 @@ def test_the_slam_in_the_loop_predicts_from_the_commands():
                                           "outputs: {replay: false}}"))
     Simulator(loop.diagram).AdvanceTo(1.0)
     errors = loop.slam.estimator.prediction_errors
-    assert len(errors) >= 25 and len(loop.slam._commands) > 1
+    assert len(errors) >= 25 and len(loop.slam.estimator.motion_model.commands) > 1
     assert np.median(errors) < 0.005  # the commands' motion, 1 cm per frame, is predicted to a few mm

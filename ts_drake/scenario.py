@@ -28,7 +28,8 @@ from ts_drake.sensors.x_display import NO_DISPLAY, x_display_available
 from ts_drake.servo.controller import ServoConfig, servo_gain
 from ts_drake.servo.supervisor import ReplenishmentConfig
 from ts_drake.servo.weights import WEIGHTINGS
-from ts_drake.slam.system import MOTION_PRIORS, SlamSystemConfig
+from ts_drake.slam.motion_model import MOTION_PRIORS
+from ts_drake.slam.system import SlamSystemConfig
 from ts_drake.trajectory.desired import TrajectoryConfig, make_trajectory, path_length
 from ts_drake.trajectory.templates import TEMPLATES
 from ts_drake.world.floor_plan import WorldError, floor_plan

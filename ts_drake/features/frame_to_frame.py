@@ -16,7 +16,8 @@ import numpy as np
 
 from ts_drake.slam.camera_model import gray_image
 from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
-from ts_drake.slam.tracking import estimate_pose, feature_tree, match_by_projection
+from ts_drake.slam.pose_optimization import estimate_pose
+from ts_drake.slam.search import match_by_projection
 
 
 @dataclass
@@ -86,7 +87,7 @@ class FrameToFrameTracker:
         """(indices into the kept features, indices into the previous frame) of the verified matches."""
         cfg = self.config
         subset = _Subset(features.uv[keep], features.descriptors[keep])
-        fi, pi = match_by_projection(feature_tree(subset), subset, prev_uv, prev_descriptors,
+        fi, pi = match_by_projection(subset, prev_uv, prev_descriptors,
                                      cfg.search_radius_px, cfg.max_hamming)
         if len(fi) < 6:
             return fi, pi

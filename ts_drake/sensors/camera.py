@@ -1,7 +1,5 @@
 """The stereo pair (or one RGB-D camera) on the robot, rendered by RenderEngineVtk or RenderEngineGl."""
 
-from dataclasses import dataclass, field
-
 import numpy as np
 from pydrake.geometry import (
     ClippingRange,
@@ -16,70 +14,36 @@ from pydrake.geometry import (
     RenderEngineVtkParams,
     Rgba,
 )
-from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.sensors import CameraInfo, RgbdSensor
+
+from ts_drake.sensors import camera_config
+from ts_drake.sensors.camera_config import (  # noqa: F401 (the camera's names, kept here for their users)
+    CameraConfig,
+    focal_length_px,
+    intrinsic_matrix,
+    left_camera_mount,
+    principal_point,
+    project_camera_points,
+)
 
 RENDERER = "cameras"  # the SceneGraph renderer's name
 RENDER_ENGINES = ("vtk", "gl")
 
-# Optical frame C (z forward, x right, y down) in the robot frame R (x forward, y left, z up).
-R_RC_LEVEL = RotationMatrix(np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]))
-
-
-@dataclass
-class CameraConfig:
-    # "stereo": left + right colour images; "rgbd": colour + depth from the left camera only.
-    mode: str = "stereo"
-    # Whether the cameras are rendered: "auto" (only for methods that use images), "on" or "off".
-    enabled: str = "auto"
-    # Frame rate [Hz] (paper: 30; at most 1000). Methods with a latency need it below 1 / rate.
-    rate_hz: float = 30.0
-    # Image size [px] (paper: 640 x 480; at least 64 x 48).
-    width: int = 640
-    height: int = 480
-    # Horizontal field of view [deg]; sets fx = fy = (width / 2) / tan(hfov / 2) (80 deg: 381.362 px at 640).
-    hfov_deg: float = 80.0
-    # Principal point [px], inside the image; empty means the paper's convention ((width + 1) / 2,
-    # (height + 1) / 2).
-    principal_point: list[float] = field(default_factory=list)
-    # Stereo baseline [m] (paper: 0.07); the right camera is this far along the left camera's +x.
-    baseline: float = 0.07
-    # Left optical centre in the robot frame [m] (paper: (0.1, 0, 0.3)).
-    mount_xyz: list[float] = field(default_factory=lambda: [0.1, 0.0, 0.3])
-    # Mount rotation from the level forward camera, roll-pitch-yaw about the robot axes [deg].
-    mount_rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-    # Clipping range of colour and depth [m] (paper: 0.1 - 20).
-    near: float = 0.1
-    far: float = 20.0
-    # Standard deviation of additive Gaussian pixel noise [grey levels, 0-255]; 0 disables it.
-    pixel_noise_std: float = 0.0
-    # Render engine: "vtk" (RenderEngineVtk, headless through EGL; every result in the README) or
-    # "gl" (RenderEngineGl, 1.9x faster on the CPU, but sharper textures that halve the SLAM's
-    # feature lifetime: docs/performance.md; it needs an X display, so a private Xvfb is started
-    # when DISPLAY is unset, and takes at most five lights, so it has no camera fill light).
-    renderer: str = "vtk"
-
-
-def focal_length_px(config: CameraConfig):
-    return 0.5 * config.width / np.tan(np.radians(config.hfov_deg) / 2)
+R_RC_LEVEL = RotationMatrix(camera_config.R_RC_LEVEL)
 
 
 def camera_info(config: CameraConfig):
     """Pinhole intrinsics (square pixels)."""
     f = focal_length_px(config)
-    cx, cy = config.principal_point or ((config.width + 1) / 2, (config.height + 1) / 2)
+    cx, cy = principal_point(config)
     return CameraInfo(config.width, config.height, f, f, cx, cy)
-
-
-def intrinsic_matrix(config: CameraConfig):
-    info = camera_info(config)
-    return np.array([[info.focal_x(), 0, info.center_x()], [0, info.focal_y(), info.center_y()], [0, 0, 1]])
 
 
 def left_camera_pose(config: CameraConfig):
     """X_RC: the left optical frame in the robot base frame."""
-    tilt = RotationMatrix(RollPitchYaw(np.radians(config.mount_rpy_deg)))
-    return RigidTransform(tilt @ R_RC_LEVEL, config.mount_xyz)
+    R, p = left_camera_mount(config)
+    return RigidTransform(RotationMatrix(R), p)
 
 
 def right_camera_pose(config: CameraConfig):
@@ -146,16 +110,6 @@ def project_points(config: CameraConfig, X_WC: RigidTransform, points_W):
     column i, row j is at (i + 0.5, j + 0.5). (OpenCV puts it at (i, j).)
     """
     return project_camera_points(config, X_WC.inverse().multiply(np.asarray(points_W, float).T).T)
-
-
-def project_camera_points(config: CameraConfig, p_C, K=None):
-    """Pinhole projection of points in the camera frame (N x 3): (u, v, depth), Drake's pixel convention.
-    K: the intrinsics to project with (default: the camera's own)."""
-    p_C = np.asarray(p_C, float)
-    K = intrinsic_matrix(config) if K is None else K
-    z = p_C[:, 2]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return K[0, 0] * p_C[:, 0] / z + K[0, 2], K[1, 1] * p_C[:, 1] / z + K[1, 2], z
 
 
 def robot_pose_transform(pose):

@@ -8,8 +8,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from ts_drake.commands import CommandHistory
 from ts_drake.feature_set import empty_features
-from ts_drake.se2 import motion_under_commands
 from ts_drake.servo.generator import NO_DESIRED_FEATURES
 from ts_drake.servo.law import ServoLaw, trajectory_servoing_law
 from ts_drake.servo.metrics import servo_metrics
@@ -105,10 +105,9 @@ class TrajectoryServoController(LeafSystem):
         self._command = self.DeclareDiscreteState(BasicVector(np.asarray(initial_command, float)))
         self._status = self.DeclareDiscreteState(BasicVector([0.0, 0.0]))
         if latency_compensation:
-            # (start time, v, w) of the last COMMAND_HISTORY commands, oldest first: what was applied since an image.
-            history = np.full((COMMAND_HISTORY, 3), np.nan)
-            history[-1] = [0.0, *initial_command]
-            self._history = self.DeclareDiscreteState(BasicVector(history.reshape(-1)))
+            # The last COMMAND_HISTORY commands (a CommandHistory as a state vector): what was applied since an image.
+            history = CommandHistory(COMMAND_HISTORY, [(0.0, *initial_command)])
+            self._history = self.DeclareDiscreteState(BasicVector(history.as_array().reshape(-1)))
         self.DeclareInitializationUnrestrictedUpdateEvent(self._reset)
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate_hz, offset, self._update)
         self.command_output = self.DeclareStateOutputPort("command", self._command)
@@ -139,9 +138,9 @@ class TrajectoryServoController(LeafSystem):
         previous_w = context.get_discrete_state(self._command).get_value()[1]
         history = None
         if self._latency_compensation:
-            history = context.get_discrete_state(self._history).get_value().reshape(-1, 3)
+            history = CommandHistory.from_array(context.get_discrete_state(self._history).get_value().reshape(-1, 3))
         start = time.perf_counter()
-        motion = motion_under_commands(history, tracked.time, t) if history is not None and tracked.frame >= 0 else None
+        motion = history.motion(tracked.time, t) if history is not None and tracked.frame >= 0 else None
         command = trajectory_servoing_law(tracked, desired, self.desired_twist_input.Eval(context), self.law,
                                           previous_w, motion)
         seconds = time.perf_counter() - start
@@ -152,6 +151,7 @@ class TrajectoryServoController(LeafSystem):
                                     desired.uv[rows_desired].astype(np.float32)))
         discrete_state.set_value(self._command, [command.v, command.w])
         if history is not None:
-            discrete_state.set_value(self._history, np.vstack([history[1:], [t, command.v, command.w]]).reshape(-1))
+            history.record(t, command.v, command.w, only_changes=False)
+            discrete_state.set_value(self._history, history.as_array().reshape(-1))
         last = self.last_servo_time(context)
         discrete_state.set_value(self._status, [command.matched, last if command.fallback else t])

@@ -31,10 +31,11 @@ def pixel_interaction_matrix(u, v, Z, K):
     return L * np.array([fx, fy])[:, None]
 
 
-def robot_to_camera_twist(X_RC):
-    """6 x 2 matrix M with (v_C, omega_C) = M (v, w) for a camera at pose X_RC in the robot frame."""
-    R = X_RC.rotation().matrix()
-    p = X_RC.translation()
+def robot_to_camera_twist(R_RC, p_RC):
+    """6 x 2 matrix M with (v_C, omega_C) = M (v, w) for a camera with rotation R_RC (3 x 3) and origin p_RC in
+    the robot frame."""
+    R = np.asarray(R_RC, float)
+    p = np.asarray(p_RC, float)
     z = np.array([0.0, 0.0, 1.0])
     M = np.zeros((6, 2))
     M[:3, 0] = R.T @ np.array([1.0, 0.0, 0.0])
@@ -43,13 +44,13 @@ def robot_to_camera_twist(X_RC):
     return M
 
 
-def feature_columns(u, v, Z, K, X_RC, twist_map=None):
+def feature_columns(u, v, Z, K, twist_map):
     """Per-feature columns L1 = ds/dv and L2 = ds/dw, stacked as (u1, v1, u2, v2, ...): two (2N,) arrays.
-    twist_map: robot_to_camera_twist(X_RC), when the caller keeps it.
+    twist_map: robot_to_camera_twist(R_RC, p_RC) of the camera's mount.
 
     The same numbers as pixel_interaction_matrix(u, v, Z, K) @ twist_map, to the bit, written into
     one buffer: np.stack's bookkeeping cost more than the arithmetic at a few hundred features."""
-    M = robot_to_camera_twist(X_RC) if twist_map is None else twist_map
+    M = twist_map
     fx, fy, cx, cy = K[0, 0], K[1, 1], K[0, 2], K[1, 2]
     x, y, Z = (np.asarray(u, float) - cx) / fx, (np.asarray(v, float) - cy) / fy, np.asarray(Z, float)
     L = np.empty((len(x), 2, 6))

@@ -30,9 +30,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.math import RigidTransform
 
-from ts_drake.sensors.camera import CameraConfig, intrinsic_matrix, left_camera_pose
+from ts_drake.sensors.camera_config import CameraConfig, intrinsic_matrix, left_camera_mount
 from ts_drake.servo.jacobian import feature_columns, robot_to_camera_twist
 from ts_drake.servo.matching import Matched, match
 from ts_drake.servo.weights import (
@@ -48,7 +47,8 @@ class ServoLaw:
     """What the law needs to know: the camera, where it is mounted, the gain, the variant and the options."""
 
     K: np.ndarray  # 3 x 3 intrinsics, Drake's pixel convention
-    X_RC: RigidTransform  # the camera's optical frame in the robot frame
+    R_RC: np.ndarray  # the camera's optical frame in the robot frame: its rotation (3 x 3) ...
+    p_RC: np.ndarray  # ... and its origin [m]
     gain: float  # lambda [1/s]
     feedforward: bool = True  # eq. (13); False: the authors' no-feedforward variant
     min_features: int = 2  # with fewer matched ids the command is the feedforward (v*, w*)
@@ -63,12 +63,12 @@ class ServoLaw:
 
     @functools.cached_property
     def twist_map(self):
-        """robot_to_camera_twist(X_RC), computed once: the mount does not move."""
-        return robot_to_camera_twist(self.X_RC)
+        """robot_to_camera_twist(R_RC, p_RC), computed once: the mount does not move."""
+        return robot_to_camera_twist(self.R_RC, self.p_RC)
 
     @staticmethod
     def for_camera(camera: CameraConfig, gain, feedforward=True, min_features=2, **options):
-        return ServoLaw(intrinsic_matrix(camera), left_camera_pose(camera), gain, feedforward, min_features,
+        return ServoLaw(intrinsic_matrix(camera), *left_camera_mount(camera), gain, feedforward, min_features,
                         baseline=camera.baseline, period_s=1.0 / camera.rate_hz, **options)
 
 
@@ -99,18 +99,18 @@ def trajectory_servoing_law(tracked, desired, desired_twist, law: ServoLaw, prev
     uv, depth = np.asarray(tracked.uv)[matched.tracked], np.asarray(tracked.depth)[matched.tracked]
     uv_d, depth_d = np.asarray(desired.uv)[matched.desired], np.asarray(desired.depth)[matched.desired]
     if applied_motion is not None:
-        uv, depth = predict_features(uv, depth, applied_motion, law.K, law.X_RC)
+        uv, depth = predict_features(uv, depth, applied_motion, law.K, law.R_RC, law.p_RC)
     error = (uv - uv_d).reshape(-1)
     if law.feedforward:  # the columns at S and at S*, in one call
         both, depths = np.concatenate((uv, uv_d)), np.concatenate((depth, depth_d))
-        L1, L2 = feature_columns(both[:, 0], both[:, 1], depths, law.K, law.X_RC, law.twist_map)
+        L1, L2 = feature_columns(both[:, 0], both[:, 1], depths, law.K, law.twist_map)
         rows = 2 * len(matched)
         L1, L1_d, L2, L2_d = L1[:rows], L1[rows:], L2[:rows], L2[rows:]
 
         def rhs(v):  # b for a given v
             return L1_d * v_d - L1 * v + L2_d * w_d - law.gain * error
     else:
-        L1, L2 = feature_columns(uv[:, 0], uv[:, 1], depth, law.K, law.X_RC, law.twist_map)
+        L1, L2 = feature_columns(uv[:, 0], uv[:, 1], depth, law.K, law.twist_map)
 
         def rhs(v):
             return -(law.gain * error + v * L1)
@@ -200,9 +200,9 @@ def _solve_normal_equations(moments, v_d, law, prior=None):
     return None if not np.isfinite(h) or h < 1e-12 else (v, g / h)
 
 
-def predict_features(uv, depth, applied_motion, K, X_RC):
+def predict_features(uv, depth, applied_motion, K, R_RC, p_RC):
     """Pixels and depths of static points seen at (uv, depth), after the robot moved by `applied_motion`
-    (x, y, theta in the robot frame of the image)."""
+    (x, y, theta in the robot frame of the image), for a camera mounted at (R_RC, p_RC)."""
     focal, centre = K.diagonal()[:2], K[:2, 2]
     p_then = np.empty((len(depth), 3))
     p_then[:, :2] = (uv - centre) / focal * depth[:, None]
@@ -211,7 +211,6 @@ def predict_features(uv, depth, applied_motion, K, X_RC):
     x, y, theta = applied_motion
     c, s = math.cos(theta), math.sin(theta)
     R_now_then = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
-    R_RC, p_RC = X_RC.rotation().matrix(), X_RC.translation()
     A = R_RC.T @ R_now_then @ R_RC
     b = R_RC.T @ (R_now_then @ (p_RC - [x, y, 0.0]) - p_RC)
     p_now = p_then @ A.T + b

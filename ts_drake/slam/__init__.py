@@ -1,12 +1,20 @@
-"""Feature-based stereo / RGB-D visual SLAM in the spirit of ORB-SLAM2, its estimator usable without Drake.
+"""Feature-based stereo / RGB-D visual SLAM in ORB-SLAM2's modules; all but system.py run without Drake.
 
-    orb.py        ORB features spread per pyramid level as ORB-SLAM2 spreads them
-    frontend.py   stereo matching along rows (with a depth-edge check), depth
-    frontend_truth.py  the front end against rendered depth (for benchmarks and tests)
-    map.py        map points with persistent ids, keyframes
-    tracking.py   projection search, PnP RANSAC + refinement, relocalisation
-    backend.py    GTSAM local bundle adjustment over a window of keyframes
-    estimator.py  StereoSlam: one call per frame
-    camera_model.py  the rectified rig (made from the scenario's camera) and grey images
-    system.py     SlamEstimatorSystem: the estimator as a Drake feature source with latency
+    estimator.py      StereoSlam: one call per frame (ORB-SLAM2's System), its config and result
+    frontend.py       a frame's features: ORB (orb.py) and stereo matching or depth (stereo_matching.py)
+    frame.py          Features: keypoints, descriptors, right coordinates, depths of one frame
+    tracking.py       Tracker: the state machine and each frame's pose from the map
+    motion_model.py   MotionModel: the pose prediction, constant velocity or the robot's commands
+    search.py         projection search and descriptor matching (ORB-SLAM2's ORBmatcher)
+    pose_optimization.py  PnP RANSAC and motion-only bundle adjustment
+    ground_motion.py  the ground robot's motion check
+    relocalisation.py Relocaliser: near the last pose, then place recognition
+    local_mapping.py  LocalMapper: the keyframe decision, new points, local BA, culling
+    bundle_adjustment.py  GTSAM local bundle adjustment over a window of keyframes
+    measurement.py    StereoMeasurementModel: one noise model for tracking and the back end
+    map.py            map points with persistent ids, keyframes
+    geometry.py, camera_model.py  rigid transforms; the rectified rig and grey images
+    evaluation.py     ATE, drift, jumps, time lost, points on walkers (against ground truth)
+    frontend_truth.py the front end against rendered depth (for benchmarks and tests)
+    system.py         SlamEstimatorSystem: the estimator as a Drake feature source with latency
 """

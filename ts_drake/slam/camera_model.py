@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from ts_drake.sensors.camera import CameraConfig, camera_info
+from ts_drake.sensors.camera_config import CameraConfig, focal_length_px, principal_point
 
 
 @dataclass(frozen=True)
@@ -53,9 +53,9 @@ class StereoRig:
 
 def stereo_rig(camera: CameraConfig):
     """The estimator's camera model of the scenario's camera."""
-    info = camera_info(camera)
-    return StereoRig.from_drake(info.focal_x(), info.focal_y(), info.center_x(), info.center_y(), camera.baseline,
-                                camera.width, camera.height)
+    f = focal_length_px(camera)
+    cx, cy = principal_point(camera)
+    return StereoRig.from_drake(f, f, cx, cy, camera.baseline, camera.width, camera.height)
 
 
 def gray_image(image, name, rig):

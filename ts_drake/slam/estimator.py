@@ -1,41 +1,28 @@
-"""StereoSlam: one call per frame, from images to the camera pose and the tracked map points.
+"""StereoSlam: the stereo (or RGB-D) SLAM, one call per frame, from images to the camera pose and the tracked
+map points (ORB-SLAM2's System::TrackStereo).
 
-Per frame: features (frontend) -> predict the pose with a constant-velocity
-model -> find the last frame's tracked points by projection around the
-prediction -> PnP RANSAC and refinement -> the ground robot's motion check
-(solve again from the matches a planar prediction explains, when the pose
-slides, lifts, rolls or pitches the robot) -> track the local map (a second,
-tighter projection search of the whole map with the refined pose) -> keyframe
-decision: new map points, local bundle adjustment, culling. When the last
-frame's points do not give a pose, the first search takes the whole map. When
-too few points are tracked the frame is reported "lost" and the next frames
-try to relocalise: against the map points near the last good pose, then by
-place recognition over the whole map.
+Its parts are ORB-SLAM2's: the front end (frontend.py: ORB features spread over the image, stereo matching
+or the depth image), tracking with its state machine (tracking.py), the motion model that predicts each
+frame's pose (motion_model.py), relocalisation (relocalisation.py), local mapping (local_mapping.py: the
+keyframe decision, new points, local bundle adjustment in bundle_adjustment.py, culling) and the map
+(map.py). One stereo measurement model (measurement.py) weighs every observation. None of it needs Drake.
 """
 
 import time
 from dataclasses import dataclass, field
 
-import cv2
-import gtsam
 import numpy as np
 
-from ts_drake.slam.backend import CHI2_STEREO_95, BackEndConfig, local_bundle_adjustment
+from ts_drake.slam.bundle_adjustment import BackEndConfig
 from ts_drake.slam.camera_model import StereoRig, gray_image
 from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
-from ts_drake.slam.ground_motion import CHI2_4_99, off_ground_motion, planar_pose, robot_motion
-from ts_drake.slam.map import Keyframe, SlamMap
-from ts_drake.slam.tracking import (
-    estimate_pose,
-    feature_tree,
-    from_rvec_tvec,
-    invert,
-    match_by_projection,
-    project_into,
-    refine_pose_stereo,
-    reprojection_errors,
-    transform,
-)
+from ts_drake.slam.geometry import invert, transform
+from ts_drake.slam.local_mapping import LocalMapper
+from ts_drake.slam.map import SlamMap
+from ts_drake.slam.measurement import StereoMeasurementModel
+from ts_drake.slam.motion_model import MotionModel
+from ts_drake.slam.relocalisation import Relocaliser
+from ts_drake.slam.tracking import Tracker
 
 
 @dataclass
@@ -121,38 +108,73 @@ class SlamResult:
 
 
 class StereoSlam:
-    def __init__(self, rig: StereoRig, config: SlamConfig | None = None, seed: int = 0, camera_mount=None):
+    def __init__(self, rig: StereoRig, config: SlamConfig | None = None, seed: int = 0, camera_mount=None,
+                 motion_prior="constant_velocity"):
         """camera_mount: the left camera in the robot frame (4 x 4, x forward, z up), for the ground robot's
-        motion check."""
+        motion check and the commanded motion prior; motion_prior: "constant_velocity" or "commanded"
+        (motion_model.py)."""
         self.rig = rig
         self.config = config or SlamConfig()
         self.seed = seed
         if self.config.ground_motion_check and camera_mount is None:
             raise ValueError("slam.estimator.ground_motion_check needs the camera's mount on the robot")
         self.camera_mount = None if camera_mount is None else np.asarray(camera_mount, float)
-        self.frontend = FrontEnd(rig, self.config.frontend)
+        cfg = self.config
+        self.frontend = FrontEnd(rig, cfg.frontend)
+        self.measurement_model = StereoMeasurementModel.of(rig, cfg.backend, cfg.frontend.scale_factor)
+        self.motion_model = MotionModel(motion_prior, cfg.lost_extrapolation_s, self.camera_mount)
+        self.tracker = Tracker(rig, cfg, self.measurement_model, self.motion_model, Relocaliser(rig, cfg, seed), seed,
+                               self.camera_mount)
+        self.mapper = LocalMapper(rig, cfg, self.measurement_model)
         self.reset()
 
     def reset(self):
         self.map = SlamMap()
-        self.T_last = None  # last estimated pose
-        self.T_good = None  # last pose tracked for sure
-        self.velocity = None  # se(3) twist per second of the camera, in its own frame
-        self.last_time = self.last_good_time = None
-        self.last_keyframe_frame = -1
-        self.last_keyframe_tracked = 0
-        self.last_tracked_ids = np.zeros(0, int)  # map points tracked in the last frame
-        self.lost = False
-        self.losses = 0  # transitions to lost
-        self.outliers_rejected = 0  # observations refused: by tracking's chi-square test and by bundle adjustment
-        self.off_ground_poses = 0  # first poses that failed the ground robot's motion check
-        self.off_ground_shifts = []  # metres from each of those to the pose solved again, when one was
-        self.prediction_errors = []  # metres between the predicted and the tracked pose, per frame tracked from one
+        self.tracker.reset()
+        self.mapper.reset()
+        self.motion_model.reset()
+
+    # What tracking knows (read by the Drake system, the metrics and the tests).
+    @property
+    def T_good(self):
+        return self.tracker.T_good
+
+    @property
+    def lost(self):
+        return self.tracker.lost
+
+    @property
+    def last_time(self):
+        return self.tracker.last_time
+
+    @property
+    def last_good_time(self):
+        return self.tracker.last_good_time
+
+    @property
+    def losses(self):
+        return self.tracker.losses
+
+    @property
+    def outliers_rejected(self):
+        """Observations refused: by tracking's chi-square test and by bundle adjustment."""
+        return self.tracker.outliers_rejected + self.mapper.outliers_rejected
+
+    @property
+    def off_ground_poses(self):
+        return self.tracker.off_ground_poses
+
+    @property
+    def off_ground_shifts(self):
+        return self.tracker.off_ground_shifts
+
+    @property
+    def prediction_errors(self):
+        return self.tracker.prediction_errors
 
     # -- per frame ------------------------------------------------------------------------
-    def process(self, frame, time_s, left, right=None, depth=None, motion=None):
-        """Tracks one image. `motion`: the camera's motion T_prev_curr (4 x 4) since the last frame, when known
-        (from the commands); otherwise the constant-velocity model predicts it."""
+    def process(self, frame, time_s, left, right=None, depth=None):
+        """Tracks one image: a stereo pair (left, right) or an RGB-D one (left, depth)."""
         timings = {}
         t0 = time.perf_counter()
         left = gray_image(left, "left", self.rig)
@@ -166,10 +188,10 @@ class StereoSlam:
         timings.update(self.frontend.timings)
 
         t1 = time.perf_counter()
-        if self.T_last is None:
+        if self.tracker.state == "not_initialised":
             result = self._initialise(frame, time_s, features, timings)
         else:
-            result = self._track(frame, time_s, features, timings, motion)
+            result = self._track(frame, time_s, features, timings)
         timings["tracking"] = time.perf_counter() - t1 - timings.get("backend", 0.0)
         timings["total"] = time.perf_counter() - t0
         return result
@@ -184,245 +206,27 @@ class StereoSlam:
         with_depth = np.nonzero(np.isfinite(features.depth))[0]
         empty = np.zeros(0, int)
         if len(with_depth) < self.config.min_initial_points:
-            self._mark_lost()
+            self.tracker.mark_lost()
             return self._result(frame, time_s, "lost", np.eye(4), empty, np.zeros((0, 2)), timings)
         T = np.eye(4)
-        fi, ids = self._new_keyframe(frame, time_s, T, features, empty, empty)
-        self.lost = False  # a start that failed on earlier frames (black, plain) is over: nothing to relocalise
-        self.T_last = self.T_good = T
-        self.last_time = self.last_good_time = time_s
-        self.velocity = np.zeros(6)
-        self.last_tracked_ids = ids
+        fi, ids = self.mapper.insert_keyframe(self.map, frame, time_s, T, features, empty, empty)
+        self.tracker.start(T, time_s, ids)
         return self._result(frame, time_s, "initialised", T, ids, features.uv[fi], timings)
 
-    def _predict(self, time_s, motion=None):
-        if motion is not None:
-            return self.T_last @ motion
-        dt = time_s - self.last_time
-        if self.lost:  # extrapolate up to lost_extrapolation_s after the last good frame, then stand still
-            dt = max(0.0, min(time_s, self.last_good_time + self.config.lost_extrapolation_s) - self.last_time)
-        return self.T_last @ gtsam.Pose3.Expmap(self.velocity * dt).matrix()
-
-    def _track(self, frame, time_s, features, timings, motion=None):
+    def _track(self, frame, time_s, features, timings):
         cfg = self.config
-        points = self.map.points
-        T_guess = self._predict(time_s, motion)
-        tree = feature_tree(features)
-        relocalised = False
-        # As ORB-SLAM2's TrackWithMotionModel: the first pose comes from the points of the last
-        # frame only. They share its drift, so the pose cannot lock onto older points of the same
-        # scene made at another drift (a far wall re-seen after a turn), which sit a few pixels
-        # off: a consensus of those moved the estimate 13 cm for one frame on LZZ.
-        last = self.last_tracked_ids[points.alive[self.last_tracked_ids]]
-        T, fi, pids = self._track_from(T_guess, features, tree, cfg.search_radius_px, last)
-        if T is None:
-            T, fi, pids = self._track_from(T_guess, features, tree, cfg.search_radius_px)
-        if T is None:
-            T, fi, pids = self._track_from(T_guess, features, tree, 3 * cfg.search_radius_px)
-        if T is None:
-            T, fi, pids = self._relocalise(features, tree)
-            relocalised = T is not None
-        if T is None:
-            self._mark_lost()
-            if time_s - self.last_good_time > cfg.lost_extrapolation_s:
-                self.velocity = np.zeros(6)
-            self.T_last = T_guess  # keep predicting; reported as lost, never as tracked
-            self.last_time = time_s
-            self.last_tracked_ids = np.zeros(0, int)
+        tracked = self.tracker.track(self.map, features, time_s)
+        if tracked is None:
+            T_guess = self.tracker.T_last
             return self._result(frame, time_s, "lost", T_guess, np.zeros(0, int), np.zeros((0, 2)), timings)
-
-        # Bookkeeping of what was predicted in view and what was found.
-        u, v, z, visible = project_into(self.rig, T, points.position[points.alive_ids])
-        points.visible[points.alive_ids[visible]] += 1
-        points.found[pids] += 1
-        points.tracked_frames[pids] += 1
-
+        T, fi, pids = tracked.T, tracked.fi, tracked.pids
         close = np.isfinite(features.depth) & (features.depth < cfg.close_depth_m)
         close_tracked = int(close[fi].sum())
-        if self._needs_keyframe(frame, len(pids), close_tracked, int(close.sum()) - close_tracked):
+        if self.mapper.needs_keyframe(frame, len(pids), close_tracked, int(close.sum()) - close_tracked):
             tb = time.perf_counter()
-            self._new_keyframe(frame, time_s, T, features, fi, pids)
+            self.mapper.insert_keyframe(self.map, frame, time_s, T, features, fi, pids)
             timings["backend"] = time.perf_counter() - tb
             T = self.map.keyframes[-1].T_MC  # refined by bundle adjustment
-        status = "relocalised" if (relocalised or self.lost) else "ok"
-        if not self.lost:
-            self.prediction_errors.append(float(np.linalg.norm(T[:3, 3] - T_guess[:3, 3])))
-        dt = time_s - self.last_time
-        # After a loss T_last is only the extrapolation: a velocity from it would be the error of
-        # that guess, and throw the next prediction as far off. Keep the velocity from before.
-        if dt > 0 and not self.lost:
-            self.velocity = gtsam.Pose3.Logmap(gtsam.Pose3(invert(self.T_last) @ T)) / dt
-        self.lost = False
-        self.T_last = self.T_good = T
-        self.last_time = self.last_good_time = time_s
-        keep = points.alive[pids]
-        self.last_tracked_ids = pids[keep]
+        status = "relocalised" if (tracked.relocalised or self.tracker.lost) else "ok"
+        keep = self.tracker.accept(self.map, tracked, T, time_s)
         return self._result(frame, time_s, status, T, pids[keep], features.uv[fi[keep]], timings)
-
-    def _mark_lost(self):
-        if not self.lost:
-            self.losses += 1
-        self.lost = True
-
-    def _track_from(self, T_guess, features, tree, radius, ids=None):
-        """Projection search of map points `ids` (default: all) around T_guess, pose, then the local
-        map with the refined pose."""
-        cfg, points = self.config, self.map.points
-        if tree is None:
-            return None, None, None
-        ids = points.alive_ids if ids is None else ids
-        u, v, _, visible = project_into(self.rig, T_guess, points.position[ids])
-        ids, uv = ids[visible], np.column_stack([u[visible], v[visible]])
-        fi, pi = match_by_projection(tree, features, uv, points.descriptor[ids], radius, cfg.max_hamming)
-        if len(fi) < cfg.min_tracked:
-            return None, None, None
-        T, inliers = estimate_pose(self.rig, points.position[ids[pi]], features.uv[fi], T_guess,
-                                   cfg.inlier_threshold_px, seed=self.seed)
-        if T is None or inliers.sum() < cfg.min_tracked:
-            return None, None, None
-        if cfg.ground_motion_check and not self.lost:
-            T = self._on_the_ground(T, T_guess, features, points.position[ids[pi]], fi)
-        return self._track_local_map(T, features, tree)
-
-    def _on_the_ground(self, T, T_guess, features, points_M, fi):
-        """T if the robot's motion since the last frame is a ground robot's; else the pose from the matches
-        (map points, feature indices) that the planar prediction explains, when they give one."""
-        cfg = self.config
-        off = off_ground_motion(robot_motion(self.camera_mount, self.T_last, T), cfg.ground_motion_sigma_m,
-                                np.radians(cfg.ground_motion_sigma_deg))
-        if off @ off <= CHI2_4_99:
-            return T
-        self.off_ground_poses += 1
-        T_planar = planar_pose(self.camera_mount, self.T_last, T_guess)
-        explained = reprojection_errors(self.rig, T_planar, points_M, features.uv[fi]) < cfg.ground_motion_gate_px
-        if explained.sum() < cfg.min_tracked:
-            return T
-        T_static, inliers = estimate_pose(self.rig, points_M[explained], features.uv[fi[explained]], T_planar,
-                                          cfg.inlier_threshold_px, seed=self.seed)
-        if T_static is None or inliers.sum() < cfg.min_tracked:
-            return T
-        self.off_ground_shifts.append(float(np.linalg.norm(T_static[:3, 3] - T[:3, 3])))
-        return T_static
-
-    def _track_local_map(self, T, features, tree):
-        cfg, points = self.config, self.map.points
-        ids = points.alive_ids
-        u, v, _, visible = project_into(self.rig, T, points.position[ids])
-        ids, uv = ids[visible], np.column_stack([u[visible], v[visible]])
-        fi, pi = match_by_projection(tree, features, uv, points.descriptor[ids], cfg.refine_radius_px,
-                                     cfg.max_hamming)
-        if len(fi) < cfg.min_tracked:
-            return None, None, None
-        # Motion-only bundle adjustment with the stereo observations, twice to drop outliers.
-        scale = self.config.frontend.scale_factor ** features.octave[fi]
-        sigma, sigma_d = cfg.backend.pixel_sigma * scale, cfg.backend.disparity_sigma * scale
-        inliers = np.ones(len(fi), bool)
-        for _ in range(2):
-            T2, error = refine_pose_stereo(self.rig, T, points.position[ids[pi[inliers]]], features.uv[fi[inliers]],
-                                           features.u_right[fi[inliers]], sigma[inliers], sigma_d[inliers])
-            keep = error < np.sqrt(CHI2_STEREO_95)
-            inliers[np.nonzero(inliers)[0][~keep]] = False
-            T = T2
-        if inliers.sum() < cfg.min_tracked:
-            return None, None, None
-        self.outliers_rejected += int((~inliers).sum())
-        np.add.at(points.rejected, ids[pi[~inliers]], 1)
-        return T, fi[inliers], ids[pi[inliers]]
-
-    def _relocalise(self, features, tree):
-        """Near the last good pose first, then (if enabled) anywhere in the map."""
-        found = self._relocalise_near(features, tree)
-        if found[0] is None and self.config.relocalise_globally:
-            found = self._relocalise_globally(features, tree)
-        return found
-
-    def _relocalise_near(self, features, tree):
-        """Descriptor matching against the map points near the last good pose, PnP RANSAC without a guess."""
-        cfg, points = self.config, self.map.points
-        ids = points.alive_ids
-        near = np.linalg.norm(points.position[ids] - self.T_good[:3, 3], axis=1) < cfg.relocalise_radius_m
-        ids = ids[near]
-        if len(ids) < cfg.min_tracked or len(features) < cfg.min_tracked:
-            return None, None, None
-        matcher = cv2.BFMatcher(cv2.NORM_HAMMING, crossCheck=True)
-        matches = [m for m in matcher.match(features.descriptors, points.descriptor[ids])
-                   if m.distance <= cfg.max_hamming]
-        if len(matches) < cfg.min_tracked:
-            return None, None, None
-        fi = np.array([m.queryIdx for m in matches])
-        return self._pose_without_guess(fi, ids[[m.trainIdx for m in matches]], features, tree)
-
-    def _relocalise_globally(self, features, tree):
-        """Place recognition over all keyframes: ratio-test matches to every map point, keyframe votes, then
-        PnP RANSAC per candidate keyframe on the matches of its neighbourhood."""
-        cfg, points, slam_map = self.config, self.map.points, self.map
-        ids = points.alive_ids
-        if len(ids) < cfg.min_tracked or len(features) < cfg.min_tracked:
-            return None, None, None
-        pairs = cv2.BFMatcher(cv2.NORM_HAMMING).knnMatch(features.descriptors, points.descriptor[ids], k=2)
-        good = [p[0] for p in pairs if len(p) == 2 and p[0].distance <= cfg.max_hamming
-                and p[0].distance < cfg.relocalise_ratio * p[1].distance]
-        if len(good) < cfg.min_tracked:
-            return None, None, None
-        fi = np.array([m.queryIdx for m in good])
-        pids = ids[[m.trainIdx for m in good]]
-        observers = [slam_map.observers(p) for p in pids]
-        votes = np.bincount(np.fromiter((k for ks in observers for k in ks), int), minlength=len(slam_map.keyframes))
-        for candidate in np.argsort(-votes, kind="stable")[:cfg.relocalise_candidates]:
-            if votes[candidate] < cfg.min_tracked // 2:
-                break
-            near = [any(abs(k - candidate) <= cfg.relocalise_neighbours for k in ks) for ks in observers]
-            near = np.array(near, bool)
-            if near.sum() < cfg.min_tracked:
-                continue
-            found = self._pose_without_guess(fi[near], pids[near], features, tree)
-            if found[0] is not None:
-                return found
-        return None, None, None
-
-    def _pose_without_guess(self, fi, pids, features, tree):
-        """PnP RANSAC on matches (feature indices, map point ids), then the local map from that pose."""
-        cfg, points = self.config, self.map.points
-        cv2.setRNGSeed(self.seed)
-        ok, rvec, tvec, inliers = cv2.solvePnPRansac(points.position[pids], features.uv[fi].astype(np.float64),
-                                                     self.rig.K, None, iterationsCount=300,
-                                                     reprojectionError=cfg.inlier_threshold_px + 1.0,
-                                                     confidence=0.999)
-        if not ok or inliers is None or len(inliers) < cfg.min_tracked:
-            return None, None, None
-        return self._track_local_map(from_rvec_tvec(rvec, tvec), features, tree)
-
-    # -- mapping --------------------------------------------------------------------------
-    def _needs_keyframe(self, frame, tracked, close_tracked, close_untracked):
-        cfg = self.config
-        since = frame - self.last_keyframe_frame
-        needs_close = close_tracked < cfg.keyframe_close_tracked and close_untracked > cfg.keyframe_close_new
-        return (since >= cfg.keyframe_max_interval or tracked < cfg.keyframe_min_tracked
-                or (since >= cfg.keyframe_min_interval
-                    and (tracked < cfg.keyframe_ratio * self.last_keyframe_tracked or needs_close)))
-
-    def _new_keyframe(self, frame, time_s, T, features, tracked_fi, tracked_ids):
-        """Keyframe with the tracked points and new points from unmatched features with depth.
-
-        Returns the keyframe's feature indices and their map point ids, aligned."""
-        slam_map, points = self.map, self.map.points
-        index = len(slam_map.keyframes)
-        candidates = np.setdiff1d(np.nonzero(np.isfinite(features.depth))[0], tracked_fi)
-        candidates = candidates[np.argsort(features.depth[candidates], kind="stable")]
-        n_close = int(np.sum(features.depth[candidates] < self.config.close_depth_m))
-        n_new = max(n_close, self.config.keyframe_target_points - len(tracked_fi))
-        new_fi = np.sort(candidates[:n_new])
-        p_C = self.rig.backproject(features.uv[new_fi, 0], features.uv[new_fi, 1], features.depth[new_fi])
-        new_ids = points.add(transform(T, p_C), features.descriptors[new_fi], index, time_s, p_C)
-        fi = np.concatenate([tracked_fi, new_fi]).astype(int)
-        ids = np.concatenate([tracked_ids, new_ids]).astype(int)
-        slam_map.add_keyframe(Keyframe(index, frame, T.copy(), ids, features.uv[fi, 0].copy(),
-                                       features.uv[fi, 1].copy(), features.u_right[fi].copy(),
-                                       features.octave[fi].copy()))
-        if self.config.backend.enabled:
-            self.outliers_rejected += local_bundle_adjustment(slam_map, self.rig, self.config.backend,
-                                                              self.config.frontend.scale_factor)
-        slam_map.cull(index)
-        self.last_keyframe_frame = frame
-        self.last_keyframe_tracked = len(tracked_ids) if len(tracked_ids) else len(ids)
-        return fi, ids

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from ts_drake.slam.tracking import invert
+from ts_drake.slam.geometry import invert
 
 # The 99 % chi-square bound with 4 degrees of freedom (lateral, vertical, roll, pitch).
 CHI2_4_99 = 13.277

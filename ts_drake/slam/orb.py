@@ -12,8 +12,8 @@ from concurrent.futures import ThreadPoolExecutor
 from operator import attrgetter
 
 import cv2
+import numba
 import numpy as np
-from scipy.spatial import cKDTree
 
 MIN_LEAF_PX = 0.5  # points in a narrower leaf are at one location
 OCTAVE, RESPONSE = attrgetter("octave"), attrgetter("response")
@@ -27,6 +27,197 @@ def level_quotas(n_features, scale_factor, n_levels):
     return quotas + [max(n_features - sum(quotas), 0)]
 
 
+@numba.njit(cache=True, nogil=True)
+def _quadtree_select(uv, response, n):
+    m = uv.shape[0]
+    if m <= n:
+        return np.arange(m)
+    lo0, lo1 = uv[0, 0], uv[0, 1]
+    hi0, hi1 = uv[0, 0], uv[0, 1]
+    for i in range(1, m):
+        lo0 = min(lo0, uv[i, 0])
+        lo1 = min(lo1, uv[i, 1])
+        hi0 = max(hi0, uv[i, 0])
+        hi1 = max(hi1, uv[i, 1])
+    hi0 += 1e-6
+    hi1 += 1e-6
+    columns = max(1, int(np.rint((hi0 - lo0) / max(hi1 - lo1, 1e-6))))
+    width = (hi0 - lo0) / columns
+    leaf = np.empty(m, np.int64)
+    for i in range(m):
+        leaf[i] = min(int((uv[i, 0] - lo0) / width), columns - 1)
+    cap = columns
+    bounds = np.empty((cap, 4))
+    for c in range(columns):
+        bounds[c, 0] = lo0 + width * c
+        bounds[c, 1] = lo1
+        bounds[c, 2] = lo0 + width * (c + 1)
+        bounds[c, 3] = hi1
+    nb = columns
+    child = np.empty(m, np.int64)
+    while True:
+        # Compact the leaf ids, dropping the empty (split) leaves, keeping the others in order.
+        counts = np.zeros(nb, np.int64)
+        for i in range(m):
+            counts[leaf[i]] += 1
+        newid = np.empty(nb, np.int64)
+        k = 0
+        for b in range(nb):
+            if counts[b] > 0:
+                newid[b] = k
+                bounds[k] = bounds[b]
+                counts[k] = counts[b]
+                k += 1
+        nb = k
+        for i in range(m):
+            leaf[i] = newid[leaf[i]]
+        ncrowded = 0
+        for b in range(nb):
+            if counts[b] > 1:
+                ncrowded += 1
+        if nb >= n or ncrowded == 0:
+            break
+        crowded = np.empty(ncrowded, np.int64)
+        k = 0
+        for b in range(nb):
+            if counts[b] > 1:
+                crowded[k] = b
+                k += 1
+        children = np.zeros((nb, 4), np.bool_)
+        for i in range(m):
+            b = leaf[i]
+            mx = 0.5 * (bounds[b, 0] + bounds[b, 2])
+            my = 0.5 * (bounds[b, 1] + bounds[b, 3])
+            c = (1 if uv[i, 0] >= mx else 0) + (2 if uv[i, 1] >= my else 0)
+            child[i] = c
+            children[b, c] = True
+        gain = np.empty(nb, np.int64)
+        for b in range(nb):
+            gain[b] = children[b, 0] + children[b, 1] + children[b, 2] + children[b, 3] - 1
+        total = 0
+        for j in range(ncrowded):
+            total += gain[crowded[j]]
+        if nb + total > n:  # the last round: the most crowded first, until n
+            order = np.argsort(-counts[crowded], kind="mergesort")
+            crowded = crowded[order]
+            need = n - nb
+            cum = 0
+            last = ncrowded - 1
+            for j in range(ncrowded):
+                cum += gain[crowded[j]]
+                if cum >= need:
+                    last = j
+                    break
+            crowded = crowded[:last + 1]
+        nsplit = 0
+        split = np.zeros(nb, np.bool_)
+        for j in range(len(crowded)):
+            b = crowded[j]
+            if bounds[b, 2] - bounds[b, 0] > MIN_LEAF_PX:
+                split[b] = True
+                nsplit += 1
+        if nsplit == 0:
+            break
+        grown = np.empty((nb + 4 * nb, 4))
+        grown[:nb] = bounds[:nb]
+        for b in range(nb):
+            x0, y0, x1, y1 = bounds[b, 0], bounds[b, 1], bounds[b, 2], bounds[b, 3]
+            mx, my = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+            base = nb + 4 * b
+            grown[base, 0], grown[base, 1], grown[base, 2], grown[base, 3] = x0, y0, mx, my
+            grown[base + 1, 0], grown[base + 1, 1], grown[base + 1, 2], grown[base + 1, 3] = mx, y0, x1, my
+            grown[base + 2, 0], grown[base + 2, 1], grown[base + 2, 2], grown[base + 2, 3] = x0, my, mx, y1
+            grown[base + 3, 0], grown[base + 3, 1], grown[base + 3, 2], grown[base + 3, 3] = mx, my, x1, y1
+        for i in range(m):
+            if split[leaf[i]]:
+                leaf[i] = nb + 4 * leaf[i] + child[i]
+        bounds = grown
+        nb = nb + 4 * nb
+    # The strongest point of each leaf (ties: the first).
+    best_of = np.full(nb, -1, np.int64)
+    for i in range(m):
+        b = leaf[i]
+        j = best_of[b]
+        if j < 0 or response[i] > response[j]:
+            best_of[b] = i
+    best = best_of[best_of >= 0]  # in leaf order
+    if len(best) > n:
+        best = best[np.argsort(-response[best], kind="mergesort")[:n]]
+    return np.sort(best)
+
+
+@numba.njit(cache=True, nogil=True)
+def _far_from(uv, kept_uv, radius):
+    """Mask of the rows of uv with no row of kept_uv closer than radius (a grid of cells `radius` wide)."""
+    m, k = uv.shape[0], kept_uv.shape[0]
+    keep = np.ones(m, np.bool_)
+    if m == 0 or k == 0:
+        return keep
+    r2 = radius * radius
+    lo0, lo1 = kept_uv[0, 0], kept_uv[0, 1]
+    hi0, hi1 = lo0, lo1
+    for j in range(k):
+        lo0, lo1 = min(lo0, kept_uv[j, 0]), min(lo1, kept_uv[j, 1])
+        hi0, hi1 = max(hi0, kept_uv[j, 0]), max(hi1, kept_uv[j, 1])
+    nx = int((hi0 - lo0) / radius) + 1
+    ny = int((hi1 - lo1) / radius) + 1
+    start = np.zeros(nx * ny + 1, np.int64)
+    cell = np.empty(k, np.int64)
+    for j in range(k):
+        c = int((kept_uv[j, 1] - lo1) / radius) * nx + int((kept_uv[j, 0] - lo0) / radius)
+        cell[j] = c
+        start[c + 1] += 1
+    for c in range(nx * ny):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    members = np.empty(k, np.int64)
+    for j in range(k):
+        members[fill[cell[j]]] = j
+        fill[cell[j]] += 1
+    for i in range(m):
+        fx = (uv[i, 0] - lo0) / radius
+        fy = (uv[i, 1] - lo1) / radius
+        cx, cy = int(np.floor(fx)), int(np.floor(fy))
+        found = False
+        for y in range(max(cy - 1, 0), min(cy + 1, ny - 1) + 1):
+            for x in range(max(cx - 1, 0), min(cx + 1, nx - 1) + 1):
+                c = y * nx + x
+                for p in range(start[c], start[c + 1]):
+                    j = members[p]
+                    d0 = uv[i, 0] - kept_uv[j, 0]
+                    d1 = uv[i, 1] - kept_uv[j, 1]
+                    if d0 * d0 + d1 * d1 < r2:
+                        found = True
+                        break
+                if found:
+                    break
+            if found:
+                break
+        keep[i] = not found
+    return keep
+
+
+@numba.njit(cache=True, nogil=True)
+def _distribute(uv, octave, response, quotas, radii):
+    n = uv.shape[0]
+    out = np.empty(n, np.int64)
+    nout = 0
+    for level in range(len(quotas)):
+        quota = quotas[level]
+        on_level = np.flatnonzero(octave == level)
+        if len(on_level) == 0 or quota == 0:
+            continue
+        kept_uv = uv[out[:nout]]
+        level_uv = uv[on_level]
+        far = _far_from(level_uv, kept_uv, radii[level])
+        on_level = on_level[far]
+        sel = _quadtree_select(uv[on_level], response[on_level], quota)
+        for s in sel:
+            out[nout] = on_level[s]
+            nout += 1
+    return out[:nout].copy()
+
+
 def quadtree_select(uv, response, n):
     """Indices of at most `n` points spread by a quadtree: the strongest point of each leaf.
 
@@ -34,68 +225,7 @@ def quadtree_select(uv, response, n):
     leaves or every leaf holds one point; in the last round the most crowded
     leaves are split first, as in ORB-SLAM2.
     """
-    if len(uv) <= n:
-        return np.arange(len(uv))
-    lo, hi = uv.min(axis=0), uv.max(axis=0) + 1e-6
-    # Initial leaves: square-ish columns across the image's width, as ORB-SLAM2 starts.
-    columns = max(1, int(round((hi[0] - lo[0]) / max(hi[1] - lo[1], 1e-6))))
-    width = (hi[0] - lo[0]) / columns
-    column = np.minimum(((uv[:, 0] - lo[0]) / width).astype(int), columns - 1)
-    bounds = np.column_stack([lo[0] + width * np.arange(columns), np.full(columns, lo[1]),
-                              lo[0] + width * np.arange(1, columns + 1), np.full(columns, hi[1])])
-    leaf = column
-    while True:
-        # Drop the ids of split (now empty) leaves, keeping the others in order.
-        present = np.bincount(leaf, minlength=len(bounds)) > 0
-        leaf = (np.cumsum(present) - 1)[leaf]
-        bounds = bounds[present]
-        counts = np.bincount(leaf)
-        crowded = np.flatnonzero(counts > 1)
-        if len(bounds) >= n or len(crowded) == 0:
-            break
-        x0, y0, x1, y1 = bounds.T
-        mx, my = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
-        child = (uv[:, 0] >= mx[leaf]).astype(int) + 2 * (uv[:, 1] >= my[leaf])
-        # Leaves each split adds: its non-empty children less one.
-        children = np.zeros((len(bounds), 4), bool)
-        children[leaf, child] = True
-        gain = children.sum(axis=1) - 1
-        if len(bounds) + gain[crowded].sum() > n:  # the last round: the most crowded first, until n
-            crowded = crowded[np.argsort(-counts[crowded], kind="stable")]
-            crowded = crowded[:np.searchsorted(np.cumsum(gain[crowded]), n - len(bounds)) + 1]
-        crowded = crowded[x1[crowded] - x0[crowded] > MIN_LEAF_PX]
-        if len(crowded) == 0:
-            break  # only points at one location are left to separate
-        split = np.zeros(len(bounds), bool)
-        split[crowded] = True
-        # Children get new ids above the old ones; the bounds of a split leaf stay unused.
-        moved = split[leaf]
-        new_leaf = len(bounds) + 4 * leaf[moved] + child[moved]
-        child_bounds = np.empty((len(bounds), 4, 4))
-        child_bounds[:, :, 0] = np.column_stack([x0, mx, x0, mx])
-        child_bounds[:, :, 1] = np.column_stack([y0, y0, my, my])
-        child_bounds[:, :, 2] = np.column_stack([mx, x1, mx, x1])
-        child_bounds[:, :, 3] = np.column_stack([my, my, y1, y1])
-        bounds = np.concatenate([bounds, child_bounds.reshape(-1, 4)])
-        leaf = leaf.copy()
-        leaf[moved] = new_leaf
-    order = np.lexsort((-response, leaf))
-    best = order[np.concatenate([[True], leaf[order][1:] != leaf[order][:-1]])]
-    if len(best) > n:  # leaves that could not all be split in the last round
-        best = best[np.argsort(-response[best], kind="stable")[:n]]
-    return np.sort(best)
-
-
-def without_duplicates(uv, radius, kept_uv):
-    """Mask of points farther than `radius` from every kept point.
-
-    Points of one level need no test among themselves: FAST's non-maximum suppression
-    leaves no two corners of a level in adjacent pixels.
-    """
-    if len(uv) == 0 or len(kept_uv) == 0:
-        return np.ones(len(uv), bool)
-    distance, _ = cKDTree(kept_uv).query(uv, distance_upper_bound=radius)
-    return ~np.isfinite(distance)
+    return _quadtree_select(np.ascontiguousarray(uv, float), np.ascontiguousarray(response, float), int(n))
 
 
 def distribute(keypoints, quotas, scale_factor, duplicate_px):
@@ -107,17 +237,10 @@ def distribute(keypoints, quotas, scale_factor, duplicate_px):
     if not keypoints:
         return np.zeros(0, int)
     uv = cv2.KeyPoint_convert(keypoints).astype(float)
-    octave = np.fromiter(map(OCTAVE, keypoints), int, len(keypoints))
+    octave = np.fromiter(map(OCTAVE, keypoints), np.int64, len(keypoints))
     response = np.fromiter(map(RESPONSE, keypoints), float, len(keypoints))
-    kept = []
-    for level, quota in enumerate(quotas):
-        on_level = np.flatnonzero(octave == level)
-        if len(on_level) == 0 or quota == 0:
-            continue
-        kept_uv = uv[np.concatenate(kept)] if kept else np.zeros((0, 2))
-        on_level = on_level[without_duplicates(uv[on_level], duplicate_px * scale_factor**level, kept_uv)]
-        kept.append(on_level[quadtree_select(uv[on_level], response[on_level], quota)])
-    return np.concatenate(kept) if kept else np.zeros(0, int)
+    radii = np.array([duplicate_px * scale_factor**level for level in range(len(quotas))])
+    return _distribute(uv, octave, response, np.asarray(quotas, np.int64), radii)
 
 
 class OrbExtractor:

@@ -1,171 +1,191 @@
-"""Tracking: map points found in a frame by projection, and the camera pose from them."""
+"""Tracking (ORB-SLAM2's Tracking): each frame's camera pose from the map, and what it keeps between frames.
 
-from itertools import chain
+States: "not_initialised" (no map yet) -> "ok" at the first frame with enough depth; "ok" -> "lost" when no
+search gives a pose; "lost" -> "ok" when one does again (that frame is reported "relocalised").
 
-import cv2
+Per frame: predict the pose (motion_model.py) -> find the last frame's tracked points by projection around
+it -> PnP RANSAC and refinement -> the ground robot's motion check -> track the local map (a second, tighter
+projection search with the refined pose, then motion-only bundle adjustment). As ORB-SLAM2's
+TrackWithMotionModel, the first pose comes from the points of the last frame only: they share its drift, so
+the pose cannot lock onto older points of the same scene made at another drift (a far wall re-seen after a
+turn), which sit a few pixels off (a consensus of those moved the estimate 13 cm for one frame on LZZ).
+When they give no pose the search takes the whole map, then a wider radius, then relocalisation
+(relocalisation.py). Unlike ORB-SLAM2, the local map is the whole map: every map point in view is searched.
+"""
+
+import typing
+
 import numpy as np
-from scipy.spatial import cKDTree
 
-from ts_drake.slam.frontend import hamming
-
-
-def invert(T):
-    R, t = T[:3, :3], T[:3, 3]
-    out = np.eye(4)
-    out[:3, :3] = R.T
-    out[:3, 3] = -R.T @ t
-    return out
+from ts_drake.slam.ground_motion import CHI2_4_99, off_ground_motion, planar_pose, robot_motion
+from ts_drake.slam.measurement import CHI2_STEREO_95
+from ts_drake.slam.pose_optimization import estimate_pose, refine_pose_stereo, reprojection_errors
+from ts_drake.slam.search import match_by_projection, project_into
 
 
-def transform(T, points):
-    return points @ T[:3, :3].T + T[:3, 3]
+class TrackedPose(typing.NamedTuple):
+    T: np.ndarray  # the camera pose found (4 x 4, in the map frame)
+    fi: np.ndarray  # the frame's features tracked ...
+    pids: np.ndarray  # ... and their map points, aligned
+    relocalised: bool  # found by relocalisation
+    T_guess: np.ndarray  # the motion model's prediction
 
 
-def project_into(rig, T_MC, positions, margin=4.0, near=0.1, far=30.0):
-    """Pixels (u, v), depths and the in-view mask of map points seen from camera pose T_MC."""
-    p_C = transform(invert(T_MC), positions)
-    z = p_C[:, 2]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = rig.fx * p_C[:, 0] / z + rig.cx
-        v = rig.fy * p_C[:, 1] / z + rig.cy
-    visible = (z > near) & (z < far) & rig.in_image(u, v, margin)
-    return u, v, z, visible
+class Tracker:
+    def __init__(self, rig, config, measurement_model, motion_model, relocaliser, seed=0, camera_mount=None):
+        """config: the estimator's SlamConfig; camera_mount: the camera in the robot frame (4 x 4), for the ground
+        robot's motion check."""
+        self.rig, self.config, self.seed = rig, config, seed
+        self.measurement_model = measurement_model
+        self.motion_model = motion_model
+        self.relocaliser = relocaliser
+        self.camera_mount = camera_mount
+        self.reset()
 
+    def reset(self):
+        self.T_last = None  # last estimated pose
+        self.T_good = None  # last pose tracked for sure
+        self.last_time = self.last_good_time = None
+        self.last_tracked_ids = np.zeros(0, int)  # map points tracked in the last frame
+        self.lost = False
+        self.losses = 0  # transitions to lost
+        self.outliers_rejected = 0  # observations refused by the motion-only bundle adjustment's chi-square test
+        self.off_ground_poses = 0  # first poses that failed the ground robot's motion check
+        self.off_ground_shifts = []  # metres from each of those to the pose solved again, when one was
+        self.prediction_errors = []  # metres between the predicted and the tracked pose, per frame tracked from one
 
-def match_by_projection(feature_tree, features, point_uv, point_descriptors, radius, max_hamming):
-    """Associates projected map points with nearby features by descriptor distance.
+    @property
+    def state(self):
+        if self.T_last is None:
+            return "not_initialised"
+        return "lost" if self.lost else "ok"
 
-    Returns (feature indices, point indices into point_uv), one-to-one, each
-    feature going to the point it matches best.
-    """
-    if len(point_uv) == 0 or len(features) == 0:
-        return np.zeros(0, int), np.zeros(0, int)
-    neighbours = feature_tree.query_ball_point(point_uv, radius)
-    counts = np.fromiter(map(len, neighbours), int, len(neighbours))
-    if counts.sum() == 0:
-        return np.zeros(0, int), np.zeros(0, int)
-    pi = np.repeat(np.arange(len(point_uv)), counts)
-    fi = np.fromiter(chain.from_iterable(neighbours), int, counts.sum())  # C-speed flattening of the lists
-    dist = hamming(point_descriptors[pi], features.descriptors[fi])
-    good = dist <= max_hamming
-    pi, fi, dist = pi[good], fi[good], dist[good]
-    # Best feature per point, then best point per feature.
-    pi, fi, dist = _best_per(pi, fi, dist)
-    fi, pi, dist = _best_per(fi, pi, dist)
-    return fi, pi
+    def start(self, T, time_s, ids):
+        """The map's first frame, at pose T, with map points `ids`: tracking is ok from here."""
+        self.lost = False  # a start that failed on earlier frames (black, plain) is over: nothing to relocalise
+        self.T_last = self.T_good = T
+        self.last_time = self.last_good_time = time_s
+        self.motion_model.start()
+        self.last_tracked_ids = ids
 
+    def mark_lost(self):
+        if not self.lost:
+            self.losses += 1
+        self.lost = True
 
-def _best_per(a, b, dist):
-    """Keeps, for each value in `a`, the pair (a, b) with the smallest distance."""
-    order = np.lexsort((dist, a))
-    a, b, dist = a[order], b[order], dist[order]
-    first = np.concatenate([[True], a[1:] != a[:-1]]) if len(a) else np.zeros(0, bool)
-    return a[first], b[first], dist[first]
+    def track(self, slam_map, features, time_s) -> typing.Optional[TrackedPose]:
+        """The frame's pose and tracked points, or None when every search and relocalisation failed."""
+        cfg, points = self.config, slam_map.points
+        T_guess = self.motion_model.predict(self.T_last, self.last_time, time_s, self.lost, self.last_good_time)
+        relocalised = False
+        last = self.last_tracked_ids[points.alive[self.last_tracked_ids]]
+        T, fi, pids = self._track_from(slam_map, T_guess, features, cfg.search_radius_px, last)
+        if T is None:
+            T, fi, pids = self._track_from(slam_map, T_guess, features, cfg.search_radius_px)
+        if T is None:
+            T, fi, pids = self._track_from(slam_map, T_guess, features, 3 * cfg.search_radius_px)
+        if T is None:
+            T, fi, pids = self.relocaliser.relocalise(
+                slam_map, features, self.T_good, lambda T0: self._track_local_map(slam_map, T0, features))
+            relocalised = T is not None
+        if T is None:
+            self._lose(time_s, T_guess)
+            return None
+        self._count_visibility(points, T, pids)
+        return TrackedPose(T, fi, pids, relocalised, T_guess)
 
+    def accept(self, slam_map, tracked: TrackedPose, T, time_s):
+        """Tracking is ok at pose T (the tracked pose, or its keyframe's refinement); returns the tracked map points
+        still in the map, as a mask of `tracked.pids`."""
+        if not self.lost:
+            self.prediction_errors.append(float(np.linalg.norm(T[:3, 3] - tracked.T_guess[:3, 3])))
+        dt = time_s - self.last_time
+        # After a loss T_last is only the extrapolation: a velocity from it would be the error of
+        # that guess, and throw the next prediction as far off. Keep the velocity from before.
+        if dt > 0 and not self.lost:
+            self.motion_model.update(self.T_last, T, dt)
+        self.lost = False
+        self.T_last = self.T_good = T
+        self.last_time = self.last_good_time = time_s
+        keep = slam_map.points.alive[tracked.pids]
+        self.last_tracked_ids = tracked.pids[keep]
+        return keep
 
-def feature_tree(features):
-    return cKDTree(features.uv) if len(features) else None
+    def _lose(self, time_s, T_guess):
+        self.mark_lost()
+        if time_s - self.last_good_time > self.config.lost_extrapolation_s:
+            self.motion_model.stop()
+        self.T_last = T_guess  # keep predicting; reported as lost, never as tracked
+        self.last_time = time_s
+        self.last_tracked_ids = np.zeros(0, int)
 
+    def _count_visibility(self, points, T, pids):
+        """What was predicted in view and what was found: the map's culling reads the ratio."""
+        u, v, z, visible = project_into(self.rig, T, points.position[points.alive_ids])
+        points.visible[points.alive_ids[visible]] += 1
+        points.found[pids] += 1
+        points.tracked_frames[pids] += 1
 
-def _to_rvec_tvec(T_MC):
-    T_CM = invert(T_MC)
-    rvec, _ = cv2.Rodrigues(T_CM[:3, :3])
-    return rvec, T_CM[:3, 3].reshape(3, 1).copy()
+    def _track_from(self, slam_map, T_guess, features, radius, ids=None):
+        """Projection search of map points `ids` (default: all) around T_guess, pose, then the local
+        map with the refined pose."""
+        cfg, points = self.config, slam_map.points
+        if len(features) == 0:
+            return None, None, None
+        ids = points.alive_ids if ids is None else ids
+        u, v, _, visible = project_into(self.rig, T_guess, points.position[ids])
+        ids, uv = ids[visible], np.column_stack([u[visible], v[visible]])
+        fi, pi = match_by_projection(features, uv, points.descriptor[ids], radius, cfg.max_hamming)
+        if len(fi) < cfg.min_tracked:
+            return None, None, None
+        T, inliers = estimate_pose(self.rig, points.position[ids[pi]], features.uv[fi], T_guess,
+                                   cfg.inlier_threshold_px, seed=self.seed)
+        if T is None or inliers.sum() < cfg.min_tracked:
+            return None, None, None
+        if cfg.ground_motion_check and not self.lost:
+            T = self._on_the_ground(T, T_guess, features, points.position[ids[pi]], fi)
+        return self._track_local_map(slam_map, T, features)
 
+    def _on_the_ground(self, T, T_guess, features, points_M, fi):
+        """T if the robot's motion since the last frame is a ground robot's; else the pose from the matches
+        (map points, feature indices) that the planar prediction explains, when they give one."""
+        cfg = self.config
+        off = off_ground_motion(robot_motion(self.camera_mount, self.T_last, T), cfg.ground_motion_sigma_m,
+                                np.radians(cfg.ground_motion_sigma_deg))
+        if off @ off <= CHI2_4_99:
+            return T
+        self.off_ground_poses += 1
+        T_planar = planar_pose(self.camera_mount, self.T_last, T_guess)
+        explained = reprojection_errors(self.rig, T_planar, points_M, features.uv[fi]) < cfg.ground_motion_gate_px
+        if explained.sum() < cfg.min_tracked:
+            return T
+        T_static, inliers = estimate_pose(self.rig, points_M[explained], features.uv[fi[explained]], T_planar,
+                                          cfg.inlier_threshold_px, seed=self.seed)
+        if T_static is None or inliers.sum() < cfg.min_tracked:
+            return T
+        self.off_ground_shifts.append(float(np.linalg.norm(T_static[:3, 3] - T[:3, 3])))
+        return T_static
 
-def from_rvec_tvec(rvec, tvec):
-    T_CM = np.eye(4)
-    T_CM[:3, :3] = cv2.Rodrigues(rvec)[0]
-    T_CM[:3, 3] = tvec.ravel()
-    return invert(T_CM)
-
-
-def reprojection_errors(rig, T_MC, points_M, uv):
-    u, v, z, _ = project_into(rig, T_MC, points_M, margin=-1e9)
-    err = np.hypot(u - uv[:, 0], v - uv[:, 1])
-    err[z <= 0] = np.inf
-    return err
-
-
-def estimate_pose(rig, points_M, uv, T_guess, threshold_px=2.5, seed=0):
-    """Camera pose from 2D-3D matches: PnP RANSAC around the guess, then LM on the inliers.
-
-    Returns (T_MC, inlier mask) or (None, None) when there are too few inliers.
-    """
-    n = len(points_M)
-    if n < 6:
-        return None, None
-    rvec, tvec = _to_rvec_tvec(T_guess)
-    obj = np.ascontiguousarray(points_M, np.float64)
-    img = np.ascontiguousarray(uv, np.float64)
-    cv2.setRNGSeed(seed)  # OpenCV's RANSAC sampling, for reproducible runs
-    ok, rvec, tvec, inliers = cv2.solvePnPRansac(obj, img, rig.K, None, rvec, tvec, useExtrinsicGuess=True,
-                                                 iterationsCount=100, reprojectionError=threshold_px,
-                                                 confidence=0.999, flags=cv2.SOLVEPNP_ITERATIVE)
-    if not ok or inliers is None or len(inliers) < 6:
-        return None, None
-    mask = np.zeros(n, bool)
-    mask[inliers.ravel()] = True
-    rvec, tvec = cv2.solvePnPRefineLM(obj[mask], img[mask], rig.K, None, rvec, tvec)
-    T = from_rvec_tvec(rvec, tvec)
-    mask = reprojection_errors(rig, T, obj, img) < threshold_px
-    if mask.sum() < 6:
-        return None, None
-    rvec, tvec = cv2.solvePnPRefineLM(obj[mask], img[mask], rig.K, None, rvec, tvec)
-    T = from_rvec_tvec(rvec, tvec)
-    return T, reprojection_errors(rig, T, obj, img) < threshold_px
-
-
-def _skew(p):
-    """Stacked skew-symmetric matrices of the rows of p (N x 3 -> N x 3 x 3)."""
-    z = np.zeros(len(p))
-    return np.stack([np.stack([z, -p[:, 2], p[:, 1]], 1), np.stack([p[:, 2], z, -p[:, 0]], 1),
-                     np.stack([-p[:, 1], p[:, 0], z], 1)], 1)
-
-
-def refine_pose_stereo(rig, T_MC, points_M, uv, u_right, sigma, sigma_disparity, iterations=8, huber_k=2.447):
-    """Motion-only bundle adjustment: Gauss-Newton on (uL, v[, disparity]) reprojection errors, Huber loss.
-
-    uR is measured by refining the match of the left patch, so its error is
-    uL's plus a small disparity error: the residuals (uL, v, uR - uL) are
-    independent with sigmas (sigma, sigma, sigma_disparity). Observations
-    without stereo contribute (uL, v) only. Returns the refined T_MC and the
-    whitened error norm of each observation.
-    """
-    T_CM = invert(T_MC)
-    stereo = np.isfinite(u_right)
-    fx, fy, b = rig.fx, rig.fy, rig.baseline
-    for _ in range(iterations):
-        p = transform(T_CM, points_M)
-        x, y, z = p[:, 0], p[:, 1], np.maximum(p[:, 2], 1e-6)
-        r = _whitened(rig, p, uv, u_right, stereo, sigma, sigma_disparity)
-        d = np.zeros((len(p), 3, 3))
-        d[:, 0, 0], d[:, 0, 2] = fx / z, -fx * x / z**2
-        d[:, 1, 1], d[:, 1, 2] = fy / z, -fy * y / z**2
-        d[:, 2, 2] = fx * b / z**2  # d(uR - uL) = d(-fx b / z)
-        d[:, :2] /= sigma[:, None, None]
-        d[:, 2] /= sigma_disparity[:, None]
-        d[~stereo, 2] = 0.0
-        J = np.concatenate([d, -d @ _skew(p)], axis=2)  # d r / d (rho, omega)
-        norm = np.linalg.norm(r, axis=1)
-        w = np.where(norm <= huber_k, 1.0, huber_k / np.maximum(norm, 1e-12))
-        H = np.einsum("n,nij,nik->jk", w, J, J)
-        g = np.einsum("n,nij,ni->j", w, J, r)
-        step = -np.linalg.solve(H + 1e-9 * np.eye(6), g)
-        update = np.eye(4)
-        update[:3, :3] = cv2.Rodrigues(step[3:])[0]
-        update[:3, 3] = step[:3]
-        T_CM = update @ T_CM
-        if np.linalg.norm(step) < 1e-8:
-            break
-    r = _whitened(rig, transform(T_CM, points_M), uv, u_right, stereo, sigma, sigma_disparity)
-    return invert(T_CM), np.linalg.norm(r, axis=1)
-
-
-def _whitened(rig, p_C, uv, u_right, stereo, sigma, sigma_disparity):
-    z = np.maximum(p_C[:, 2], 1e-6)
-    ru = (rig.fx * p_C[:, 0] / z + rig.cx - uv[:, 0]) / sigma
-    rv = (rig.fy * p_C[:, 1] / z + rig.cy - uv[:, 1]) / sigma
-    measured = np.where(stereo, u_right - uv[:, 0], 0.0)
-    rd = np.where(stereo, (-rig.fx_baseline / z - measured) / sigma_disparity, 0.0)
-    return np.stack([ru, rv, rd], 1)
+    def _track_local_map(self, slam_map, T, features):
+        """The local map's points in view, searched tightly around pose T, then motion-only bundle adjustment (twice,
+        dropping the observations beyond the chi-square bound). (T, feature indices, map point ids) or Nones."""
+        cfg, points, model = self.config, slam_map.points, self.measurement_model
+        ids = points.alive_ids
+        u, v, _, visible = project_into(self.rig, T, points.position[ids])
+        ids, uv = ids[visible], np.column_stack([u[visible], v[visible]])
+        fi, pi = match_by_projection(features, uv, points.descriptor[ids], cfg.refine_radius_px, cfg.max_hamming)
+        if len(fi) < cfg.min_tracked:
+            return None, None, None
+        sigma, sigma_d = model.sigmas(features.octave[fi])
+        inliers = np.ones(len(fi), bool)
+        for _ in range(2):
+            T2, error = refine_pose_stereo(model, T, points.position[ids[pi[inliers]]], features.uv[fi[inliers]],
+                                           features.u_right[fi[inliers]], sigma[inliers], sigma_d[inliers])
+            keep = error < np.sqrt(CHI2_STEREO_95)
+            inliers[np.nonzero(inliers)[0][~keep]] = False
+            T = T2
+        if inliers.sum() < cfg.min_tracked:
+            return None, None, None
+        self.outliers_rejected += int((~inliers).sum())
+        np.add.at(points.rejected, ids[pi[~inliers]], 1)
+        return T, fi[inliers], ids[pi[inliers]]

@@ -1,4 +1,5 @@
-"""Back end: GTSAM local bundle adjustment over a sliding window of keyframes.
+"""The back end: GTSAM local bundle adjustment over a sliding window of keyframes (ORB-SLAM2's
+Optimizer::LocalBundleAdjustment).
 
 The graph holds the window's keyframe poses X(k) and the map points L(j) they
 observe, joined by stereo reprojection factors with a Huber loss; the oldest
@@ -6,7 +7,8 @@ keyframe of the window, and the older keyframes that also observe its points,
 are held by tight priors (stereo fixes the scale, so one pose fixes the gauge;
 the older ones keep the window consistent with the rest of the map).
 Levenberg-Marquardt solves it; afterwards, observations whose stereo
-reprojection error exceeds the 95 % chi-square bound are dropped.
+reprojection error exceeds the 95 % chi-square bound are dropped. The noise,
+the Huber loss and the bound are the stereo measurement model's (measurement.py).
 """
 
 from dataclasses import dataclass
@@ -15,11 +17,9 @@ import gtsam
 import numpy as np
 from gtsam.symbol_shorthand import L, X
 
-from ts_drake.slam.camera_model import StereoRig
+from ts_drake.slam.geometry import invert, transform
 from ts_drake.slam.map import SlamMap
-from ts_drake.slam.tracking import invert, transform
-
-CHI2_STEREO_95 = 7.815  # 3 degrees of freedom
+from ts_drake.slam.measurement import StereoMeasurementModel
 
 
 @dataclass
@@ -42,28 +42,23 @@ def _pose3(T):
     return gtsam.Pose3(gtsam.Rot3.ClosestTo(T[:3, :3]), T[:3, 3])
 
 
-def local_bundle_adjustment(slam_map: SlamMap, rig: StereoRig, config: BackEndConfig, scale_factor: float):
+def local_bundle_adjustment(slam_map: SlamMap, model: StereoMeasurementModel, config: BackEndConfig):
     """Refines the window's keyframe poses and points in place; returns the number of dropped observations."""
     keyframes = slam_map.keyframes[-config.window:]
     if len(keyframes) < 2:
         return 0
-    points = slam_map.points
+    points, rig = slam_map.points, model.rig
     K = gtsam.Cal3_S2Stereo(rig.fx, rig.fy, 0.0, rig.cx, rig.cy, rig.baseline)
-    huber = gtsam.noiseModel.mEstimator.Huber.Create(config.huber_k)
+    huber = gtsam.noiseModel.mEstimator.Huber.Create(model.huber_k)
     noise_by_octave = {}
     graph, values = gtsam.NonlinearFactorGraph(), gtsam.Values()
 
     def noise(octave):
-        # uR comes from refining the match of the left patch, so its error is the keypoint's
-        # error plus a much smaller disparity error: (uL, uR, v) are correlated.
-        model = noise_by_octave.get(octave)
-        if model is None:
-            scale = scale_factor ** octave
-            s2, d2 = (config.pixel_sigma * scale) ** 2, (config.disparity_sigma * scale) ** 2
-            covariance = np.array([[s2, s2, 0.0], [s2, s2 + d2, 0.0], [0.0, 0.0, s2]])
-            model = noise_by_octave[octave] = gtsam.noiseModel.Robust.Create(
-                huber, gtsam.noiseModel.Gaussian.Covariance(covariance))
-        return model
+        found = noise_by_octave.get(octave)
+        if found is None:
+            found = noise_by_octave[octave] = gtsam.noiseModel.Robust.Create(
+                huber, gtsam.noiseModel.Gaussian.Covariance(model.covariance(octave)))
+        return found
 
     def add_observations(kf, only=None):
         stereo = np.isfinite(kf.u_right) & points.alive[kf.point_ids]
@@ -99,10 +94,10 @@ def local_bundle_adjustment(slam_map: SlamMap, rig: StereoRig, config: BackEndCo
         kf.T_MC = result.atPose3(X(kf.index)).matrix()
     for pid in landmarks:
         points.position[pid] = result.atPoint3(L(pid))
-    return _drop_outliers(slam_map, keyframes, rig, config, scale_factor)
+    return _drop_outliers(slam_map, keyframes, model)
 
 
-def _drop_outliers(slam_map, keyframes, rig, config, scale_factor):
+def _drop_outliers(slam_map, keyframes, model):
     points, dropped = slam_map.points, 0
     for kf in keyframes:
         stereo = np.isfinite(kf.u_right) & points.alive[kf.point_ids]
@@ -110,13 +105,8 @@ def _drop_outliers(slam_map, keyframes, rig, config, scale_factor):
         if len(ids) == 0:
             continue
         p_C = transform(invert(kf.T_MC), points.position[ids])
-        u, v, ur = rig.project(p_C)
-        scale = scale_factor ** kf.octave[stereo]
-        sigma, sigma_d = config.pixel_sigma * scale, config.disparity_sigma * scale
-        # Whitened as the factors' noise model: (uL, v) and the disparity are independent.
-        chi2 = (((u - kf.u_left[stereo]) ** 2 + (v - kf.v[stereo]) ** 2) / sigma**2
-                + ((ur - u) - (kf.u_right[stereo] - kf.u_left[stereo])) ** 2 / sigma_d**2)
-        bad = ids[(chi2 > CHI2_STEREO_95) | (p_C[:, 2] <= 0)]
+        uv = np.column_stack([kf.u_left[stereo], kf.v[stereo]])
+        bad = ids[model.outliers(p_C, uv, kf.u_right[stereo], kf.octave[stereo])]
         for pid in bad:
             slam_map.remove_observation(kf.index, pid)
         points.rejected[bad] += 1
