@@ -99,3 +99,19 @@ def distribute(keypoints, quotas, scale_factor, duplicate_px):
         on_level = on_level[without_duplicates(uv[on_level], duplicate_px * scale_factor**level, kept_uv)]
         kept.append(on_level[quadtree_select(uv[on_level], response[on_level], quota)])
     return np.concatenate(kept) if kept else np.zeros(0, int)
+
+
+def extract_with_one_orb_call(config, gray):
+    """(uv, octave, descriptors) of an image as first computed: one OpenCV ORB call over all levels, this
+    distribution, then the descriptors of the kept corners."""
+    from ts_drake.slam.orb import level_quotas
+
+    orb = cv2.ORB_create(nfeatures=config.candidates_per_feature * config.n_features,
+                         scaleFactor=config.scale_factor, nlevels=config.n_levels, fastThreshold=config.fast_threshold)
+    keypoints = orb.detect(gray, None)
+    keep = distribute(keypoints, level_quotas(config.n_features, config.scale_factor, config.n_levels),
+                      config.scale_factor, config.duplicate_px)
+    keypoints, descriptors = orb.compute(gray, [keypoints[i] for i in keep])
+    if descriptors is None or not keypoints:
+        return np.zeros((0, 2), np.float32), np.zeros(0, int), np.zeros((0, 32), np.uint8)
+    return cv2.KeyPoint_convert(keypoints), np.array([k.octave for k in keypoints], int), descriptors

@@ -74,6 +74,22 @@ def test_the_compiled_distribution_keeps_what_the_numpy_one_keeps_on_rendered_vi
             assert np.array_equal(distribute(*args), reference_distribution.distribute(*args))
 
 
+@pytest.mark.parametrize("size", [(640, 480), (320, 240)])
+def test_orb_level_by_level_gives_what_one_orb_call_over_the_pyramid_gave(camera_views, size):
+    """The same corners, in the same order, and the same descriptors, on both images of rendered views."""
+    config = FrontEndConfig()
+    extractor = OrbExtractor(config)
+    for x in (0.5, 2.5):
+        camera_views.set_pose([x, 0.1 * x, -0.1 * x])
+        grays = [cv2.resize(cv2.cvtColor(camera_views.color(side), cv2.COLOR_RGB2GRAY), size) for side in
+                 ("left", "right")]
+        for got, gray in zip(extractor.extract(*grays), grays):
+            expected = reference_distribution.extract_with_one_orb_call(config, gray)
+            assert len(got[0]) > 300
+            for a, b in zip(got, expected):
+                assert a.dtype == b.dtype and np.array_equal(a, b)
+
+
 def test_features_of_a_rendered_view_are_distinct_and_follow_the_quotas(camera_views):
     config = FrontEndConfig()
     extractor = OrbExtractor(config)

@@ -35,7 +35,8 @@ STAGE_LABELS = {"render": "render (stereo pair)", "slam_frontend": "SLAM front e
 PROTOCOL_RATIO = "protocol wall / ((render + SLAM) / cores)"
 # (figure, comparison, target): the speed asked of the main job and of the protocol on 2 cores.
 TARGETS = (("main job real-time factor", ">=", 1.0), ("render, stereo pair [ms]", "<=", 15.0),
-           ("SLAM per frame: front end + tracking + back end mean [ms]", "<=", 20.0),
+           ("SLAM per frame: front end + tracking + back end mean [ms]", "<=", 15.0),
+           ("SLAM front end (ORB + stereo) [ms]", "<=", 9.0),
            ("diagram beyond render + SLAM [ms per frame]", "<=", 3.0),
            ("MCAP log: share of the main job's wall time [%]", "<=", 5.0),
            ("protocol wall [min]", "<=", 90.0), (PROTOCOL_RATIO, "<=", 1.05))
@@ -191,6 +192,7 @@ def bench_perf(args, command_line):
     figures = {"main job real-time factor": rtf, "render, stereo pair [ms]": stages["render"],
                "SLAM per frame: front end + tracking + back end mean [ms]":
                    stages["slam_frontend"] + stages["slam_tracking"] + stages["slam_backend_mean"],
+               "SLAM front end (ORB + stereo) [ms]": stages["slam_frontend"],
                "diagram beyond render + SLAM [ms per frame]": stages["rest"]}
     if "mcap_write_s" in m:
         figures["MCAP log: share of the main job's wall time [%]"] = mcap_share(m)

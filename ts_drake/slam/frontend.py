@@ -4,6 +4,8 @@ depth-edge check, or the RGB-D depth lookup (stereo_matching.py): a frame's Feat
 import time
 from dataclasses import dataclass
 
+import cv2
+
 from ts_drake.slam.camera_model import StereoRig
 from ts_drake.slam.frame import Features
 from ts_drake.slam.orb import OrbExtractor
@@ -53,7 +55,14 @@ class FrontEnd:
         """Features of the left image with stereo (or RGB-D) depth; `timings` has the stage seconds."""
         start = time.perf_counter()
         if right_gray is not None:
-            left, right = self.extractor.extract(left_gray, right_gray)
+            # The two images already take the two cores: OpenCV's own threads would only contend with them (16.3
+            # against 13.2 ms a pair after a render, docs/performance.md). Its results do not depend on them.
+            threads = cv2.getNumThreads()
+            cv2.setNumThreads(1)
+            try:
+                left, right = self.extractor.extract(left_gray, right_gray)
+            finally:
+                cv2.setNumThreads(threads)
             detected = time.perf_counter()
             u_right, depth = stereo_match(left_gray, right_gray, left, right, self.rig, self.config)
         else:
