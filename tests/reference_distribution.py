@@ -5,7 +5,7 @@ import cv2
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ts_drake.slam.orb import MIN_LEAF_PX, OCTAVE, RESPONSE
+from ts_drake.slam.distribution import MIN_LEAF_PX, OCTAVE, RESPONSE
 
 
 def quadtree_select(uv, response, n):
@@ -104,7 +104,7 @@ def distribute(keypoints, quotas, scale_factor, duplicate_px):
 def extract_with_one_orb_call(config, gray):
     """(uv, octave, descriptors) of an image as first computed: one OpenCV ORB call over all levels, this
     distribution, then the descriptors of the kept corners."""
-    from ts_drake.slam.orb import level_quotas
+    from ts_drake.slam.distribution import level_quotas
 
     orb = cv2.ORB_create(nfeatures=config.candidates_per_feature * config.n_features,
                          scaleFactor=config.scale_factor, nlevels=config.n_levels, fastThreshold=config.fast_threshold)

@@ -8,9 +8,10 @@ from scipy.spatial import cKDTree
 
 from ts_drake.scenario import Scenario, load_scenario
 from ts_drake.slam.camera_model import stereo_rig
+from ts_drake.slam.distribution import distribute, level_quotas, quadtree_select
 from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
 from ts_drake.slam.frontend_truth import OFF_PX, disparity_errors, distinct_count
-from ts_drake.slam.orb import OrbExtractor, distribute, level_quotas, quadtree_select
+from ts_drake.slam.orb import OrbExtractor
 from ts_drake.trajectory.desired import make_trajectory
 
 

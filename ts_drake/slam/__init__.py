@@ -1,7 +1,8 @@
 """Feature-based stereo / RGB-D visual SLAM in ORB-SLAM2's modules; all but system.py run without Drake.
 
     estimator.py      StereoSlam: one call per frame (ORB-SLAM2's System), its config and result
-    frontend.py       a frame's features: ORB (orb.py) and stereo matching or depth (stereo_matching.py)
+    frontend.py       a frame's features: ORB (orb.py, spread by distribution.py) and stereo matching or
+                      depth (stereo_matching.py)
     frame.py          Features: keypoints, descriptors, right coordinates, depths of one frame
     tracking.py       Tracker: the state machine and each frame's pose from the map
     motion_model.py   MotionModel: the pose prediction, constant velocity or the robot's commands

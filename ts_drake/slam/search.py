@@ -6,6 +6,7 @@ import numba
 import numpy as np
 
 from ts_drake.slam.geometry import invert, transform
+from ts_drake.slam.numerics import cells_around, point_grid
 
 
 def project_into(rig, T_MC, positions, margin=4.0, near=0.1, far=30.0):
@@ -47,26 +48,7 @@ def _popcount(x):
 @numba.njit(cache=True, nogil=True)
 def _match_by_projection(feature_uv, feature_words, point_uv, point_words, radius, max_hamming):
     n_features, n_points = feature_uv.shape[0], point_uv.shape[0]
-    # The features in a grid of cells `radius` wide, each cell's members in increasing index.
-    lo0, lo1 = feature_uv[0, 0], feature_uv[0, 1]
-    hi0, hi1 = lo0, lo1
-    for f in range(n_features):
-        lo0, lo1 = min(lo0, feature_uv[f, 0]), min(lo1, feature_uv[f, 1])
-        hi0, hi1 = max(hi0, feature_uv[f, 0]), max(hi1, feature_uv[f, 1])
-    nx, ny = int((hi0 - lo0) / radius) + 1, int((hi1 - lo1) / radius) + 1
-    start = np.zeros(nx * ny + 1, np.int64)
-    cell = np.empty(n_features, np.int64)
-    for f in range(n_features):
-        c = int((feature_uv[f, 1] - lo1) / radius) * nx + int((feature_uv[f, 0] - lo0) / radius)
-        cell[f] = c
-        start[c + 1] += 1
-    for c in range(nx * ny):
-        start[c + 1] += start[c]
-    fill = start[:-1].copy()
-    members = np.empty(n_features, np.int64)
-    for f in range(n_features):
-        members[fill[cell[f]]] = f
-        fill[cell[f]] += 1
+    x0, y0, nx, ny, start, members = point_grid(feature_uv, radius)
     r2 = radius * radius
     best_feature = np.full(n_points, -1, np.int64)
     best_distance = np.zeros(n_points, np.int64)
@@ -75,9 +57,9 @@ def _match_by_projection(feature_uv, feature_words, point_uv, point_words, radiu
         x, y = point_uv[p, 0], point_uv[p, 1]
         if not (np.isfinite(x) and np.isfinite(y)):
             continue
-        cx, cy = int(np.floor((x - lo0) / radius)), int(np.floor((y - lo1) / radius))
-        for gy in range(max(cy - 1, 0), min(cy + 1, ny - 1) + 1):
-            for gx in range(max(cx - 1, 0), min(cx + 1, nx - 1) + 1):
+        gx0, gx1, gy0, gy1 = cells_around(x, y, x0, y0, radius, nx, ny)
+        for gy in range(gy0, gy1 + 1):
+            for gx in range(gx0, gx1 + 1):
                 c = gy * nx + gx
                 for m in range(start[c], start[c + 1]):
                     f = members[m]
