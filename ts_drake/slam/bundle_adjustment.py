@@ -34,7 +34,7 @@ class BackEndConfig:
     pixel_sigma: float = 1.0
     # Noise of the disparity of a level-0 stereo match [px] (Lucas-Kanade refined).
     disparity_sigma: float = 0.15
-    # Huber threshold on the whitened error.
+    # Huber threshold on the whitened error, of tracking's motion-only bundle adjustment too.
     huber_k: float = 2.447
 
 

@@ -27,7 +27,9 @@ from ts_drake.slam.tracking import Tracker
 
 @dataclass
 class SlamConfig:
+    # ORB, its distribution and stereo matching (frontend.py).
     frontend: FrontEndConfig = field(default_factory=FrontEndConfig)
+    # Local bundle adjustment, and the noise of the stereo measurement model that tracking shares (measurement.py).
     backend: BackEndConfig = field(default_factory=BackEndConfig)
     # Projection search radius around the predicted pixel [px], and the tighter one after refinement.
     search_radius_px: float = 15.0
