@@ -4,7 +4,14 @@ ts_drake.slam.pose_optimization's compiled normal equations (tests/test_slam_mod
 import cv2
 import numpy as np
 
-from ts_drake.slam.geometry import invert, skew, transform
+from ts_drake.slam.geometry import invert, transform
+
+
+def skew(p):
+    """Stacked skew-symmetric matrices of the rows of p (N x 3 -> N x 3 x 3)."""
+    z = np.zeros(len(p))
+    return np.stack([np.stack([z, -p[:, 2], p[:, 1]], 1), np.stack([p[:, 2], z, -p[:, 0]], 1),
+                     np.stack([-p[:, 1], p[:, 0], z], 1)], 1)
 
 
 def refine_pose_stereo(model, T_MC, points_M, uv, u_right, sigma, sigma_disparity, iterations=8):
@@ -24,7 +31,8 @@ def refine_pose_stereo(model, T_MC, points_M, uv, u_right, sigma, sigma_disparit
         d[:, 2] /= sigma_disparity[:, None]
         d[~stereo, 2] = 0.0
         J = np.concatenate([d, -d @ skew(p)], axis=2)
-        w = model.huber_weights(np.linalg.norm(r, axis=1))
+        norm = np.linalg.norm(r, axis=1)
+        w = np.where(norm <= model.huber_k, 1.0, model.huber_k / np.maximum(norm, 1e-12))
         H = np.einsum("n,nij,nik->jk", w, J, J)
         g = np.einsum("n,nij,ni->j", w, J, r)
         step = -np.linalg.solve(H + 1e-9 * np.eye(6), g)

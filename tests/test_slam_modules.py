@@ -16,11 +16,11 @@ from ts_drake.slam.bundle_adjustment import BackEndConfig
 from ts_drake.slam.camera_model import stereo_rig
 from ts_drake.slam.estimator import SlamConfig, StereoSlam
 from ts_drake.slam.frame import Features
-from ts_drake.slam.geometry import invert, transform
+from ts_drake.slam.geometry import invert, planar_transform, transform
 from ts_drake.slam.local_mapping import LocalMapper
 from ts_drake.slam.map import SlamMap
 from ts_drake.slam.measurement import CHI2_STEREO_95, StereoMeasurementModel
-from ts_drake.slam.motion_model import MotionModel, planar_motion_matrix
+from ts_drake.slam.motion_model import MotionModel
 from ts_drake.slam.pose_optimization import refine_pose_stereo
 from ts_drake.slam.relocalisation import Relocaliser
 from ts_drake.slam.search import match_by_projection
@@ -130,7 +130,7 @@ def test_the_commanded_model_moves_the_camera_by_the_commands_through_its_mount(
     model.record_command(0.05, 0.3, 0.5)
     assert [row[0] for row in model.commands.rows] == [0.0, 0.05]
     robot = integrate_unicycle(integrate_unicycle(np.zeros(3), 0.3, 0.0, 0.05), 0.3, 0.5, 0.05)
-    expected = invert(MOUNT) @ planar_motion_matrix(robot) @ MOUNT
+    expected = invert(MOUNT) @ planar_transform(*robot) @ MOUNT
     np.testing.assert_allclose(model.commanded_motion(0.0, 0.1), expected, atol=1e-15)
     # The camera, 0.1 m ahead of the axle, moves forward (its z) and sideways with the turn: not the robot's motion.
     assert expected[2, 3] == pytest.approx(0.03, abs=1e-3) and expected[0, 3] < 0

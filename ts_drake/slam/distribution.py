@@ -176,25 +176,11 @@ def _far_from(uv, kept_uv, radius):
     return keep
 
 
-@numba.njit(cache=True, nogil=True)
-def _distribute(uv, octave, response, quotas, radii):
-    n = uv.shape[0]
-    out = np.empty(n, np.int64)
-    nout = 0
-    for level in range(len(quotas)):
-        quota = quotas[level]
-        on_level = np.flatnonzero(octave == level)
-        if len(on_level) == 0 or quota == 0:
-            continue
-        kept_uv = uv[out[:nout]]
-        level_uv = uv[on_level]
-        far = _far_from(level_uv, kept_uv, radii[level])
-        on_level = on_level[far]
-        sel = _quadtree_select(uv[on_level], response[on_level], quota)
-        for s in sel:
-            out[nout] = on_level[s]
-            nout += 1
-    return out[:nout].copy()
+def keep_on_level(level_uv, response, kept_uv, quota, radius):
+    """Indices of one level's corners (level-0 pixels, responses) kept: those farther than `radius` from every
+    corner kept on finer levels (kept_uv), then the quadtree to the level's quota."""
+    far = np.flatnonzero(_far_from(level_uv, kept_uv, radius))
+    return far[_quadtree_select(level_uv[far], response[far], int(quota))]
 
 
 def quadtree_select(uv, response, n):
@@ -218,5 +204,12 @@ def distribute(keypoints, quotas, scale_factor, duplicate_px):
     uv = cv2.KeyPoint_convert(keypoints).astype(float)
     octave = np.fromiter(map(OCTAVE, keypoints), np.int64, len(keypoints))
     response = np.fromiter(map(RESPONSE, keypoints), float, len(keypoints))
-    radii = np.array([duplicate_px * scale_factor**level for level in range(len(quotas))])
-    return _distribute(uv, octave, response, np.asarray(quotas, np.int64), radii)
+    kept = []
+    for level, quota in enumerate(quotas):
+        on_level = np.flatnonzero(octave == level)
+        if len(on_level) == 0 or quota == 0:
+            continue
+        kept_uv = uv[np.concatenate(kept)] if kept else np.zeros((0, 2))
+        kept.append(on_level[keep_on_level(uv[on_level], response[on_level], kept_uv, quota,
+                                           duplicate_px * scale_factor**level)])
+    return np.concatenate(kept) if kept else np.zeros(0, int)

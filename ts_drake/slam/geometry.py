@@ -1,4 +1,6 @@
-"""Rigid transforms as 4 x 4 numpy matrices: inverse, applying one to points, skew matrices."""
+"""Rigid transforms as 4 x 4 numpy matrices: inverse, applying one to points, a planar motion."""
+
+import math
 
 import numpy as np
 
@@ -16,8 +18,10 @@ def transform(T, points):
     return points @ T[:3, :3].T + T[:3, 3]
 
 
-def skew(p):
-    """Stacked skew-symmetric matrices of the rows of p (N x 3 -> N x 3 x 3)."""
-    z = np.zeros(len(p))
-    return np.stack([np.stack([z, -p[:, 2], p[:, 1]], 1), np.stack([p[:, 2], z, -p[:, 0]], 1),
-                     np.stack([-p[:, 1], p[:, 0], z], 1)], 1)
+def planar_transform(x, y, theta):
+    """The 4 x 4 matrix of a planar motion (x, y, theta) about the vertical (z up)."""
+    c, s = math.cos(theta), math.sin(theta)
+    X = np.eye(4)
+    X[:2, :2] = [[c, -s], [s, c]]
+    X[0, 3], X[1, 3] = x, y
+    return X

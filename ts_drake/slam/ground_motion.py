@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from ts_drake.slam.geometry import invert
+from ts_drake.slam.geometry import invert, planar_transform
 
 # The 99 % chi-square bound with 4 degrees of freedom (lateral, vertical, roll, pitch).
 CHI2_4_99 = 13.277
@@ -34,12 +34,7 @@ def off_ground_motion(X, sigma_m, sigma_rad):
 
 def planar_motion(X):
     """The ground robot's part of a body motion X: its forward translation and its yaw, nothing else."""
-    yaw = math.atan2(X[1, 0], X[0, 0])
-    c, s = math.cos(yaw), math.sin(yaw)
-    P = np.eye(4)
-    P[:2, :2] = [[c, -s], [s, c]]
-    P[0, 3] = X[0, 3]
-    return P
+    return planar_transform(X[0, 3], 0.0, math.atan2(X[1, 0], X[0, 0]))
 
 
 def planar_pose(X_RC, T_MC_before, T_MC_after):

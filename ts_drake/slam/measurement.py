@@ -54,10 +54,6 @@ class StereoMeasurementModel:
         rd = np.where(stereo, (-rig.fx_baseline / z - measured) / sigma_disparity, 0.0)
         return np.stack([ru, rv, rd], 1)
 
-    def huber_weights(self, error):
-        """IRLS weights of Huber's loss for whitened error norms."""
-        return np.where(error <= self.huber_k, 1.0, self.huber_k / np.maximum(error, 1e-12))
-
     def outliers(self, p_C, uv, u_right, octave):
         """Mask of observations beyond the 95 % chi-square bound, or of points behind the camera."""
         sigma, sigma_disparity = self.sigmas(octave)

@@ -7,26 +7,14 @@ robot's commands made since the last frame, as the plant applied them (a Command
 the camera's mount; before the first command it falls back on the constant velocity.
 """
 
-import math
-
 import gtsam
 import numpy as np
 
 from ts_drake.commands import CommandHistory
-from ts_drake.slam.geometry import invert
+from ts_drake.slam.geometry import invert, planar_transform
 
 MOTION_PRIORS = ("constant_velocity", "commanded")
 COMMANDS_KEPT = 64  # command changes kept: 2 s at 30 Hz, beyond any time the estimator goes without a frame
-
-
-def planar_motion_matrix(motion):
-    """The 4 x 4 homogeneous matrix of a planar robot motion (x, y, theta), in the robot frame (z up)."""
-    x, y, theta = (float(a) for a in motion)
-    c, s = math.cos(theta), math.sin(theta)
-    X = np.eye(4)
-    X[:2, :2] = [[c, -s], [s, c]]
-    X[0, 3], X[1, 3] = x, y
-    return X
 
 
 class MotionModel:
@@ -61,7 +49,7 @@ class MotionModel:
         if self.prior != "commanded" or last_time is None or not len(self.commands):
             return None
         X_RC = self.camera_mount
-        return invert(X_RC) @ planar_motion_matrix(self.commands.motion(last_time, time_s)) @ X_RC
+        return invert(X_RC) @ planar_transform(*(float(a) for a in self.commands.motion(last_time, time_s))) @ X_RC
 
     def predict(self, T_last, last_time, time_s, lost, last_good_time):
         """The camera pose predicted at `time_s` from the pose T_last of the frame at `last_time`."""

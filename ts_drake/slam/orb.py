@@ -8,7 +8,7 @@ from concurrent.futures import ThreadPoolExecutor
 import cv2
 import numpy as np
 
-from ts_drake.slam.distribution import RESPONSE, _far_from, _quadtree_select, level_quotas
+from ts_drake.slam.distribution import RESPONSE, keep_on_level, level_quotas
 
 
 def opencv_level_budgets(n_features, scale_factor, n_levels):
@@ -74,8 +74,7 @@ class OrbExtractor:
             # Level-0 coordinates as ORB's single call gives them: the level's (whole) pixels times its scale.
             level_uv = (cv2.KeyPoint_convert(keypoints) * self.scales[level]).astype(float)
             response = np.fromiter(map(RESPONSE, keypoints), float, len(keypoints))
-            far = np.flatnonzero(_far_from(level_uv, kept_uv, self.radii[level]))
-            keep = far[_quadtree_select(level_uv[far], response[far], self.quotas[level])]
+            keep = keep_on_level(level_uv, response, kept_uv, self.quotas[level], self.radii[level])
             keypoints, level_descriptors = orb.compute(image, [keypoints[i] for i in keep])
             if level_descriptors is None or not keypoints:
                 continue
