@@ -18,6 +18,10 @@ render), with one llvmpipe thread, and at a quarter of the pixels.
 --fidelity checks the images of each of --renderers instead: along every template, a view
 every 0.5 m, both cameras: the fewest and median ORB keypoints (the SLAM's FAST threshold and
 pyramid, uncapped: the front end keeps at most 800) and the darkest and brightest mean grey level.
+
+--sharpness compares how sharp the images of each of --renderers are, with each of --anisotropy for
+moderngl: along every template, a view every 2 m, both cameras: the median variance of the grey image's
+Laplacian (VTK's bilinear textures without mipmaps are the reference) and the median ORB keypoints.
 """
 
 import argparse
@@ -190,6 +194,40 @@ def fidelity_rows(renderer, spacing=0.5):
     return rows
 
 
+def sharpness_rows(renderer, anisotropy, spacing=2.0):
+    """(views, median Laplacian variance, median ORB keypoints) of both cameras along every template."""
+    import cv2
+
+    from ts_drake.slam.frontend import FrontEndConfig
+    from ts_drake.trajectory.templates import TEMPLATES
+
+    orb_config = FrontEndConfig()
+    orb = cv2.ORB_create(nfeatures=10**6, scaleFactor=orb_config.scale_factor,
+                         nlevels=orb_config.n_levels, fastThreshold=orb_config.fast_threshold)
+    config = CameraConfig(renderer=renderer, texture_anisotropy=anisotropy)
+    views = CameraViews(world_sdf(load_scenario(None, "")), config)
+    laplacian, counts = [], []
+    for name in TEMPLATES:
+        g = make_trajectory(load_scenario(None, f"{{trajectory: {{name: {name}}}}}").trajectory)
+        for pose in g.poses_every(spacing):
+            views.set_pose(pose)
+            for side in ("left", "right"):
+                grey = cv2.cvtColor(views.color(side), cv2.COLOR_RGB2GRAY)
+                laplacian.append(cv2.Laplacian(grey, cv2.CV_64F).var())
+                counts.append(len(orb.detect(grey)))
+    return len(counts), float(np.median(laplacian)), float(np.median(counts))
+
+
+def sharpness(args):
+    print("| renderer | texture anisotropy | images | median Laplacian variance | median ORB keypoints |")
+    print("|---|---|---|---|---|")
+    for renderer in args.renderers:
+        for anisotropy in (args.anisotropy if renderer == "moderngl" else [1.0]):
+            n, lap, orb = in_fresh_process(sharpness_rows, renderer, anisotropy)
+            shown = f"{anisotropy:g}" if renderer == "moderngl" else "-"
+            print(f"| {renderer} | {shown} | {n} | {lap:.0f} | {orb:.0f} |", flush=True)
+
+
 def fidelity(args):
     print("| renderer | template | views | fewest ORB keypoints | median | darkest mean grey | brightest |")
     print("|---|---|---|---|---|---|---|")
@@ -207,9 +245,12 @@ def main():
     parser.add_argument("--renderers", nargs="+", choices=RENDER_ENGINES, default=["vtk"])
     parser.add_argument("--cost", action="store_true", help="where one image's render time goes")
     parser.add_argument("--fidelity", action="store_true", help="ORB keypoints and brightness along every template")
+    parser.add_argument("--sharpness", action="store_true", help="Laplacian variance along every template")
+    parser.add_argument("--anisotropy", nargs="+", type=float, default=[1.0],
+                        help="moderngl's camera.texture_anisotropy values for --sharpness")
     args = parser.parse_args()
-    if args.cost or args.fidelity:
-        (cost if args.cost else fidelity)(args)
+    if args.cost or args.fidelity or args.sharpness:
+        (cost if args.cost else fidelity if args.fidelity else sharpness)(args)
         return
     for renderer in args.renderers:
         in_fresh_process(bench, args, renderer)

@@ -24,7 +24,7 @@ from ts_drake.diagram import build_loop
 from ts_drake.scenario import load_scenario
 from ts_drake.sensors import camera
 
-ENGINE_TYPES = {"vtk": "RenderEngineVtk", "gl": "RenderEngineGl"}
+ENGINE_TYPES = {"vtk": "RenderEngineVtk", "gl": "RenderEngineGl", "moderngl": "moderngl"}
 
 
 def render_markers(points_W, X_WC, config, radius=0.04):
@@ -38,6 +38,16 @@ def render_markers(points_W, X_WC, config, radius=0.04):
         props.AddProperty("phong", "diffuse", Rgba(1, 0, 0, 1))
         props.AddProperty("label", "id", RenderLabel(i + 1))
         scene_graph.AssignRole(source, gid, props)
+    if config.renderer == "moderngl":
+        from ts_drake.sensors.opengl_cameras import OpenGlCameras
+
+        sensor = builder.AddSystem(OpenGlCameras(scene_graph.world_frame_id(), {"left": X_WC},
+                                                 camera.pinhole_camera(config), camera.room_lights()))
+        ports = sensor.camera_ports()["left"]
+        builder.Connect(scene_graph.get_query_output_port(), ports.query_object_input_port())
+        context = sensor.GetMyContextFromRoot(builder.Build().CreateDefaultContext())
+        return (np.array(ports.label_image_output_port().Eval(context).data)[..., 0],
+                np.array(ports.depth_image_32F_output_port().Eval(context).data)[..., 0])
     scene_graph.AddRenderer(camera.RENDERER, camera.make_render_engine(config.renderer))
     assert ENGINE_TYPES[config.renderer] in scene_graph.GetRendererTypeName(camera.RENDERER)
     core = RenderCameraCore(camera.RENDERER, camera.camera_info(config), ClippingRange(config.near, config.far),
@@ -88,10 +98,11 @@ def assert_points_render_at_their_projections(side, mount, renderer):
         assert depth[rows, cols].min() == pytest.approx(z[i] - 0.04, abs=0.01)
 
 
+@pytest.mark.parametrize("renderer", ["vtk", "moderngl"])
 @pytest.mark.parametrize("side", ["left", "right"])
 @pytest.mark.parametrize("mount", MOUNTS)
-def test_world_point_renders_at_its_projection(side, mount):
-    assert_points_render_at_their_projections(side, mount, camera.CameraConfig().renderer)
+def test_world_point_renders_at_its_projection(side, mount, renderer):
+    assert_points_render_at_their_projections(side, mount, renderer)
 
 
 def test_right_camera_disparity():

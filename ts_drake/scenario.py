@@ -350,6 +350,9 @@ def _check_camera(s):
     _require(c.renderer in RENDER_ENGINES,
              f"camera.renderer must be one of {', '.join(RENDER_ENGINES)}, got {show(c.renderer)}")
     _require(c.renderer != "gl" or not uses_camera(s) or x_display_available(), NO_DISPLAY)
+    _require(isinstance(c.texture_anisotropy, (int, float)) and math.isfinite(c.texture_anisotropy)
+             and c.texture_anisotropy >= 1,
+             f"camera.texture_anisotropy must be a number of at least 1, got {show(c.texture_anisotropy)}")
     _require(not (c.enabled == "off" and needs_images(s)),
              f"camera.enabled is 'off' but method {show(s.method)} needs the camera images")
     _rate(c.rate_hz, "camera.rate_hz")

@@ -1,4 +1,5 @@
-"""The stereo pair (or one RGB-D camera) on the robot, rendered by RenderEngineVtk or RenderEngineGl."""
+"""The stereo pair (or one RGB-D camera) on the robot: RgbdSensors rendered by RenderEngineVtk or
+RenderEngineGl, or ts_drake's OpenGL engine (ts_drake.sensors.opengl_cameras), all drawing SceneGraph's scene."""
 
 import numpy as np
 from pydrake.geometry import (
@@ -28,7 +29,7 @@ from ts_drake.sensors.camera_config import (  # noqa: F401 (the camera's names, 
 )
 
 RENDERER = "cameras"  # the SceneGraph renderer's name
-RENDER_ENGINES = ("vtk", "gl")
+RENDER_ENGINES = ("vtk", "gl", "moderngl")
 
 R_RC_LEVEL = RotationMatrix(camera_config.R_RC_LEVEL)
 
@@ -66,9 +67,9 @@ def room_lights(camera_fill=True):
 
 
 def make_render_engine(engine="vtk", lights=None):
-    """The cameras' render engine ("vtk" or "gl"), lit by `lights` (default: the room's lights)."""
-    if engine not in RENDER_ENGINES:
-        raise ValueError(f"camera.renderer must be one of {', '.join(RENDER_ENGINES)}, got '{engine}'")
+    """The cameras' Drake render engine ("vtk" or "gl"), lit by `lights` (default: the room's lights)."""
+    if engine not in RENDER_ENGINES[:2]:
+        raise ValueError(f"a Drake render engine is one of {', '.join(RENDER_ENGINES[:2])}, got '{engine}'")
     if engine == "gl":
         from ts_drake.sensors.x_display import ensure_x_display
 
@@ -80,20 +81,38 @@ def make_render_engine(engine="vtk", lights=None):
                                                      default_clear_color=[0.6, 0.6, 0.6]))
 
 
-def add_cameras(builder, scene_graph, parent_frame_id, config: CameraConfig):
-    """Adds the RgbdSensors; returns {"left": sensor[, "right": sensor]}.
+def pinhole_camera(config: CameraConfig):
+    """The ts_drake.render.opengl.PinholeCamera of `config`: Drake's intrinsics and clipping range."""
+    from ts_drake.render.opengl import PinholeCamera
 
-    RgbdSensor renders only when one of its image ports is evaluated, so a
-    consumer that evaluates each image once per frame renders each image once.
+    f = focal_length_px(config)
+    cx, cy = principal_point(config)
+    return PinholeCamera(config.width, config.height, f, f, cx, cy, config.near, config.far)
+
+
+def add_cameras(builder, scene_graph, parent_frame_id, config: CameraConfig, lights=None):
+    """Adds the cameras; returns {"left": sensor[, "right": sensor]}, each with RgbdSensor's port accessors.
+
+    A camera renders only when one of its image ports is evaluated, so a consumer that evaluates each image
+    once per frame renders each image once (the OpenGL engine draws both of a pair at the first).
     """
+    poses = {"left": left_camera_pose(config)}
+    if config.mode == "stereo":
+        poses["right"] = right_camera_pose(config)
+    if config.renderer == "moderngl":
+        from ts_drake.sensors.opengl_cameras import OpenGlCameras
+
+        cameras = builder.AddSystem(OpenGlCameras(parent_frame_id, poses, pinhole_camera(config),
+                                                  room_lights() if lights is None else lights,
+                                                  anisotropy=config.texture_anisotropy))
+        cameras.set_name("cameras")
+        builder.Connect(scene_graph.get_query_output_port(), cameras.query_object_input_port())
+        return cameras.camera_ports()
     if not scene_graph.HasRenderer(RENDERER):
         scene_graph.AddRenderer(RENDERER, make_render_engine(config.renderer))
     core = RenderCameraCore(RENDERER, camera_info(config), ClippingRange(config.near, config.far), RigidTransform())
     color = ColorRenderCamera(core, False)
     depth = DepthRenderCamera(core, DepthRange(config.near, config.far))
-    poses = {"left": left_camera_pose(config)}
-    if config.mode == "stereo":
-        poses["right"] = right_camera_pose(config)
     sensors = {}
     for side, X_RC in poses.items():
         sensor = builder.AddSystem(RgbdSensor(parent_frame_id, X_RC, color, depth))

@@ -37,11 +37,16 @@ class CameraConfig:
     far: float = 20.0
     # Standard deviation of additive Gaussian pixel noise [grey levels, 0-255]; 0 disables it.
     pixel_noise_std: float = 0.0
-    # Render engine: "vtk" (RenderEngineVtk, headless through EGL; every result in the README) or
+    # Render engine: "vtk" (RenderEngineVtk, headless through EGL; every result in the README),
     # "gl" (RenderEngineGl, 1.9x faster on the CPU, but sharper textures that halve the SLAM's
     # feature lifetime: docs/performance.md; it needs an X display, so a private Xvfb is started
-    # when DISPLAY is unset, and takes at most five lights, so it has no camera fill light).
+    # when DISPLAY is unset, and takes at most five lights, so it has no camera fill light), or
+    # "moderngl" (ts_drake's OpenGL 3.3 engine on EGL: mipmapped textures, the pair in one pass;
+    # docs/performance.md compares the three).
     renderer: str = "vtk"
+    # "moderngl" only: how elongated a texture footprint (a floor or wall seen at a grazing angle) may be,
+    # in texels of the mip level sampled, before it is blurred to fit; 1 is OpenGL's isotropic rule.
+    texture_anisotropy: float = 4.0
 
 
 def focal_length_px(config: CameraConfig):

@@ -24,11 +24,18 @@ class CameraViews:
         if render_engine is not None:
             geometry.scene_graph.AddRenderer(RENDERER, render_engine)
         self.sensors = add_cameras(builder, geometry.scene_graph, geometry.base_frame_id, self.config)
-        self.render_engine_type = geometry.scene_graph.GetRendererTypeName(RENDERER)
+        self.render_engine_type = (geometry.scene_graph.GetRendererTypeName(RENDERER)
+                                   if geometry.scene_graph.HasRenderer(RENDERER) else self.config.renderer)
         self._pose = builder.AddSystem(ConstantVectorSource(np.zeros(3)))
         builder.Connect(self._pose.get_output_port(), geometry.robot_pose_input)
         self.diagram = builder.Build()
         self.context = self.diagram.CreateDefaultContext()
+
+    @property
+    def render_device(self):
+        """What draws the images: the Drake engine's type, or the OpenGL engine's device (after a render)."""
+        system = getattr(self.sensors["left"], "system", None)
+        return self.render_engine_type if system is None else system.device
 
     def set_pose(self, pose):
         """Moves the robot to the planar pose (x, y, theta)."""
