@@ -478,9 +478,9 @@ def test_bench_perf_targets_table_compares_each_figure_in_its_direction():
     from ts_drake.bench.perf_report import target_lines
 
     rows = {line.split(" | ")[0].strip("| "): line for line in target_lines(
-        {"main job real-time factor": 0.6, "render, stereo pair [ms]": 14.0, "protocol wall [min]": 91.0})}
+        {"main job real-time factor": 0.6, "render, stereo pair [ms]": 11.0, "protocol wall [min]": 91.0})}
     assert rows["main job real-time factor"].endswith("| no |")  # >= 1.0
-    assert rows["render, stereo pair [ms]"].endswith("| yes |")  # <= 15
+    assert rows["render, stereo pair [ms]"].endswith("| yes |")  # <= 12
     assert rows["protocol wall [min]"].endswith("| no |")  # <= 90
     assert not any("SLAM" in name for name in rows)  # figures not measured are left out
 

@@ -187,3 +187,31 @@ def test_the_same_scene_gives_the_same_bits(tmp_path):
     first, again = render(geometries), render(geometries)
     for a, b in zip(first, again):
         assert np.array_equal(a, b)
+
+
+def test_two_engines_in_one_process_draw_their_own_scenes(tmp_path):
+    # OpenGL names are per context: each renderer makes its own context current, else the second would
+    # draw with the first's buffers (same names, other scene).
+    shapes = _every_shape(tmp_path)
+    alone_a, alone_b = render(shapes[:2]), render(shapes[2:])
+    builder = DiagramBuilder()
+    systems = []
+    for part in (shapes[:2], shapes[2:]):
+        scene_graph = builder.AddSystem(SceneGraph())
+        source = scene_graph.RegisterSource("test")
+        for i, (shape, X_WG, properties) in enumerate(part):
+            gid = scene_graph.RegisterAnchoredGeometry(source, GeometryInstance(X_WG, shape, f"g{i}"))
+            scene_graph.AssignRole(source, gid, properties)
+        system = builder.AddSystem(OpenGlCameras(scene_graph.world_frame_id(), {"left": X_WC},
+                                                 camera.pinhole_camera(SMALL), camera.room_lights()))
+        builder.Connect(scene_graph.get_query_output_port(), system.query_object_input_port())
+        systems.append(system)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    ports = [s.camera_ports()["left"] for s in systems]
+    # Interleaved: a's colour, b's colour, then a's depth.
+    color_a = np.array(ports[0].color_image_output_port().Eval(systems[0].GetMyContextFromRoot(context)).data)
+    color_b = np.array(ports[1].color_image_output_port().Eval(systems[1].GetMyContextFromRoot(context)).data)
+    depth_a = np.array(ports[0].depth_image_32F_output_port().Eval(systems[0].GetMyContextFromRoot(context)).data)
+    assert np.array_equal(color_a[..., :3], alone_a[0]) and np.array_equal(color_b[..., :3], alone_b[0])
+    assert np.array_equal(depth_a[..., 0], alone_a[1])

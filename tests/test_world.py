@@ -108,8 +108,10 @@ def test_textureless_boxes_need_the_corridors_world(tmp_path):
                             "disturbances: {textureless: [[0, 0, 1, 1]]}}")
 
 
-def test_walkers_cross_the_path_ahead_of_the_robot_and_are_seen():
-    scenario = load_scenario(None, "{trajectory: {name: LRU}, disturbances: {walkers: 3}}")
+@pytest.mark.parametrize("renderer", ["vtk", "moderngl"])
+def test_walkers_cross_the_path_ahead_of_the_robot_and_are_seen(renderer):
+    scenario = load_scenario(None, f"{{trajectory: {{name: LRU}}, disturbances: {{walkers: 3}}, "
+                                   f"camera: {{renderer: {renderer}}}}}")
     g = make_trajectory(scenario.trajectory)
     plan = floor_plan(world_sdf(scenario))
     paths = walker_paths(g, plan, 3, scenario.random_seed)
@@ -130,7 +132,8 @@ def test_walkers_cross_the_path_ahead_of_the_robot_and_are_seen():
         assert plan.distance(xy).min() >= 0.35
     # Seen by the camera: from the desired pose at the first crossing, the walker is ahead.
     path = paths[0]
-    views, empty = CameraViews(world_sdf(scenario), walkers=paths), CameraViews(world_sdf(scenario))
+    views = CameraViews(world_sdf(scenario), scenario.camera, walkers=paths)
+    empty = CameraViews(world_sdf(scenario), scenario.camera)
     t = path.crossing_time + 0.25  # the walker is 25 cm past the path's centre line
     pose = g.pose(path.crossing_time)
     assert np.linalg.norm(path.centre - pose[:2]) == pytest.approx(LEAD_S * scenario.trajectory.speed, rel=0.3)

@@ -34,7 +34,7 @@ STAGE_LABELS = {"render": "render (stereo pair)", "slam_frontend": "SLAM front e
 
 PROTOCOL_RATIO = "protocol wall / ((render + SLAM) / cores)"
 # (figure, comparison, target): the speed asked of the main job and of the protocol on 2 cores.
-TARGETS = (("main job real-time factor", ">=", 1.0), ("render, stereo pair [ms]", "<=", 15.0),
+TARGETS = (("main job real-time factor", ">=", 1.0), ("render, stereo pair [ms]", "<=", 12.0),
            ("SLAM per frame: front end + tracking + back end mean [ms]", "<=", 15.0),
            ("SLAM front end (ORB + stereo) [ms]", "<=", 9.0),
            ("diagram beyond render + SLAM [ms per frame]", "<=", 3.0),

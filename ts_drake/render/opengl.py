@@ -13,7 +13,9 @@ Depth is the camera-frame z of the surface, interpolated perspective-correctly (
 triangle) rather than read back from the depth buffer; beyond the far plane it is inf, as in Drake.
 
 Without a GPU, Mesa's llvmpipe draws on the CPU; `configure_llvmpipe` fixes its thread count and the
-vector width it compiles for before the first context is made.
+processor features it compiles for before the first context is made. The shaders avoid the operations
+llvmpipe approximates with the processor's own estimate instructions (normalize, inversesqrt: RSQRTPS,
+whose bits differ between Intel and AMD), so the same scene should give the same images on both.
 """
 
 import os
@@ -50,7 +52,7 @@ out vec2 st;
 out float light;
 void main() {
     vec4 p_C = X_CG * vec4(p_G, 1.0);
-    vec3 n = normalize(mat3(X_CG) * n_G);
+    vec3 n = mat3(X_CG) * n_G;  // unit: the meshes' normals are, and X_CG is rigid (no normalize: see above)
     light = 0.0;
     for (int i = 0; i < light_count; ++i)
         light += light_intensities[i] * max(0.0, -dot(n, light_directions[i]));
@@ -110,11 +112,14 @@ def _source(text):
 
 
 def configure_llvmpipe(threads):
-    """Mesa's software rasteriser: `threads` drawing threads, and 256-bit vectors whatever the host has
-    beyond AVX2. Takes effect for contexts made afterwards in this process; a value already in the
-    environment is kept (a user's own choice)."""
+    """Mesa's software rasteriser: `threads` drawing threads, and code for AVX2 + FMA in 256-bit vectors
+    whatever the host has beyond them (GALLIUM_OVERRIDE_CPU_CAPS=avx clears AVX-512), so that an AVX-512
+    host compiles what an AVX2 one does. Mesa reads these once per process, at its first context (this
+    renderer's or VTK's): a process that renders with VTK first keeps VTK's settings. A value already in
+    the environment is kept (a user's own choice)."""
     os.environ.setdefault("LP_NUM_THREADS", str(int(threads)))
     os.environ.setdefault("LP_NATIVE_VECTOR_WIDTH", "256")
+    os.environ.setdefault("GALLIUM_OVERRIDE_CPU_CAPS", "avx")
 
 
 @dataclass
@@ -152,7 +157,10 @@ class _Part:
 class OpenGlRenderer:
     """Renders the added geometries as seen by `views` cameras of one pinhole model (a stereo pair: 2).
     The views are drawn one above the other in one framebuffer, read back at once: a pair costs one
-    synchronisation of llvmpipe's threads, not two. Poses are 4 x 4 homogeneous float64 matrices."""
+    synchronisation of llvmpipe's threads, not two. Poses are 4 x 4 homogeneous float64 matrices.
+
+    Each call makes its own context current (and restores the one before): OpenGL object names are per
+    context, so two renderers in one process would otherwise draw with each other's buffers."""
 
     def __init__(self, camera: PinholeCamera, views=1, background=(0.6, 0.6, 0.6), lights=(), threads=2,
                  anisotropy=4.0):
@@ -197,8 +205,10 @@ class OpenGlRenderer:
         """A mipmapped texture of an H x W x 3 RGB image (rows from the top), sampled trilinearly, clamped
         at its edges (Drake's engines repeat only a texture scaled beyond 1)."""
         moderngl = self._moderngl
-        rows = np.ascontiguousarray(image[::-1])  # GL's first row is the bottom one (v = 0), as in OBJ
-        texture = self.ctx.texture((image.shape[1], image.shape[0]), 3, rows.tobytes(), alignment=1)
+        rows = image[::-1]  # GL's first row is the bottom one (v = 0), as in OBJ
+        # Stored as RGBA: llvmpipe fetches 4-byte texels faster than 3-byte ones (2 ms a pair), same colours.
+        rgba = np.concatenate([rows, np.full((*rows.shape[:2], 1), 255, np.uint8)], axis=2)
+        texture = self.ctx.texture((image.shape[1], image.shape[0]), 4, rgba.tobytes())
         texture.build_mipmaps()
         texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
         texture.repeat_x = texture.repeat_y = False
@@ -207,6 +217,10 @@ class OpenGlRenderer:
     def add_geometry(self, key, mesh, label):
         """`mesh`: a ts_drake.render.mesh.TriangleMesh in the frame its pose will give; equal textures are
         uploaded once."""
+        with self.ctx:
+            self._add_geometry(key, mesh, label)
+
+    def _add_geometry(self, key, mesh, label):
         parts = []
         for index, material in enumerate(mesh.materials):
             if not np.any(mesh.face_materials == index):
@@ -262,6 +276,10 @@ class OpenGlRenderer:
     def render_color(self, X_WCs, poses):
         """views x H x W x 4 RGBA uint8: the images of the cameras at X_WCs (one pose a view); `poses`:
         {geometry key: X_WG}."""
+        with self.ctx:
+            return self._render_color(X_WCs, poses)
+
+    def _render_color(self, X_WCs, poses):
         self._color.use()
         self._color.clear(*self.background, 1.0, depth=1.0)
         self._draw(self._color, self.color_program, X_WCs, poses, color=True)
@@ -271,6 +289,10 @@ class OpenGlRenderer:
     def render_depth_label(self, X_WCs, poses):
         """(depth views x H x W float32 [m], inf where nothing is nearer than far; label views x H x W
         int16) of the cameras at X_WCs."""
+        with self.ctx:
+            return self._render_depth_label(X_WCs, poses)
+
+    def _render_depth_label(self, X_WCs, poses):
         framebuffer = self._depth
         framebuffer.use()
         # Each attachment has its own clear value: one clear each, masked to it.
