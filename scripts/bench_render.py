@@ -2,7 +2,7 @@
 """Render time per camera frame along a template, and the cost of the closed loop with cameras.
 
 Usage: scripts/bench_render.py [--trajectory LRU] [--frames 200] [--width 640 --height 480]
-                               [--renderers vtk gl] [--cost | --fidelity]
+                               [--renderers vtk gl moderngl] [--cost | --fidelity | --sharpness]
 
 Prints medians, for each render engine: a stereo colour pair, and an RGB-D colour + depth
 pair, rendered at poses spread along the template; then a PO run with the cameras on
@@ -99,8 +99,11 @@ def left_view_ms(poses, world, config, lights=None, env=None):
     os.environ.update(env or {})
     from ts_drake.sensors.camera import make_render_engine, room_lights
 
-    chosen = None if lights is None else room_lights(camera_fill=config.renderer == "vtk")[:lights]
-    views = CameraViews(world, config, make_render_engine(config.renderer, chosen))
+    chosen = None if lights is None else room_lights(camera_fill=config.renderer != "gl")[:lights]
+    if config.renderer == "moderngl":
+        views = CameraViews(world, config, lights=chosen)
+    else:
+        views = CameraViews(world, config, make_render_engine(config.renderer, chosen))
     return median_ms(render_seconds(views, poses, views.color))
 
 

@@ -106,6 +106,7 @@ class NumbaRasteriser:
         self.geometry = np.zeros(len(self.p), np.int64)
         self.atlas = texture_atlas(materials)
         self.lights = lights
+        self.stages = []  # (rasterise s, shade s) of each image: where its time goes
 
     def render(self, X_WC):
         r, c = self.raster, self.camera
@@ -120,14 +121,17 @@ class NumbaRasteriser:
         planes = np.empty((2 * len(self.faces) + 8, 4, 3))
         plane_material = np.empty(len(planes), np.int64)
         plane_label = np.empty(len(planes), np.int16)
+        start = time.perf_counter()
         r.rasterise(p_C, self.uv, light, self.faces, self.face_material, self.face_label, c.fx, c.fy, c.cx, c.cy,
                     c.near, c.far, inv_z, triangle, planes, plane_material, plane_label)
         color = np.empty((c.height, c.width, 4), np.uint8)
         depth = np.empty((c.height, c.width), np.float32)
         label = np.empty((c.height, c.width), np.int16)
         a = self.atlas
+        rasterised = time.perf_counter()
         r.shade(inv_z, triangle, planes, plane_material, plane_label, a.texels, a.offsets, a.widths, a.heights,
                 a.levels, a.diffuse, np.array([153, 153, 153], np.int64), c.near, c.far, color, depth, label, 32766)
+        self.stages.append((rasterised - start, time.perf_counter() - rasterised))
         return color
 
 
@@ -138,7 +142,7 @@ def numba_run(views):
     engines = [NumbaRasteriser(camera, lights, meshes) for _ in range(2)]
     pool = ThreadPoolExecutor(2)
     engines[0].render(rigs[0][0])  # compiles (or loads the cache)
-    pair, image, digests = [], [], []
+    pair, image, digests, alone = [], [], [], []
     for _ in range(2):
         h = hashlib.sha256()
         for left, right in rigs[:views]:
@@ -149,8 +153,11 @@ def numba_run(views):
             start = time.perf_counter()
             engines[0].render(left)
             image.append(time.perf_counter() - start)
+            alone.append(engines[0].stages[-1])
         digests.append(h.hexdigest())
-    return "numba (CPU)", _medians(image), _medians(pair), digests[0] == digests[1]
+    stages = np.array(alone[3:])
+    split = "rasterise {:.1f} ms, shade (attributes, texture sampling, colour) {:.1f} ms".format(*(1e3 * np.median(stages, axis=0)))
+    return "numba (CPU)", _medians(image), _medians(pair), digests[0] == digests[1], split
 
 
 def main():
@@ -163,8 +170,9 @@ def main():
         device, image, pair, same = in_fresh_process(moderngl_run, threads, args.views)
         print(f"| moderngl | {threads} | {device} | {image:.1f} | {pair:.1f} | {'yes' if same else 'no'} |",
               flush=True)
-    device, image, pair, same = in_fresh_process(numba_run, args.views)
+    device, image, pair, same, split = in_fresh_process(numba_run, args.views)
     print(f"| numba | 1 an image | {device} | {image:.1f} | {pair:.1f} | {'yes' if same else 'no'} |", flush=True)
+    print(f"\nnumba, one image (median): {split}")
 
 
 if __name__ == "__main__":

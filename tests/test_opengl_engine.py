@@ -215,3 +215,5 @@ def test_two_engines_in_one_process_draw_their_own_scenes(tmp_path):
     depth_a = np.array(ports[0].depth_image_32F_output_port().Eval(systems[0].GetMyContextFromRoot(context)).data)
     assert np.array_equal(color_a[..., :3], alone_a[0]) and np.array_equal(color_b[..., :3], alone_b[0])
     assert np.array_equal(depth_a[..., 0], alone_a[1])
+    # And each names its device after the other has drawn (glGetString answers for the current context).
+    assert all(system.device for system in systems), [system.device for system in systems]

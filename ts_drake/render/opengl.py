@@ -171,6 +171,8 @@ class OpenGlRenderer:
 
         self._moderngl = moderngl
         self.ctx = moderngl.create_standalone_context(backend="egl")
+        # Read now, while this context is current: glGetString answers for whichever context is.
+        self._device = self.ctx.info["GL_RENDERER"]
         self.ctx.enable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         self.ctx.front_face = "cw"  # the projection's flip of y mirrors the winding of the front faces
         self.color_program = self.ctx.program(vertex_shader=_source(_COLOR_VERTEX),
@@ -199,7 +201,7 @@ class OpenGlRenderer:
     @property
     def device(self):
         """What draws: e.g. 'llvmpipe (LLVM 15.0.6, 256 bits)' or a GPU's name."""
-        return self.ctx.info["GL_RENDERER"]
+        return self._device
 
     def _texture(self, image):
         """A mipmapped texture of an H x W x 3 RGB image (rows from the top), sampled trilinearly, clamped

@@ -15,15 +15,16 @@ from ts_drake.world.walkers import WALKER_SDF
 
 
 class CameraViews:
-    def __init__(self, world_sdf, config: CameraConfig | None = None, render_engine=None, walkers=()):
-        """`render_engine`, if given, replaces the one the camera config makes (benchmarks of its cost);
-        `walkers` (WalkerPath list) are posed at the time of `set_time`."""
+    def __init__(self, world_sdf, config: CameraConfig | None = None, render_engine=None, walkers=(), lights=None):
+        """`render_engine`, if given, replaces the Drake engine the camera config makes, and `lights` the
+        OpenGL engine's (benchmarks of their cost); `walkers` (WalkerPath list) are posed at the time of
+        `set_time`."""
         self.config = config or CameraConfig()
         builder = DiagramBuilder()
         geometry = add_scene_geometry(builder, world_sdf, walkers, WALKER_SDF)
         if render_engine is not None:
             geometry.scene_graph.AddRenderer(RENDERER, render_engine)
-        self.sensors = add_cameras(builder, geometry.scene_graph, geometry.base_frame_id, self.config)
+        self.sensors = add_cameras(builder, geometry.scene_graph, geometry.base_frame_id, self.config, lights)
         self.render_engine_type = (geometry.scene_graph.GetRendererTypeName(RENDERER)
                                    if geometry.scene_graph.HasRenderer(RENDERER) else self.config.renderer)
         self._pose = builder.AddSystem(ConstantVectorSource(np.zeros(3)))
