@@ -15,7 +15,7 @@ from scipy import stats as scipy_stats
 
 from ts_drake.bench import stats
 from ts_drake.bench.protocol import protocol_trials
-from ts_drake.bench.provenance import cpu_model, rewritten_provenance
+from ts_drake.bench.provenance import cpu_model, rewritten_provenance, vector_isa
 from ts_drake.bench.report import suite_average, template_mean
 from ts_drake.bench.store import read_csv
 from ts_drake.bench.trials import Trial, trial_scenario
@@ -89,6 +89,15 @@ def test_tiny_suite_writes_every_report_file(tiny):
     # Each record names the processor that ran it: wall times are comparable only on one.
     workers = [json.loads(p.read_text())["worker"] for p in (tiny / "trials").glob("*.json")]
     assert len(workers) == 8 and {w["cpu"] for w in workers} == {cpu_model()}
+
+
+def test_a_processor_is_named_with_its_widest_vector_extension():
+    # Two hosts that both call themselves 'AMD EPYC', one with AVX-512, render differently with VTK.
+    assert vector_isa({"sse4_2", "avx", "avx2", "fma", "avx512f", "avx512vl"}) == "AVX-512"
+    assert vector_isa({"sse4_2", "avx", "avx2", "fma"}) == "AVX2"
+    assert vector_isa({"neon", "asimd"}) is None
+    isa = vector_isa(set(next(line for line in open("/proc/cpuinfo") if line.startswith("flags")).split()))
+    assert cpu_model().endswith(f", {isa}")
 
 
 def test_report_numbers_equal_those_recomputed_from_results_csv(tiny):

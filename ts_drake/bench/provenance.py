@@ -21,12 +21,31 @@ def commit():
         return "unknown"
 
 
+def _cpuinfo(field):
+    return next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith(field))
+
+
+def vector_isa(flags):
+    """The widest x86 vector extension among /proc/cpuinfo's `flags` (a set), for naming the processor."""
+    for flag, name in (("avx512f", "AVX-512"), ("avx2", "AVX2"), ("avx", "AVX"), ("sse4_2", "SSE4.2")):
+        if flag in flags:
+            return name
+    return None
+
+
 def cpu_model():
-    """The processor's model name (/proc/cpuinfo), or what `platform` knows where there is none."""
+    """The processor's model name (/proc/cpuinfo) with its widest vector extension, e.g. 'AMD EPYC, AVX-512',
+    or what `platform` knows where there is no /proc/cpuinfo. Virtual machines often give only the vendor's
+    brand ('AMD EPYC'), the same for hosts whose renders differ (docs/performance.md: the fingerprint)."""
     try:
-        return next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
+        name = _cpuinfo("model name")
     except (OSError, StopIteration):
         return platform.processor() or platform.machine()
+    try:
+        isa = vector_isa(set(_cpuinfo("flags").split()))
+    except StopIteration:
+        isa = None
+    return f"{name}, {isa}" if isa else name
 
 
 def machine():
