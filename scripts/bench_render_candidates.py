@@ -156,7 +156,8 @@ def numba_run(views):
             alone.append(engines[0].stages[-1])
         digests.append(h.hexdigest())
     stages = np.array(alone[3:])
-    split = "rasterise {:.1f} ms, shade (attributes, texture sampling, colour) {:.1f} ms".format(*(1e3 * np.median(stages, axis=0)))
+    rasterise, shade = 1e3 * np.median(stages, axis=0)
+    split = f"rasterise {rasterise:.1f} ms, shade (attributes, texture sampling, colour) {shade:.1f} ms"
     return "numba (CPU)", _medians(image), _medians(pair), digests[0] == digests[1], split
 
 

@@ -3,7 +3,7 @@
 
 Usage: scripts/bench_slam.py [--templates LRU LLU LST LZZ] [--seeds 3] [--jobs 1]
                              [--scenario-text YAML] [--out out/bench_slam]
-       scripts/bench_slam.py --from-csv out/bench/results.csv [--out DIR]
+       scripts/bench_slam.py --from-csv out/bench/results.csv [--out DIR] [--against OTHER/results.csv]
 
 Each (template, seed) is one closed-loop run of the paper's `slam` baseline at
 the scenario's camera settings (default 640x480 stereo at 30 Hz) in its own
@@ -14,6 +14,11 @@ both images), stereo matching, tracking, back end (per keyframe). With
 --jobs 2 the two runs share the two cores, which inflates the timings; use
 --jobs 1 for timing figures. --from-csv tabulates the `slam` rows of a results.csv instead
 (a `ts-drake bench` folder's, or this script's), without running anything.
+
+--against pairs those rows with another results.csv's by template and seed (for example the same runs
+with another render engine) and writes comparison.md: drift, ATE and feature lifetime of each pair, the
+medians, the median paired difference with a Wilcoxon signed-rank test, and whether the first is no worse
+on the three (drift and ATE medians no higher, lifetime median no shorter).
 """
 
 import argparse
@@ -42,6 +47,46 @@ COLUMNS = (("trajectory", "template", "{}"), ("seed", "seed", "{}"), ("slam_drif
            ("ale_cm", "ALE cm", "{:.2f}"), ("te_cm", "TE cm", "{:.2f}"), ("failed", "failed", "{}"))
 
 
+# The fidelity checks of a render engine (docs/performance.md): (column, name, True when lower is better).
+FIDELITY = (("slam_drift_pct", "drift %", True), ("slam_ate_cm", "ATE cm", True),
+            ("feature_lifetime_frames", "lifetime fr", False))
+
+
+def slam_rows(path, templates):
+    rows = [r for r in read_csv(path) if r["method"] == "slam" and r["trajectory"] in templates]
+    for r in rows:
+        r["seed"], r["tracking_lost"] = int(r["seed"]), int(r["tracking_lost"])
+        r["relocalisations"], r["keyframes"] = int(r["relocalisations"]), int(r["keyframes"])
+    return rows
+
+
+def comparison(rows, other_rows, name, other_name):
+    """Markdown: `rows` against `other_rows`, paired by (template, seed)."""
+    from scipy.stats import wilcoxon
+
+    other = {(r["trajectory"], r["seed"]): r for r in other_rows}
+    pairs = [(r, other[(r["trajectory"], r["seed"])]) for r in rows if (r["trajectory"], r["seed"]) in other]
+    if not pairs:
+        raise BenchError("no (template, seed) in both results.csv files")
+    head = ["template", "seed"] + [f"{label} {n}" for _, label, _ in FIDELITY for n in (name, other_name)]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for a, b in pairs:
+        cells = [a["trajectory"], str(a["seed"])] + [f"{r[k]:.2f}" for k, _, _ in FIDELITY for r in (a, b)]
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", f"{len(pairs)} pairs. Failed runs: {sum(a['failed'] for a, _ in pairs)} ({name}), "
+              f"{sum(b['failed'] for _, b in pairs)} ({other_name}).", "",
+              f"| figure | median {name} | median {other_name} | median paired difference | Wilcoxon p | "
+              f"{name} no worse |", "|---|---|---|---|---|---|"]
+    for k, label, lower_is_better in FIDELITY:
+        a, b = (np.array([p[i][k] for p in pairs]) for i in (0, 1))
+        ma, mb = float(np.median(a)), float(np.median(b))
+        p = wilcoxon(a, b).pvalue if np.any(a != b) else 1.0
+        ok = ma <= mb if lower_is_better else ma >= mb
+        lines.append(f"| {label} | {ma:.2f} | {mb:.2f} | {float(np.median(a - b)):+.2f} | {p:.3f} | "
+                     f"{'yes' if ok else 'no'} |")
+    return "\n".join(lines) + "\n"
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--templates", nargs="+", default=list(LONG))
@@ -50,13 +95,13 @@ def main():
     parser.add_argument("--scenario-text", default="")
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "bench_slam")
     parser.add_argument("--from-csv", type=Path, help="tabulate the slam rows of this results.csv; run nothing")
+    parser.add_argument("--against", type=Path, help="with --from-csv: pair its rows with this results.csv's")
     args = parser.parse_args()
+    if args.against and not args.from_csv:
+        parser.error("--against needs --from-csv")
     args.out.mkdir(parents=True, exist_ok=True)
     if args.from_csv:
-        rows = [r for r in read_csv(args.from_csv) if r["method"] == "slam" and r["trajectory"] in args.templates]
-        for r in rows:
-            r["seed"], r["tracking_lost"] = int(r["seed"]), int(r["tracking_lost"])
-            r["relocalisations"], r["keyframes"] = int(r["relocalisations"]), int(r["keyframes"])
+        rows = slam_rows(args.from_csv, args.templates)
     else:
         trials = [Trial("slam", name, seed, args.scenario_text) for name in args.templates
                   for seed in range(args.seeds)]
@@ -78,6 +123,11 @@ def main():
     table = "\n".join(lines) + "\n"
     (args.out / "table.md").write_text(table)
     print(table)
+    if args.against:
+        text = comparison(rows, slam_rows(args.against, args.templates), args.from_csv.parent.name,
+                          args.against.parent.name)
+        (args.out / "comparison.md").write_text(text)
+        print(text)
 
 
 if __name__ == "__main__":
