@@ -18,7 +18,7 @@ both images), stereo matching, tracking, back end (per keyframe). With
 --against pairs those rows with another results.csv's by template and seed (for example the same runs
 with another render engine) and writes comparison.md: drift, ATE and feature lifetime of each pair, the
 medians, the median paired difference with a Wilcoxon signed-rank test, and whether the first is no worse
-on the three (drift and ATE medians no higher, lifetime median no shorter).
+on the three (drift and ATE medians no higher, lifetime median no shorter); comparison.png plots the pairs.
 """
 
 import argparse
@@ -82,9 +82,38 @@ def comparison(rows, other_rows, name, other_name):
         ma, mb = float(np.median(a)), float(np.median(b))
         p = wilcoxon(a, b).pvalue if np.any(a != b) else 1.0
         ok = ma <= mb if lower_is_better else ma >= mb
-        lines.append(f"| {label} | {ma:.2f} | {mb:.2f} | {float(np.median(a - b)):+.2f} | {p:.3f} | "
+        shown = "< 0.001" if p < 0.001 else f"{p:.3f}"
+        lines.append(f"| {label} | {ma:.2f} | {mb:.2f} | {float(np.median(a - b)):+.2f} | {shown} | "
                      f"{'yes' if ok else 'no'} |")
     return "\n".join(lines) + "\n"
+
+
+def comparison_plot(rows, other_rows, name, other_name, path):
+    """comparison.png: each fidelity figure of every pair, `other_name` across and `name` up, with the
+    diagonal (below it, `name` has the lower value)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    other = {(r["trajectory"], r["seed"]): r for r in other_rows}
+    pairs = [(r, other[(r["trajectory"], r["seed"])]) for r in rows if (r["trajectory"], r["seed"]) in other]
+    templates = sorted({a["trajectory"] for a, _ in pairs})
+    fig, axes = plt.subplots(1, len(FIDELITY), figsize=(4 * len(FIDELITY), 4))
+    for ax, (k, label, lower_is_better) in zip(axes, FIDELITY):
+        for template in templates:
+            chosen = [(b[k], a[k]) for a, b in pairs if a["trajectory"] == template]
+            ax.plot(*zip(*chosen), "o", label=template)
+        values = [v for a, b in pairs for v in (a[k], b[k])]
+        lo, hi = min(values), max(values)
+        ax.plot([lo, hi], [lo, hi], "k--", lw=0.8)
+        ax.set_xlabel(f"{label}, {other_name}")
+        ax.set_ylabel(f"{label}, {name}")
+        ax.set_title(f"{label} ({'lower' if lower_is_better else 'higher'} is better)")
+    axes[0].legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
 
 
 def main():
@@ -127,6 +156,8 @@ def main():
         text = comparison(rows, slam_rows(args.against, args.templates), args.from_csv.parent.name,
                           args.against.parent.name)
         (args.out / "comparison.md").write_text(text)
+        comparison_plot(rows, slam_rows(args.against, args.templates), args.from_csv.parent.name,
+                        args.against.parent.name, args.out / "comparison.png")
         print(text)
 
 

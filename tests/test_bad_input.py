@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ts_drake.bench.store import BenchError, ResultStore
 from ts_drake.scenario import ScenarioError, load_scenario
 from ts_drake.world.floor_plan import floor_plan
 from ts_drake.world.layout import distance_to_walls
@@ -170,7 +171,7 @@ def test_a_run_in_a_world_without_walls_hits_none(tmp_path):
 @pytest.mark.parametrize("camera, reason", [
     ("width: 64, height: 48", "no tracked pose for 2.0 s at t = 2.00 s (it never initialised its map)"),
     # Heavy pixel noise: the map starts on the first image, then tracking fails image after image.
-    ("width: 320, height: 240, pixel_noise_std: 40", "the SLAM was lost in 36 of its 37 images"),
+    ("width: 320, height: 240, pixel_noise_std: 40", "the SLAM was lost in 51 of its 52 images"),
 ])
 def test_a_slam_without_a_trusted_pose_is_a_failed_run_exit_3(tmp_path, camera, reason):
     out = tmp_path / "out"
@@ -214,6 +215,28 @@ def test_bench_refuses_before_writing_anything(tmp_path, args, message):
     base = PO_SS if "--methods" not in args else ["--suite", "short", "--templates", "SS"]
     refused(cli("bench", *base, "--trials", "1", *args, "--out", str(tmp_path / "b")), message)
     assert time.time() - start < 30 and not (tmp_path / "b").exists()
+
+
+def test_a_bench_folder_is_resumed_only_with_the_engine_that_rendered_it(tmp_path):
+    # A folder made before bench.json named the engine was rendered by VTK, the default then; resuming it
+    # under today's default would mix two engines' trials in one table.
+    out = tmp_path / "b"
+    (out / "trials").mkdir(parents=True)
+    manifest = '{"scenario_text": ""}\n'
+    (out / "bench.json").write_text(manifest)
+    args = ["bench", "--methods", "slam", "--suite", "short", "--templates", "SS", "--trials", "1", "--out", str(out)]
+    refused(cli(*args, "--resume"), "holds trials rendered by camera.renderer 'vtk', and these would be rendered "
+                                    "by 'moderngl'")
+    assert (out / "bench.json").read_text() == manifest and not any((out / "trials").iterdir())
+    # Trials that render nothing (po) mix with any; a recorded engine is held to; a new folder records it.
+    ResultStore(out).open("", resume=True, renderer=None)
+    held = tmp_path / "held"  # another folder: this process holds the first one's lock now
+    held.mkdir()
+    (held / "bench.json").write_text('{"scenario_text": "{camera: {renderer: gl}}", "renderer": "gl"}\n')
+    with pytest.raises(BenchError, match="rendered by camera.renderer 'gl', and these would be rendered by 'vtk'"):
+        ResultStore(held).open("{camera: {renderer: gl}}", resume=True, renderer="vtk")
+    ResultStore(tmp_path / "fresh").open("", resume=False, renderer="moderngl")
+    assert json.loads((tmp_path / "fresh" / "bench.json").read_text()) == {"scenario_text": "", "renderer": "moderngl"}
 
 
 def test_one_bench_driver_per_folder_and_broken_records_run_again(tmp_path):

@@ -217,3 +217,27 @@ def test_two_engines_in_one_process_draw_their_own_scenes(tmp_path):
     assert np.array_equal(depth_a[..., 0], alone_a[1])
     # And each names its device after the other has drawn (glGetString answers for the current context).
     assert all(system.device for system in systems), [system.device for system in systems]
+
+
+def test_it_keeps_drawing_after_a_vtk_render_window_is_freed():
+    # VTK terminates the process's EGL display when one of its render windows is freed, and with it every
+    # context on it: the engine sees that its context is gone and builds a new one (it drew nothing, before).
+    import gc
+
+    from ts_drake.scenario import Scenario, world_sdf
+    from ts_drake.world.views import CameraViews
+
+    world = world_sdf(Scenario())
+    ours = CameraViews(world, camera.CameraConfig(width=160, height=120))
+    pose = np.array([-12.0, 0.0, 0.1])
+    ours.set_pose(pose)
+    before = ours.color()
+    vtk = CameraViews(world, camera.CameraConfig(width=160, height=120, renderer="vtk"))
+    vtk.set_pose(pose)
+    assert vtk.color().std() > 10
+    del vtk
+    gc.collect()
+    ours.set_pose(pose + [0.1, 0.0, 0.0])  # a new pose: the image is drawn again, not taken from the cache
+    ours.color()
+    ours.set_pose(pose)
+    assert before.std() > 10 and np.array_equal(ours.color(), before)

@@ -8,7 +8,7 @@ from scipy.spatial import cKDTree
 
 from ts_drake.diagram import build_loop
 from ts_drake.scenario import Scenario, load_scenario, world_sdf
-from ts_drake.sensors.camera import left_camera_pose, robot_pose_transform
+from ts_drake.sensors.camera import CameraConfig, left_camera_pose, robot_pose_transform
 from ts_drake.slam.camera_model import stereo_rig
 from ts_drake.slam.estimator import SlamConfig, StereoSlam
 from ts_drake.slam.evaluation import walker_point_metrics
@@ -196,7 +196,6 @@ def test_estimates_are_published_exactly_one_latency_after_their_image():
 
 def test_rgbd_mode_tracks_with_the_depth_image(rig):
     from ts_drake.scenario import world_sdf
-    from ts_drake.sensors.camera import CameraConfig
     from ts_drake.world.views import CameraViews
 
     views = CameraViews(world_sdf(Scenario()), CameraConfig(mode="rgbd"))
@@ -215,7 +214,8 @@ def test_rgbd_mode_tracks_with_the_depth_image(rig):
     assert np.sqrt(np.mean(np.square(errors))) < 0.02
 
 
-def test_back_end_lowers_the_error_of_front_end_only_tracking(camera_views, rig, lru):
+def test_back_end_lowers_the_error_of_front_end_only_tracking(vtk_camera_views, rig, lru):
+    camera_views = vtk_camera_views  # its bound (half the error) was measured on VTK's images
     # LRU from 12 s to 25 s (the end of the 7.5 m straight, into the turn) with pixel noise:
     # without bundle adjustment the map degrades as the room's far wall comes closer. Measured
     # at a234bd9: ATE 1.20 cm with it, 4.03 cm without (from 0 s: 1.10 and 4.09 cm, twice the time).
@@ -354,7 +354,8 @@ def test_after_a_blackout_during_motion_the_slam_relocalises_within_a_second(cam
     assert travelled == pytest.approx(step * 0.5 * 30, rel=1e-3)
 
 
-def test_back_at_the_start_of_a_loop_place_recognition_finds_its_first_keyframes(camera_views, rig):
+def test_back_at_the_start_of_a_loop_place_recognition_finds_its_first_keyframes(vtk_camera_views, rig):
+    camera_views = vtk_camera_views  # its bounds (15 and 8 cm) were measured on VTK's images
     # A 1 m radius circle in the NW room at 0.6 rad/s. Both cameras are black over the last 70 deg
     # of the loop and the search near the last good pose is narrowed to nothing, so when light
     # returns at the start place, facing as at the start, only place recognition over all keyframes
@@ -430,12 +431,12 @@ def test_the_ground_motion_check_keeps_a_close_walker_from_moving_the_pose(rig):
     # LRU's third walker crosses 1.4 m ahead while every static point is beyond 5 m (45.2-49.2 s), seen
     # at 30 Hz from the desired poses, the map started 1.0 and 1.6 s after the walker sets off. A sideways
     # slide with the turn that holds the far points explains the walker's points, so ORB-SLAM2's tracking
-    # can follow the walker (whether it does depends on the start: both these starts do, by 30 cm or
-    # more). A ground robot cannot slide.
+    # can follow the walker (whether it does depends on the start and the images: both these starts do, by
+    # 30 cm or more, on VTK's; on the default engine's, by 8 and 19 cm). A ground robot cannot slide.
     scenario = load_scenario(None, "{trajectory: {name: LRU}, disturbances: {walkers: 3}}")
     g = make_trajectory(scenario.trajectory)
     walker = walker_paths(g, floor_plan(world_sdf(scenario)), 3, scenario.random_seed)[2]
-    views = CameraViews(world_sdf(scenario), walkers=[walker])
+    views = CameraViews(world_sdf(scenario), CameraConfig(renderer="vtk"), walkers=[walker])
     worst = {}
     for after in (1.0, 1.6):
         times = np.arange(walker.crossing_time - walker.reach + after, walker.crossing_time + walker.reach + 0.1,

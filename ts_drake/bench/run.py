@@ -106,6 +106,18 @@ def rewrite_report(args, command_line):
     return 0
 
 
+def renderer_of(trials):
+    """The render engine of the first trial that renders (bench.json records it: one for a folder), or None."""
+    from ts_drake.bench.trials import trial_scenario
+    from ts_drake.scenario import uses_camera
+
+    for trial in trials:
+        scenario = trial_scenario(trial)
+        if uses_camera(scenario):
+            return scenario.camera.renderer
+    return None
+
+
 def bench(args, command_line):
     """Runs what is missing in args.out and writes its report; returns the number of trials not done."""
     from ts_drake.bench.provenance import commit, provenance
@@ -120,7 +132,7 @@ def bench(args, command_line):
         check_ray_address(args.ray_address)
     header, checkout = provenance(command_line), commit()
     store = ResultStore(args.out)
-    store.open(args.scenario_text, args.resume)
+    store.open(args.scenario_text, args.resume, renderer_of(trials))
     done = store.finished()
     for path, reason in store.broken:
         print(f"bench: {path.relative_to(store.dir)} is unreadable ({reason}): its trial runs again", file=sys.stderr)

@@ -48,14 +48,31 @@ def write_atomic(path: Path, data: bytes | str):
     os.replace(tmp, path)
 
 
+def _manifest_renderer(manifest: Path, scenario_text: str):
+    """The render engine of a folder's trials: bench.json's (None: they render nothing), or for a folder made
+    before bench.json recorded it, the one its scenario text names, else 'vtk' (the default until
+    2026-12-24)."""
+    import yaml
+
+    held = json.loads(manifest.read_text())
+    if "renderer" in held:
+        return held["renderer"]  # None: its trials render nothing
+    try:
+        camera = (yaml.safe_load(scenario_text) or {}).get("camera") or {}
+    except (yaml.YAMLError, AttributeError):
+        camera = {}
+    return camera.get("renderer", "vtk") if isinstance(camera, dict) else "vtk"
+
+
 class ResultStore:
     def __init__(self, out_dir: Path):
         self.dir = Path(out_dir)
         self.trials_dir, self.paths_dir, self.logs_dir = (self.dir / n for n in ("trials", "paths", "logs"))
 
-    def open(self, scenario_text: str, resume: bool):
+    def open(self, scenario_text: str, resume: bool, renderer: str | None = None):
         """Prepares the folder and takes its lock (one driver per folder); refuses to mix results of another
-        scenario text or to overwrite without --resume."""
+        scenario text, or of another render engine (`renderer`: the trials' camera.renderer), or to overwrite
+        without --resume."""
         manifest = self.dir / "bench.json"
         if self.dir.exists() and not self.dir.is_dir():
             raise BenchError(f"--out {self.dir} is a file, not a folder")
@@ -76,13 +93,18 @@ class ResultStore:
             if held != scenario_text:
                 raise BenchError(f"--out {self.dir} holds results for --scenario-text {held!r}, not "
                                  f"{scenario_text!r}: choose another --out")
+            rendered = _manifest_renderer(manifest, held)
+            if None not in (renderer, rendered) and rendered != renderer:
+                raise BenchError(f"--out {self.dir} holds trials rendered by camera.renderer '{rendered}', and "
+                                 f"these would be rendered by '{renderer}' (the default since 2026-12-24 is "
+                                 "'moderngl'): choose another --out")
         try:
             for d in (self.trials_dir, self.paths_dir, self.logs_dir):
                 d.mkdir(parents=True, exist_ok=True)
         except OSError as e:
             raise BenchError(f"cannot create --out {self.dir} ({e.strerror})") from None
         if not manifest.exists():
-            write_atomic(manifest, json.dumps({"scenario_text": scenario_text}) + "\n")
+            write_atomic(manifest, json.dumps({"scenario_text": scenario_text, "renderer": renderer}) + "\n")
 
     def open_existing(self):
         """Takes the lock of a folder that already holds bench results (to rewrite its report from them)."""

@@ -19,9 +19,12 @@ whose bits differ between Intel and AMD), so the same scene should give the same
 """
 
 import os
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
+
+from ts_drake.render import egl as _egl
 
 MAX_LIGHTS = 8
 EMPTY_LABEL = 32766  # Drake's RenderLabel::kEmpty: nothing was hit
@@ -170,7 +173,20 @@ class OpenGlRenderer:
         import moderngl
 
         self._moderngl = moderngl
+        self.camera, self.views = camera, int(views)
+        self.background = tuple(float(c) for c in background[:3])
+        self.lights = list(lights)
+        self._anisotropy = float(anisotropy)
+        self._meshes = {}  # key -> (mesh, label): what a new context is given
+        self._build()
+
+    def _build(self):
+        """A new context with the programs, framebuffers and every added geometry. The context that was
+        current before is current again after."""
+        moderngl, camera = self._moderngl, self.camera
+        previous = _egl.current()
         self.ctx = moderngl.create_standalone_context(backend="egl")
+        self._egl_context = _egl.current()[2]
         # Read now, while this context is current: glGetString answers for whichever context is.
         self._device = self.ctx.info["GL_RENDERER"]
         self.ctx.enable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
@@ -179,9 +195,6 @@ class OpenGlRenderer:
                                               fragment_shader=_source(_COLOR_FRAGMENT))
         self.depth_program = self.ctx.program(vertex_shader=_source(_DEPTH_VERTEX),
                                               fragment_shader=_source(_DEPTH_FRAGMENT))
-        self.camera, self.views = camera, int(views)
-        self.background = tuple(float(c) for c in background[:3])
-        self.lights = list(lights)
         size = (camera.width, camera.height * self.views)
         self._color = self.ctx.framebuffer([self.ctx.renderbuffer(size, 4)], self.ctx.depth_renderbuffer(size))
         self._depth = self.ctx.framebuffer([self.ctx.renderbuffer(size, 1, dtype="f4"),
@@ -193,10 +206,33 @@ class OpenGlRenderer:
             self._set(program, "clip", (camera.near, camera.far))
         self._set(self.depth_program, "far", camera.far)
         self._set(self.color_program, "diffuse_map", 0)
-        self._set(self.color_program, "anisotropy", float(anisotropy))
+        self._set(self.color_program, "anisotropy", self._anisotropy)
         self._white = self._texture(np.full((1, 1, 3), 255, np.uint8))
         self._textures = {}
         self.geometries = {}  # key -> ([_Part], label)
+        for key, (mesh, label) in self._meshes.items():
+            self._add_geometry(key, mesh, label)
+        _egl.make_current(*previous)
+
+    @contextmanager
+    def _current(self):
+        """This renderer's context, current for the block. If another library terminated the EGL display it
+        lived on (VTK does when one of its render windows is freed, and the display is the process's
+        one), its objects are gone and it draws nothing: then a new context is built first."""
+        self.ctx.__enter__()
+        if _egl.current()[2] != self._egl_context:
+            self.ctx.__exit__(None, None, None)
+            self._build()
+            self.ctx.__enter__()
+        try:
+            yield
+        finally:
+            self.ctx.__exit__(None, None, None)
+
+    def clear(self):
+        """Removes every geometry."""
+        self._meshes.clear()
+        self.geometries.clear()
 
     @property
     def device(self):
@@ -219,7 +255,8 @@ class OpenGlRenderer:
     def add_geometry(self, key, mesh, label):
         """`mesh`: a ts_drake.render.mesh.TriangleMesh in the frame its pose will give; equal textures are
         uploaded once."""
-        with self.ctx:
+        self._meshes[key] = (mesh, int(label))
+        with self._current():
             self._add_geometry(key, mesh, label)
 
     def _add_geometry(self, key, mesh, label):
@@ -278,7 +315,7 @@ class OpenGlRenderer:
     def render_color(self, X_WCs, poses):
         """views x H x W x 4 RGBA uint8: the images of the cameras at X_WCs (one pose a view); `poses`:
         {geometry key: X_WG}."""
-        with self.ctx:
+        with self._current():
             return self._render_color(X_WCs, poses)
 
     def _render_color(self, X_WCs, poses):
@@ -291,7 +328,7 @@ class OpenGlRenderer:
     def render_depth_label(self, X_WCs, poses):
         """(depth views x H x W float32 [m], inf where nothing is nearer than far; label views x H x W
         int16) of the cameras at X_WCs."""
-        with self.ctx:
+        with self._current():
             return self._render_depth_label(X_WCs, poses)
 
     def _render_depth_label(self, X_WCs, poses):

@@ -37,13 +37,13 @@ class CameraConfig:
     far: float = 20.0
     # Standard deviation of additive Gaussian pixel noise [grey levels, 0-255]; 0 disables it.
     pixel_noise_std: float = 0.0
-    # Render engine: "vtk" (RenderEngineVtk, headless through EGL; every result in the README),
-    # "gl" (RenderEngineGl, 1.9x faster on the CPU, but sharper textures that halve the SLAM's
-    # feature lifetime: docs/performance.md; it needs an X display, so a private Xvfb is started
-    # when DISPLAY is unset, and takes at most five lights, so it has no camera fill light), or
-    # "moderngl" (ts_drake's OpenGL 3.3 engine on EGL: mipmapped textures, the pair in one pass;
-    # docs/performance.md compares the three).
-    renderer: str = "vtk"
+    # Render engine: "moderngl" (ts_drake's OpenGL 3.3 engine on EGL: mipmapped textures, the pair in one
+    # pass, the same images on every processor met; 4x VTK's speed on the CPU, and the SLAM drifts less on
+    # its images: docs/performance.md), "vtk" (RenderEngineVtk, headless through EGL; the engine of every
+    # result in the docs made before 2026-12-24), or "gl" (RenderEngineGl: nearest-texel textures that
+    # halve the SLAM's feature lifetime; it needs an X display, so a private Xvfb is started when DISPLAY
+    # is unset, and takes at most five lights, so it has no camera fill light).
+    renderer: str = "moderngl"
     # "moderngl" only: how elongated a texture footprint (a floor or wall seen at a grazing angle) may be,
     # in texels of the mip level sampled, before it is blurred to fit; 1 is OpenGL's isotropic rule.
     texture_anisotropy: float = 4.0

@@ -121,7 +121,7 @@ class OpenGlCameras(LeafSystem):
                                             self._threads, self._anisotropy)
         version = inspector.geometry_version()
         if self._scene_version is None or not version.IsSameAs(self._scene_version, Role.kPerception):
-            self._renderer.geometries.clear()
+            self._renderer.clear()
             self._scene = perception_scene(inspector)
             for geometry in self._scene:
                 self._renderer.add_geometry(geometry.geometry_id, geometry.mesh, geometry.label)
