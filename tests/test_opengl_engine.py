@@ -31,6 +31,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.sensors import RgbdSensor
 
 from ts_drake import MODELS_DIR
+from ts_drake.child_process import in_fresh_process
 from ts_drake.render.opengl import EMPTY_LABEL
 from ts_drake.render.scene import SceneError
 from ts_drake.sensors import camera
@@ -219,9 +220,7 @@ def test_two_engines_in_one_process_draw_their_own_scenes(tmp_path):
     assert all(system.device for system in systems), [system.device for system in systems]
 
 
-def test_it_keeps_drawing_after_a_vtk_render_window_is_freed():
-    # VTK terminates the process's EGL display when one of its render windows is freed, and with it every
-    # context on it: the engine sees that its context is gone and builds a new one (it drew nothing, before).
+def _draws_the_same_after_the_last_vtk_window_is_freed():
     import gc
 
     from ts_drake.scenario import Scenario, world_sdf
@@ -241,3 +240,10 @@ def test_it_keeps_drawing_after_a_vtk_render_window_is_freed():
     ours.color()
     ours.set_pose(pose)
     assert before.std() > 10 and np.array_equal(ours.color(), before)
+
+
+def test_it_keeps_drawing_after_a_vtk_render_window_is_freed():
+    # VTK terminates the process's EGL display when its last render window is freed, and with it every
+    # context on it: the engine sees that its context is gone and builds a new one (it drew nothing, before).
+    # In a fresh process: the test session holds a VTK view open (conftest), which keeps the display.
+    in_fresh_process(_draws_the_same_after_the_last_vtk_window_is_freed)
