@@ -60,14 +60,20 @@ def slam_rows(path, templates):
     return rows
 
 
-def comparison(rows, other_rows, name, other_name):
-    """Markdown: `rows` against `other_rows`, paired by (template, seed)."""
-    from scipy.stats import wilcoxon
-
+def paired(rows, other_rows):
+    """[(row, other row)] of the (template, seed)s both have, in `rows`' order."""
     other = {(r["trajectory"], r["seed"]): r for r in other_rows}
     pairs = [(r, other[(r["trajectory"], r["seed"])]) for r in rows if (r["trajectory"], r["seed"]) in other]
     if not pairs:
         raise BenchError("no (template, seed) in both results.csv files")
+    return pairs
+
+
+def comparison(rows, other_rows, name, other_name):
+    """Markdown: `rows` against `other_rows`, paired by (template, seed)."""
+    from scipy.stats import wilcoxon
+
+    pairs = paired(rows, other_rows)
     head = ["template", "seed"] + [f"{label} {n}" for _, label, _ in FIDELITY for n in (name, other_name)]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for a, b in pairs:
@@ -96,8 +102,7 @@ def comparison_plot(rows, other_rows, name, other_name, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    other = {(r["trajectory"], r["seed"]): r for r in other_rows}
-    pairs = [(r, other[(r["trajectory"], r["seed"])]) for r in rows if (r["trajectory"], r["seed"]) in other]
+    pairs = paired(rows, other_rows)
     templates = sorted({a["trajectory"] for a, _ in pairs})
     fig, axes = plt.subplots(1, len(FIDELITY), figsize=(4 * len(FIDELITY), 4))
     for ax, (k, label, lower_is_better) in zip(axes, FIDELITY):
@@ -153,11 +158,11 @@ def main():
     (args.out / "table.md").write_text(table)
     print(table)
     if args.against:
-        text = comparison(rows, slam_rows(args.against, args.templates), args.from_csv.parent.name,
-                          args.against.parent.name)
+        other_rows, names = slam_rows(args.against, args.templates), (args.from_csv.parent.name,
+                                                                      args.against.parent.name)
+        text = comparison(rows, other_rows, *names)
         (args.out / "comparison.md").write_text(text)
-        comparison_plot(rows, slam_rows(args.against, args.templates), args.from_csv.parent.name,
-                        args.against.parent.name, args.out / "comparison.png")
+        comparison_plot(rows, other_rows, *names, args.out / "comparison.png")
         print(text)
 
 

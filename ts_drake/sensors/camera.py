@@ -29,7 +29,8 @@ from ts_drake.sensors.camera_config import (  # noqa: F401 (the camera's names, 
 )
 
 RENDERER = "cameras"  # the SceneGraph renderer's name
-RENDER_ENGINES = ("vtk", "gl", "moderngl")
+DRAKE_RENDER_ENGINES = ("vtk", "gl")  # RgbdSensor engines; "moderngl" is ts_drake's own
+RENDER_ENGINES = (*DRAKE_RENDER_ENGINES, "moderngl")
 
 R_RC_LEVEL = RotationMatrix(camera_config.R_RC_LEVEL)
 
@@ -68,8 +69,8 @@ def room_lights(camera_fill=True):
 
 def make_render_engine(engine="vtk", lights=None):
     """The cameras' Drake render engine ("vtk" or "gl"), lit by `lights` (default: the room's lights)."""
-    if engine not in RENDER_ENGINES[:2]:
-        raise ValueError(f"a Drake render engine is one of {', '.join(RENDER_ENGINES[:2])}, got '{engine}'")
+    if engine not in DRAKE_RENDER_ENGINES:
+        raise ValueError(f"a Drake render engine is one of {', '.join(DRAKE_RENDER_ENGINES)}, got '{engine}'")
     if engine == "gl":
         from ts_drake.sensors.x_display import ensure_x_display
 
