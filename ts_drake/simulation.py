@@ -51,7 +51,7 @@ class SimulationLog:
 def _sighted(seconds, t, disturbances):
     """Of the `seconds` before t, those outside the scenario's blackouts: while the cameras are blind, no
     method can see, so the loss timers below count from the light (the run still fails if the method
-    does not recover)."""
+    does not recover, and `_blind_at_end` fails one that ends before it could)."""
     return seconds - blackout_seconds(disturbances, t, t - seconds)
 
 
@@ -60,19 +60,48 @@ def _slam_failure(slam, t, max_lost_s, disturbances):
     initialised, or lost) outside blackouts, or lost in more than half of at least MIN_IMAGES images
     since its map started (black images not counted)."""
     if _sighted(slam.seconds_without_pose(t), t, disturbances) > max_lost_s:
-        why = "lost" if slam.initialised else "it never initialised its map"
-        return f"the SLAM had no tracked pose for {max_lost_s} s at t = {t:.2f} s ({why})"
+        return f"the SLAM had no tracked pose for {max_lost_s} s at t = {t:.2f} s ({_slam_loss(slam)})"
     images = len(slam.frame_records)
     if slam.initialised and images >= MIN_IMAGES and slam.lost_fraction() > 0.5:
         return f"the SLAM was lost in {slam.lost_images} of its {images} images by t = {t:.2f} s"
     return ""
 
 
+def _slam_loss(slam):
+    return "lost" if slam.initialised else "it never initialised its map"
+
+
+def _blind_at_end(loop, scenario, servo_context, t):
+    """Why a run that reached its end at time t did not do its job, or "": the loss timers excuse a
+    blackout's time so that a method may recover once the light is back, and one still without its pose or
+    its features when the run ends had no chance to. Such a run is judged by the whole of its loss, blackout
+    included (a blackout to the end of the run fails every method that needs the cameras)."""
+    failure = scenario.failure
+    ended_blind = "which ended before it could recover from the blackout"
+    if loop.slam is not None and (lost := loop.slam.seconds_without_pose(t)) > failure.max_slam_lost_s:
+        return (f"the SLAM had no tracked pose for the last {lost:.2f} s of the run ({_slam_loss(loop.slam)}), "
+                f"{ended_blind}")
+    if servo_context is not None and (lost := t - loop.controller.last_servo_time(servo_context)) \
+            > failure.max_servo_loss_s:
+        return (f"lost the features: fewer than {scenario.servo.min_features} matched for the last "
+                f"{lost:.2f} s of the run, {ended_blind}")
+    return ""
+
+
+def _servo(loop):
+    return loop.controller if loop.method.controller == "servo" else None
+
+
+def _servo_context(loop, root_context):
+    servo = _servo(loop)
+    return servo.GetMyContextFromRoot(root_context) if servo is not None else None
+
+
 def _failure_monitor(loop, scenario, reasons):
     plant_context = None
     max_error, min_wall = scenario.failure.max_position_error_m, scenario.failure.min_wall_distance_m
     max_loss, max_slam_lost = scenario.failure.max_servo_loss_s, scenario.failure.max_slam_lost_s
-    servo = loop.controller if loop.method.controller == "servo" else None
+    servo = _servo(loop)
     servo_context = None
     near_wall = floor_plan(world_sdf(scenario)).closer_than(min_wall)
 
@@ -80,7 +109,7 @@ def _failure_monitor(loop, scenario, reasons):
         nonlocal plant_context, servo_context
         if plant_context is None:
             plant_context = loop.plant.GetMyContextFromRoot(root_context)
-            servo_context = servo.GetMyContextFromRoot(root_context) if servo is not None else None
+            servo_context = _servo_context(loop, root_context)
         t = root_context.get_time()
         pose = loop.plant.pose_output.Eval(plant_context)
         error = np.linalg.norm(pose[:2] - loop.trajectory.pose(t)[:2])
@@ -140,6 +169,8 @@ def simulate(scenario: Scenario, meshcat=None, progress=True, on_advance=None, r
     wall_time = time.perf_counter() - wall_start
 
     context = simulator.get_context()
+    if not reasons and (blind := _blind_at_end(loop, scenario, _servo_context(loop, context), context.get_time())):
+        reasons.append(blind)
     pose_log = loop.pose_log.FindLog(context)
     times, actual = pose_log.sample_times(), pose_log.data().T.copy()
     estimate = loop.estimate_log.FindLog(context).data().T.copy() if loop.estimate_log is not None else None
