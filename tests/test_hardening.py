@@ -44,3 +44,32 @@ def test_a_run_blind_to_its_end_fails_exit_3(tmp_path, method, blackout, reason)
     m = json.loads((out / "metrics.json").read_text())
     assert m["failed"] and reason in m["failure_reason"], m["failure_reason"]
     assert "which ended before it could recover from the blackout" in m["failure_reason"]
+
+
+def _alias_bomb(levels=9):
+    """A few hundred bytes of YAML whose aliases expand to 9**levels values."""
+    lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x]"]
+    lines += [f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 9)}]" for i in range(1, levels)]
+    return "\n".join(lines + [f"method: *a{levels - 1}"])
+
+
+@pytest.mark.parametrize("text, message", [
+    (_alias_bomb(), "a YAML alias (*a0) at line 2, column 10: a scenario does not take aliases"),
+    ("[" * 500 + "]" * 500, "YAML nested deeper than 32 levels at line 1, column 33"),
+    ("{? [a, b] : 1}", "a key must be a name, got a sequence at line 1, column 4"),
+    ("{camera: {rate_hz: [1, [2, [3, [4, [5, [6]]]]]]}}", "camera.rate_hz: expected a number, got [1, [2, [3, [...]"),
+])
+def test_hostile_yaml_is_a_one_line_error_at_once(text, message):
+    from ts_drake.scenario import ScenarioError, load_scenario
+
+    with pytest.raises(ScenarioError) as error:
+        load_scenario(None, text)
+    assert message in str(error.value) and "\n" not in str(error.value)
+
+
+def test_every_command_refuses_the_alias_bomb_at_once(tmp_path):
+    bomb = tmp_path / "bomb.yaml"
+    bomb.write_text(_alias_bomb())
+    for args in (["run", str(bomb)], ["diagram", str(bomb)], ["bench", "--scenario-text", _alias_bomb()]):
+        refused(cli(*args, "--out", str(tmp_path / "out"), timeout=60), "a scenario does not take aliases")
+    assert not (tmp_path / "out").exists()

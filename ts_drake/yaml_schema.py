@@ -3,11 +3,13 @@
 What yaml_load_typed reports with a C++ message (or not at all), this says in
 one line with the field's whole path: text that is not UTF-8, malformed YAML
 (with its line and column), duplicate keys, keys that are not fields, values of
-the wrong type. It also lists the fields a layer sets, so that a later error
+the wrong type, and what no scenario needs and a hostile file uses (aliases, which can expand a few
+hundred bytes into gigabytes; nesting deeper than any field; keys that are not names). It also lists the fields a layer sets, so that a later error
 about a value can say which layer set it.
 """
 
 import dataclasses
+import reprlib
 import typing
 
 import yaml
@@ -17,25 +19,55 @@ class SchemaError(ValueError):
     """A layer that does not fit the schema; the message is one line."""
 
 
+MAX_DEPTH = 32  # nesting levels of a YAML document: the scenario tree and its lists of lists need under ten
+
+_SHORT_REPR = reprlib.Repr()
+_SHORT_REPR.maxlevel, _SHORT_REPR.maxstring, _SHORT_REPR.maxother = 3, 80, 80
+
+
 def show(value, limit=60):
-    """A value as an error message quotes it: repr, cut to `limit` characters."""
-    text = repr(value)
+    """A value as an error message quotes it: repr, cut to `limit` characters (a deep or long value is cut
+    while it is written, not after)."""
+    text = _SHORT_REPR.repr(value)
     if len(text) <= limit:
         return text
     quote = text[0] if text[0] in "'\"" else ""
     return text[: limit - 3 - len(quote)] + "..." + quote
 
 
+def _at(mark):
+    return f"at line {mark.line + 1}, column {mark.column + 1}"
+
+
 class _StrictLoader(yaml.SafeLoader):
-    """A SafeLoader that refuses a key given twice in one mapping."""
+    """A SafeLoader that refuses aliases, nesting deeper than MAX_DEPTH, keys that are not names and a key
+    given twice in one mapping."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._depth = 0
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            raise SchemaError(f"a YAML alias (*{self.peek_event().anchor}) {_at(self.peek_event().start_mark)}: "
+                              "a scenario does not take aliases; write the value out")
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                raise SchemaError(f"YAML nested deeper than {MAX_DEPTH} levels {_at(self.peek_event().start_mark)}")
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
 
     def construct_mapping(self, node, deep=False):
         seen = set()
         for key_node, _ in node.value:
+            if not isinstance(key_node, yaml.ScalarNode):
+                raise SchemaError(f"a key must be a name, got a {key_node.id} {_at(key_node.start_mark)}")
             key = self.construct_object(key_node, deep=deep)
             if key in seen:
                 mark = key_node.start_mark
-                raise SchemaError(f"duplicate key {show(key)} at line {mark.line + 1}, column {mark.column + 1}")
+                raise SchemaError(f"duplicate key {show(key)} {_at(mark)}")
             seen.add(key)
         return super().construct_mapping(node, deep)
 
@@ -54,7 +86,7 @@ def parse(text):
         return yaml.load(text, Loader=_StrictLoader)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        at = f" {_at(mark)}" if mark else ""
         raise SchemaError(f"malformed YAML{at}") from None
 
 
