@@ -73,3 +73,18 @@ def test_every_command_refuses_the_alias_bomb_at_once(tmp_path):
     for args in (["run", str(bomb)], ["diagram", str(bomb)], ["bench", "--scenario-text", _alias_bomb()]):
         refused(cli(*args, "--out", str(tmp_path / "out"), timeout=60), "a scenario does not take aliases")
     assert not (tmp_path / "out").exists()
+
+
+def test_a_desired_trajectory_that_is_not_its_template_is_refused(tmp_path):
+    # A turn rate capped near zero flattens STT into a straight line whose end lies on STT's last waypoint.
+    from ts_drake.scenario import ScenarioError, load_scenario
+
+    flat = "{trajectory: {name: STT, near_identity: {w_max: 1e-9}}}"
+    with pytest.raises(ScenarioError, match=r"passes 0\.52 m from its path at \(0\.3, -0\.5\) m \(at most 0\.2 m\)"):
+        load_scenario(None, flat)
+    refused(cli("bench", "--methods", "po", "--templates", "STT", "--trials", "1", "--scenario-text",
+                "{trajectory: {near_identity: {w_max: 1e-9}}}", "--out", str(tmp_path / "b"), timeout=120),
+            "the near_identity saturations keep the tracker from following 'STT'")
+    assert not (tmp_path / "b").exists()
+    for name in ("SS", "STT", "LZZ"):  # the templates themselves pass
+        load_scenario(None, f"{{trajectory: {{name: {name}}}}}")

@@ -237,7 +237,8 @@ MAX_SEED = 2**31 - 1  # OpenCV's RANSAC takes the seed as a C int
 MAX_RATE_HZ = 1000.0  # any rate above this is no sensor or controller a ground robot has
 MAX_DURATION_S = 3600.0  # the longest desired trajectory a scenario may ask for
 MIN_IMAGE = (64, 48)  # smaller images hold too few pixels for the ORB front end
-END_TOLERANCE_M = 0.2  # how far short of its last waypoint a desired trajectory may end
+END_TOLERANCE_M = 0.2  # how far short of its last waypoint a desired trajectory may end ...
+SHAPE_TOLERANCE_M = 0.2  # ... and how far from its path it may pass (the templates' lag: 0.05-0.08 m)
 
 
 def _require(ok, message):
@@ -333,6 +334,11 @@ def _check_trajectory(s, plan):
     short = float(np.linalg.norm(g.poses[-1, :2] - g.path[-1]))
     _require(short <= END_TOLERANCE_M, f"trajectory: the desired trajectory ends {short:.2f} m short of its last "
              "waypoint (trajectory.speed or the near_identity saturations leave the tracker behind its carrot)")
+    # A trajectory that cuts the path's turns is another path under the template's name.
+    stray, x, y = _farthest_apart(g.path, g.poses[:, :2])
+    _require(stray <= SHAPE_TOLERANCE_M, f"trajectory: the desired trajectory passes {stray:.2f} m from its path "
+             f"at ({x:.1f}, {y:.1f}) m (at most {SHAPE_TOLERANCE_M} m): the near_identity saturations keep the "
+             f"tracker from following {show(t.name)}")
     outside = ~plan.inside(g.poses[:, :2])
     if outside.any():
         x, y = g.poses[np.argmax(outside), :2]
@@ -340,6 +346,16 @@ def _check_trajectory(s, plan):
                  f"(its geometry spans x {plan.lower[0]:.1f}..{plan.upper[0]:.1f}, y {plan.lower[1]:.1f}.."
                  f"{plan.upper[1]:.1f} m): set trajectory.start_pose")
     return g
+
+
+def _farthest_apart(a, b):
+    """(distance, x, y): the point of either of two point sets (N x 2) farthest from the other set."""
+    from scipy.spatial import cKDTree
+
+    d_ab, _ = cKDTree(b).query(a)
+    d_ba, _ = cKDTree(a).query(b)
+    i, j = int(np.argmax(d_ab)), int(np.argmax(d_ba))
+    return (d_ab[i], *a[i]) if d_ab[i] >= d_ba[j] else (d_ba[j], *b[j])
 
 
 def _check_camera(s):
