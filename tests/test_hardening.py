@@ -88,3 +88,14 @@ def test_a_desired_trajectory_that_is_not_its_template_is_refused(tmp_path):
     assert not (tmp_path / "b").exists()
     for name in ("SS", "STT", "LZZ"):  # the templates themselves pass
         load_scenario(None, f"{{trajectory: {{name: {name}}}}}")
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--methods", "po", "po"], "--methods: po given more than once"),
+    (["--methods", "po", "--templates", "SS", "SWT", "SS"], "--templates: SS given more than once"),
+    (["--methods", "slam", "--suite", "disturbances", "--conditions", "blackout", "blackout"],
+     "--conditions: blackout given more than once"),
+])
+def test_a_name_given_twice_is_refused_before_a_trial_runs(tmp_path, args, message):
+    refused(cli("bench", "--trials", "1", *args, "--out", str(tmp_path / "b"), timeout=120), message)
+    assert not (tmp_path / "b").exists()

@@ -23,6 +23,11 @@ def _check(args):
     from ts_drake.scenario import Scenario
     from ts_drake.trajectory.templates import TEMPLATES
 
+    for option, names in (("--methods", args.methods), ("--templates", args.templates),
+                          ("--conditions", getattr(args, "conditions", None))):
+        twice = sorted({n for n in names or () if list(names).count(n) > 1})
+        if twice:  # two trials of one name would share one record
+            raise BenchError(f"{option}: {', '.join(twice)} given more than once")
     for m in args.methods or ():
         if m not in METHODS:
             raise BenchError(f"--methods: unknown method '{m}' (accepted: {', '.join(METHODS)})")
