@@ -99,3 +99,71 @@ def test_a_desired_trajectory_that_is_not_its_template_is_refused(tmp_path):
 def test_a_name_given_twice_is_refused_before_a_trial_runs(tmp_path, args, message):
     refused(cli("bench", "--trials", "1", *args, "--out", str(tmp_path / "b"), timeout=120), message)
     assert not (tmp_path / "b").exists()
+
+
+FLAT_WORLD = """<?xml version="1.0"?>
+<sdf version="1.9"><model name="flat"><static>true</static><link name="l">
+  <visual name="floor"><pose>0 0 -0.05 0 0 0</pose><geometry><box><size>40 40 0.1</size></box></geometry></visual>
+</link></model></sdf>
+"""
+
+
+def _snapshot(folder):
+    return {p.relative_to(folder): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def test_a_relative_world_path_is_resolved_when_the_bench_starts(tmp_path):
+    first, second = tmp_path / "first", tmp_path / "second"
+    for folder in (first, second):
+        folder.mkdir()
+        (folder / "w.sdf").write_text(FLAT_WORLD)
+    out = tmp_path / "b"
+    args = ["bench", "--methods", "po", "--templates", "SS", "--trials", "1", "--scenario-text",
+            "{world: w.sdf, trajectory: {speed: 3e-1}}", "--out", str(out)]
+    done = cli(*args, cwd=first)
+    assert done.returncode == 0, done.stderr[-2000:]
+    held = json.loads((out / "bench.json").read_text())["scenario_text"]
+    assert json.loads(held) == {"world": str(first / "w.sdf"), "trajectory": {"speed": 0.3}}
+    record = json.loads((out / "trials" / "SS-po-0.json").read_text())
+    assert record["trial"]["scenario_text"] == held and not record["row"]["failed"]
+    before = _snapshot(out)
+    refused(cli(*args, "--resume", cwd=second), "holds results for --scenario-text")
+    assert _snapshot(out) == before
+
+
+def _folder(out, manifest, records=()):
+    (out / "trials").mkdir(parents=True)
+    (out / "bench.json").write_text(json.dumps(manifest) + "\n")
+    for key, trial in records:
+        (out / "trials" / f"{key}.json").write_text(json.dumps({"trial": trial, "status": "done", "row": {
+            "trajectory": trial["trajectory"], "method": trial["method"], "seed": trial["seed"], "trial": trial["seed"],
+            "status": "done", "failed": False}}))
+    return _snapshot(out)
+
+
+def test_resume_refuses_a_record_of_another_configuration_and_changes_nothing(tmp_path):
+    out = tmp_path / "b"
+    alien = {"method": "po", "trajectory": "SS", "seed": 0, "scenario_text": "{trajectory: {speed: 0.2}}"}
+    before = _folder(out, {"scenario_text": "", "renderer": None, "suite": "short"}, [("SS-po-0", alien)])
+    refused(cli("bench", "--methods", "po", "--templates", "SS", "--trials", "1", "--resume", "--out", str(out)),
+            "SS-po-0.json is a trial of")
+    assert _snapshot(out) == before and not (out / ".lock").exists()
+    # A record made before trials had a condition is the same trial.
+    legacy = tmp_path / "legacy"
+    _folder(legacy, {"scenario_text": "", "renderer": None},
+            [("SS-po-0", {"method": "po", "trajectory": "SS", "seed": 0, "scenario_text": ""})])
+    done = cli("bench", "--methods", "po", "--templates", "SS", "--trials", "1", "--resume", "--out", str(legacy))
+    assert done.returncode == 0 and "1 already done, 0 to run" in done.stderr, done.stderr[-2000:]
+    # A record whose row lacks its labels is broken: its trial runs again (it was a traceback in the report).
+    (legacy / "trials" / "SS-po-0.json").write_text('{"status": "done", "row": {"failed": false}}')
+    done = cli("bench", "--methods", "po", "--templates", "SS", "--trials", "1", "--resume", "--out", str(legacy))
+    assert done.returncode == 0 and "its row lacks one of trajectory, method, trial" in done.stderr, done.stderr
+    assert json.loads((legacy / "trials" / "SS-po-0.json").read_text())["row"]["trajectory"] == "SS"
+
+
+def test_resume_refuses_another_suite_and_changes_nothing(tmp_path):
+    out = tmp_path / "b"
+    before = _folder(out, {"scenario_text": "", "renderer": "moderngl", "suite": "short"})
+    refused(cli("bench", "--suite", "disturbances", "--methods", "slam", "--templates", "STT", "--trials", "1",
+                "--resume", "--out", str(out)), "holds results of --suite short, not --suite disturbances")
+    assert _snapshot(out) == before and not (out / ".lock").exists()

@@ -90,7 +90,7 @@ def parse(text):
         raise SchemaError(f"malformed YAML{at}") from None
 
 
-def _is_number(value):
+def is_number(value):
     if isinstance(value, bool):
         return False
     if isinstance(value, (int, float)):
@@ -112,7 +112,7 @@ def _check_value(value, kind, name):
             return
         return _check_value(value, next(a for a in args if a is not type(None)), name)
     if kind is float:
-        ok, expected = _is_number(value), "a number"
+        ok, expected = is_number(value), "a number"
     elif kind is int:
         ok, expected = isinstance(value, int) and not isinstance(value, bool), "an integer"
     elif kind is bool:

@@ -1,5 +1,6 @@
 """`ts-drake bench`: runs the protocol's trials that are not yet done, then writes the report."""
 
+import json
 import signal
 import sys
 import threading
@@ -67,6 +68,28 @@ def _check(args):
         # disturbance is valid for the trials' methods with an estimator, not for the default's `po`.
 
 
+def resolved_paths(scenario_text):
+    """The scenario text with a relative world path made absolute, against the folder the bench starts in:
+    every trial, a resume from another folder and a worker on another node then read the same file (and
+    a resume whose path resolves to another file is refused as another scenario text). Text that names no
+    relative path is returned as it is."""
+    from ts_drake import yaml_schema
+
+    data = yaml_schema.parse(scenario_text) if scenario_text else None
+    world = data.get("world") if isinstance(data, dict) else None
+    if not (isinstance(world, str) and world.endswith(".sdf") and not Path(world).is_absolute()):
+        return scenario_text
+
+    def typed(value):  # YAML 1.1 reads 1e-4 as text; written back as JSON it must stay a number
+        if isinstance(value, dict):
+            return {k: typed(v) for k, v in value.items()}
+        if isinstance(value, list):
+            return [typed(v) for v in value]
+        return float(value) if isinstance(value, str) and yaml_schema.is_number(value) else value
+
+    return json.dumps(typed({**data, "world": str(Path(world).resolve())}))
+
+
 def suite_templates(suite):
     """The templates of a --suite: the paper's suites', the disturbance suite's or the ablation's (all nine)."""
     from ts_drake.bench.protocol import templates_of
@@ -131,13 +154,14 @@ def bench(args, command_line):
         return rewrite_report(args, command_line)
 
     _check(args)
+    args.scenario_text = resolved_paths(args.scenario_text)
     trials = suite_trials(args)
     durations = _durations(trials)
     if args.executor == "ray":
         check_ray_address(args.ray_address)
     header, checkout = provenance(command_line), commit()
     store = ResultStore(args.out)
-    store.open(args.scenario_text, args.resume, renderer_of(trials))
+    store.open(args.scenario_text, args.resume, renderer_of(trials), args.suite, trials)
     done = store.finished()
     for path, reason in store.broken:
         print(f"bench: {path.relative_to(store.dir)} is unreadable ({reason}): its trial runs again", file=sys.stderr)

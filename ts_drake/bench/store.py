@@ -1,6 +1,7 @@
 """The results folder of a bench run.
 
-    DIR/bench.json         what the folder holds results of (the scenario text); checked on --resume
+    DIR/bench.json         what the folder holds results of (the scenario text, render engine and suite);
+                           checked on --resume
     DIR/trials/KEY.json    one record per trial: the trial, its status and its metrics row
     DIR/paths/KEY.npz      the trial's true and desired path at 10 Hz
     DIR/logs/KEY.log       the worker's stderr (kept for crashed trials)
@@ -32,6 +33,13 @@ DONE, CRASHED, INTERRUPTED = "done", "crashed", "interrupted"
 # results.csv's leading columns; any other metric follows in sorted order.
 LEADING = ("trajectory", "method", "trial", "seed", "status", "failed", "failure_reason", "ale_cm", "te_cm",
            "acs", "ance", "length_m", "sim_time_s", "wall_time_s")
+
+
+# The labels every record's row has, and their types.
+ROW_LABELS = {"trajectory": str, "method": str, "trial": int}
+
+# Trial fields a record made before they existed leaves out, at the value they had then.
+TRIAL_DEFAULTS = {"scenario_text": "", "condition": ""}
 
 
 class BenchError(Exception):
@@ -69,42 +77,56 @@ class ResultStore:
         self.dir = Path(out_dir)
         self.trials_dir, self.paths_dir, self.logs_dir = (self.dir / n for n in ("trials", "paths", "logs"))
 
-    def open(self, scenario_text: str, resume: bool, renderer: str | None = None):
+    def open(self, scenario_text: str, resume: bool, renderer: str | None = None, suite: str | None = None,
+             trials=()):
         """Prepares the folder and takes its lock (one driver per folder); refuses to mix results of another
-        scenario text, or of another render engine (`renderer`: the trials' camera.renderer), or to overwrite
-        without --resume."""
+        scenario text, render engine (`renderer`: the trials' camera.renderer), --suite or trial configuration
+        (a done record of one of `trials` must be of that very trial), or to overwrite without --resume. A
+        refusal creates and changes nothing."""
         manifest = self.dir / "bench.json"
         if self.dir.exists() and not self.dir.is_dir():
             raise BenchError(f"--out {self.dir} is a file, not a folder")
+        if manifest.exists():
+            self._check_manifest(manifest, scenario_text, resume, renderer, suite)
+            self._check_records(trials)
         try:
             self.dir.mkdir(parents=True, exist_ok=True)
         except OSError as e:
             raise BenchError(f"cannot create --out {self.dir} ({e.strerror})") from None
         self._lock()
-        if manifest.exists():
-            try:
-                held = json.loads(manifest.read_text())["scenario_text"]
-            except (ValueError, KeyError, TypeError, UnicodeDecodeError) as e:
-                raise BenchError(f"{manifest} is unreadable ({type(e).__name__}): it records the folder's "
-                                 "--scenario-text; restore it, or choose another --out") from None
-            if not resume:
-                raise BenchError(f"--out {self.dir} already holds bench results: pass --resume to add to them, "
-                                 "or choose another --out")
-            if held != scenario_text:
-                raise BenchError(f"--out {self.dir} holds results for --scenario-text {held!r}, not "
-                                 f"{scenario_text!r}: choose another --out")
-            rendered = _manifest_renderer(manifest, held)
-            if None not in (renderer, rendered) and rendered != renderer:
-                raise BenchError(f"--out {self.dir} holds trials rendered by camera.renderer '{rendered}', and "
-                                 f"these would be rendered by '{renderer}' (the default since 2026-12-24 is "
-                                 "'moderngl'): choose another --out")
+        if manifest.exists():  # again, under the lock: another driver may have made it meanwhile
+            self._check_manifest(manifest, scenario_text, resume, renderer, suite)
+            self._check_records(trials)
         try:
             for d in (self.trials_dir, self.paths_dir, self.logs_dir):
                 d.mkdir(parents=True, exist_ok=True)
         except OSError as e:
             raise BenchError(f"cannot create --out {self.dir} ({e.strerror})") from None
         if not manifest.exists():
-            write_atomic(manifest, json.dumps({"scenario_text": scenario_text, "renderer": renderer}) + "\n")
+            write_atomic(manifest, json.dumps({"scenario_text": scenario_text, "renderer": renderer,
+                                               **({"suite": suite} if suite else {})}) + "\n")
+
+    def _check_manifest(self, manifest, scenario_text, resume, renderer, suite):
+        try:
+            held = json.loads(manifest.read_text())
+            held_text = held["scenario_text"]
+        except (ValueError, KeyError, TypeError, UnicodeDecodeError) as e:
+            raise BenchError(f"{manifest} is unreadable ({type(e).__name__}): it records the folder's "
+                             "--scenario-text; restore it, or choose another --out") from None
+        if not resume:
+            raise BenchError(f"--out {self.dir} already holds bench results: pass --resume to add to them, "
+                             "or choose another --out")
+        if held_text != scenario_text:
+            raise BenchError(f"--out {self.dir} holds results for --scenario-text {held_text!r}, not "
+                             f"{scenario_text!r}: choose another --out")
+        rendered = _manifest_renderer(manifest, held_text)
+        if None not in (renderer, rendered) and rendered != renderer:
+            raise BenchError(f"--out {self.dir} holds trials rendered by camera.renderer '{rendered}', and "
+                             f"these would be rendered by '{renderer}' (the default since 2026-12-24 is "
+                             "'moderngl'): choose another --out")
+        if suite and held.get("suite", suite) != suite:  # a folder made before bench.json named its suite: any
+            raise BenchError(f"--out {self.dir} holds results of --suite {held['suite']}, not --suite {suite}: "
+                             "choose another --out")
 
     def open_existing(self):
         """Takes the lock of a folder that already holds bench results (to rewrite its report from them)."""
@@ -137,11 +159,28 @@ class ResultStore:
                 if not (isinstance(record, dict) and record.get("status") in (DONE, CRASHED, INTERRUPTED)
                         and isinstance(record.get("row"), dict)):
                     raise ValueError("no status and row")
+                if not all(isinstance(record["row"].get(k), t) for k, t in ROW_LABELS.items()):
+                    raise ValueError(f"its row lacks one of {', '.join(ROW_LABELS)}")
             except (ValueError, UnicodeDecodeError) as e:
                 self.broken.append((path, str(e).splitlines()[0][:80] or type(e).__name__))
                 continue
             out[path.stem] = record
         return out
+
+    def _check_records(self, trials):
+        """BenchError naming the first done record of one of `trials` that holds another trial (method,
+        template, seed, scenario text or condition)."""
+        records = self.records() if self.trials_dir.is_dir() else {}
+        for trial in trials:
+            record = records.get(trial.key)
+            if record is None or record["status"] != DONE or "trial" not in record:
+                continue
+            expected = json.loads(json.dumps(asdict(trial)))
+            held = {**TRIAL_DEFAULTS, **record["trial"]} if isinstance(record["trial"], dict) else record["trial"]
+            if held != expected:
+                raise BenchError(f"{self.trials_dir / (trial.key + '.json')} is a trial of {json.dumps(held)}, and "
+                                 f"this run's {trial.key} is {json.dumps(expected)}: the folder mixes "
+                                 "configurations; move the record away, or choose another --out")
 
     def finished(self):
         return {k for k, r in self.records().items() if r["status"] == DONE}
