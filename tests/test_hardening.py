@@ -167,3 +167,58 @@ def test_resume_refuses_another_suite_and_changes_nothing(tmp_path):
     refused(cli("bench", "--suite", "disturbances", "--methods", "slam", "--templates", "STT", "--trials", "1",
                 "--resume", "--out", str(out)), "holds results of --suite short, not --suite disturbances")
     assert _snapshot(out) == before and not (out / ".lock").exists()
+
+
+def test_every_number_of_the_scenario_tree_has_a_range_that_its_defaults_and_diagrams_keep():
+    from ts_drake.methods import METHODS
+    from ts_drake.ranges import numeric_fields_without_range
+    from ts_drake.scenario import Scenario, load_scenario
+
+    assert numeric_fields_without_range(Scenario) == []
+    for method in METHODS:
+        load_scenario(None, f"{{method: {method}}}")
+    for diagram in sorted((ROOT / "diagrams").glob("*.yaml")):
+        load_scenario(diagram)
+
+
+def test_a_range_says_which_ends_it_holds():
+    from ts_drake.ranges import Range, closed, positive
+
+    assert str(closed(0.0005, 0.01, " s")) == "in [0.0005, 0.01] s" and str(Range(0, 50, " %", high_open=True)) \
+        == "in [0, 50) %" and str(positive(2, " m")) == "in (0, 2] m"
+    assert positive(2).holds(2) and not positive(2).holds(0) and not Range(0, 50, high_open=True).holds(50)
+    assert not any(closed(0, 1).holds(v) for v in (float("nan"), float("inf"), True, "0.5", None))
+
+
+# Values that passed the checks and then crashed the run, mid-run or after it.
+@pytest.mark.parametrize("text, message", [
+    ("{trajectory: {sample_period: 0.0009}}", "trajectory.sample_period must be a whole multiple of "
+                                              "trajectory.near_identity.time_step (0.002 s), got 0.0009"),
+    ("{trajectory: {sample_period: 0.003}}", "must be a whole multiple"),  # it was sampled every 0.004 s
+    ("{trajectory: {near_identity: {time_step: 0.1}}}",
+     "trajectory.near_identity.time_step must be in [0.0005, 0.01] s"),
+    ("{trajectory: {near_identity: {time_step: 1e-7}}}", "got 1e-07"),
+    ("{trajectory: {near_identity: {c_d: 400, time_step: 0.005}}}", "c_d x time_step must be below 1"),
+    ("{method: slam, slam: {estimator: {frontend: {scale_factor: 1.0}}}}",
+     "slam.estimator.frontend.scale_factor must be in (1, 2], got 1.0"),
+    ("{method: slam, slam: {estimator: {frontend: {n_levels: 0}}}}", "frontend.n_levels must be in [1, 32], got 0"),
+    ("{method: slam, disturbances: {exposure_gain_std: 1000}}", "disturbances.exposure_gain_std must be in [0, 3]"),
+    ("{pose_controller: {k_y: 1e308}}", "pose_controller.k_y must be in [0, 100] rad/(m s), got 1e+308"),
+    ("{method: slam, pose_controller: {k_theta: 40}}", "pose_controller.k_theta must be at most the rate of method "
+                                                       "slam's pose (30 Hz)"),
+    ("{camera: {width: 100000000000000000000000}}", "camera.width must be in [64, 4096] px"),
+    ("{method: ts, camera: {mount_xyz: [0.1, 0, -0.3]}}", "camera.mount_xyz must put the camera above the floor"),
+    ("{method: ts, slam: {estimator: {backend: {window: 0}}}}", "slam.estimator.backend.window must be in [2, 100]"),
+    ("{method: ts, slam: {estimator: {min_tracked: -3}}}", "slam.estimator.min_tracked must be in [4, 20000]"),
+    ("{method: ts, servo: {smoothing_s: 100}}", "servo.smoothing_s must be in [0, 1] s"),
+    ("{method: slam, slam: {estimator: {frontend: {min_depth: 30}}}}",
+     "slam.estimator.frontend.min_depth must be below slam.estimator.frontend.max_depth (20 m), got 30"),
+    ("{method: slam, slam: {estimator: {keyframe_min_interval: 20}}}", "keyframe_min_interval must not exceed"),
+    ("{outputs: {log_period: 1e308}}", "outputs.log_period must be in [0.001, 0.1] s"),
+])
+def test_a_number_out_of_its_range_is_refused_before_anything_runs(text, message):
+    from ts_drake.scenario import ScenarioError, load_scenario
+
+    with pytest.raises(ScenarioError) as error:
+        load_scenario(None, text)
+    assert message in str(error.value) and "\n" not in str(error.value), str(error.value)

@@ -8,6 +8,7 @@ off; every draw is seeded from the scenario.
 import math
 from dataclasses import dataclass, field
 
+from ts_drake.ranges import Range, closed, positive, probability
 from ts_drake.yaml_schema import show
 
 
@@ -43,6 +44,13 @@ class DisturbanceConfig:
     # Slippery floor: [[x0, y0, x1, y1, slip_std], ...], boxes of the floor plan [m] inside which the
     # wheels' slip has this standard deviation instead of plant.slip_std.
     slip_patches: list[list[float]] = field(default_factory=list)
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {
+        "frame_drop_prob": probability(), "latency_spike_prob": probability(), "latency_spike_s": positive(10, " s"),
+        "exposure_gain_std": closed(0, 3),  # the gain is exp(std N(0, 1)): 1000 overflowed mid-run
+        "exposure_s": positive(0.1, " s"), "calibration_error_pct": Range(0, 50, " %", high_open=True),
+        "walkers": closed(0, 20),
+    }
 
     def sensor_fields_set(self):
         """The names of the set fields that act between the scene and the estimator (`acts_on_sensors`)."""

@@ -22,6 +22,7 @@ from ts_drake.disturbances import check as check_disturbances
 from ts_drake.features.frame_to_frame import FrameTrackerConfig
 from ts_drake.methods import METHODS
 from ts_drake.plant.unicycle import PlantConfig
+from ts_drake.ranges import check_ranges, closed, positive
 from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig
 from ts_drake.sensors.pose_sources import GroundTruthPoseConfig, OdometryConfig
 from ts_drake.sensors.x_display import NO_DISPLAY, x_display_available
@@ -51,6 +52,9 @@ class FailureConfig:
     # ... or, with a SLAM, when it has had no tracked pose for this long [s]: not initialised since the
     # start, or lost since its last tracked image.
     max_slam_lost_s: float = 2.0
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {"max_position_error_m": closed(0.01, 100, " m"), "min_wall_distance_m": closed(0, 5, " m"),
+              "max_servo_loss_s": closed(0.1, 3600, " s"), "max_slam_lost_s": closed(0.1, 3600, " s")}
 
 
 @dataclass
@@ -68,6 +72,9 @@ class OutputConfig:
     mcap: bool = True
     # Rate of the logged camera images [Hz]; null: every frame (camera.rate_hz). Must divide camera.rate_hz.
     mcap_image_rate_hz: typing.Optional[float] = None
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {"replay_rate_hz": closed(0.1, 1000, " Hz"), "log_period": closed(0.001, 0.1, " s"),
+              "mcap_image_rate_hz": positive(1000, " Hz")}
 
 
 @dataclass
@@ -109,6 +116,8 @@ class Scenario:
     failure: FailureConfig = field(default_factory=FailureConfig)
     # What the run writes.
     outputs: OutputConfig = field(default_factory=OutputConfig)
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {"random_seed": closed(0, 2**31 - 1)}
 
 
 def _layer(scenario, text, source, provenance):
@@ -324,6 +333,14 @@ def _check_trajectory(s, plan):
     _positive(t.sample_period, "trajectory.sample_period", " [s]")
     for f in dataclasses.fields(t.near_identity):
         _positive(getattr(t.near_identity, f.name), f"trajectory.near_identity.{f.name}")
+    # Before the tracker is simulated: its loop's length and stability follow from these.
+    check_ranges(t, ScenarioError, "trajectory.")
+    n = t.near_identity
+    steps = t.sample_period / n.time_step
+    _require(abs(steps - round(steps)) < 1e-6 * steps, f"trajectory.sample_period must be a whole multiple of "
+             f"trajectory.near_identity.time_step ({n.time_step:g} s), got {show(t.sample_period)}")
+    _require(n.c_d * n.time_step < 1, f"trajectory.near_identity.c_d x time_step must be below 1 for the tracker's "
+             f"discrete loop to be stable, got {n.c_d:g} x {n.time_step:g} s")
     _require(t.speed <= t.near_identity.v_max, f"trajectory.speed must not exceed trajectory.near_identity.v_max "
              f"({t.near_identity.v_max:g} m/s): the tracker could not keep up with the path, got {show(t.speed)}")
     length = path_length(t)
@@ -456,6 +473,29 @@ def _check_mcap(s):
              f"camera.rate_hz {c:g} Hz (e.g. {c:g}, {c / 2:g}, {c / 3:g}), got {show(rate)}")
 
 
+def _check_between_fields(s):
+    """Rules between numbers that each lie in their range."""
+    for name, frontend in (("slam.estimator.frontend", s.slam.estimator.frontend),
+                           ("frame_tracker.frontend", s.frame_tracker.frontend)):
+        _require(frontend.min_depth < frontend.max_depth, f"{name}.min_depth must be below {name}.max_depth "
+                 f"({frontend.max_depth:g} m), got {show(frontend.min_depth)}")
+    e = s.slam.estimator
+    _require(e.keyframe_min_interval <= e.keyframe_max_interval, f"slam.estimator.keyframe_min_interval must not "
+             f"exceed slam.estimator.keyframe_max_interval ({e.keyframe_max_interval}), got {e.keyframe_min_interval}")
+    x, y, z = s.camera.mount_xyz
+    _require(0 < z <= 2 and abs(x) <= 1 and abs(y) <= 1, "camera.mount_xyz must put the camera above the floor "
+             f"and on the robot: |x|, |y| <= 1 m and 0 < z <= 2 m, got {show(s.camera.mount_xyz)}")
+    method = METHODS[s.method]
+    if method.controller == "pose":
+        rate = {"ground_truth": s.ground_truth.rate_hz, "odometry": s.odometry.rate_hz,
+                "slam": s.camera.rate_hz}[method.pose_source]
+        for name in ("k_theta", "k_y", "k_x"):
+            gain = getattr(s.pose_controller, name)
+            _require(gain <= rate, f"pose_controller.{name} must be at most the rate of method {s.method}'s pose "
+                     f"({rate:g} Hz): with gain x period above 1 the discrete law overshoots at every step, "
+                     f"got {show(gain)}")
+
+
 def validate(s: Scenario):
     _require(isinstance(s.random_seed, int) and 0 <= s.random_seed <= MAX_SEED,
              f"random_seed must be an integer in [0, {MAX_SEED}] (OpenCV takes the seed as a C int), "
@@ -498,6 +538,8 @@ def validate(s: Scenario):
     _non_negative(s.failure.min_wall_distance_m, "failure.min_wall_distance_m")
     _rate(s.outputs.replay_rate_hz, "outputs.replay_rate_hz")
     _positive(s.outputs.log_period, "outputs.log_period", " [s]")
+    check_ranges(s, ScenarioError)
+    _check_between_fields(s)
     _require(s.outputs.log_period >= 1e-3, f"outputs.log_period must be at least 0.001 s, got "
              f"{show(s.outputs.log_period)}")
     _check_mcap(s)

@@ -1,11 +1,11 @@
 """Strict reading of YAML layers for a dataclass tree, before Drake's `yaml_load_typed` types them.
 
-What yaml_load_typed reports with a C++ message (or not at all), this says in
-one line with the field's whole path: text that is not UTF-8, malformed YAML
-(with its line and column), duplicate keys, keys that are not fields, values of
-the wrong type, and what no scenario needs and a hostile file uses (aliases, which can expand a few
-hundred bytes into gigabytes; nesting deeper than any field; keys that are not names). It also lists the fields a layer sets, so that a later error
-about a value can say which layer set it.
+What yaml_load_typed reports with a C++ message (or not at all), this says in one line with the field's
+whole path: text that is not UTF-8, malformed YAML (with its line and column), duplicate keys, keys that
+are not fields, values of the wrong type, and what no scenario needs and a hostile file uses (aliases,
+which can expand a few hundred bytes into gigabytes; nesting deeper than any field; keys that are not
+names). It also lists the fields a layer sets, so that a later error about a value can say which layer
+set it.
 """
 
 import dataclasses

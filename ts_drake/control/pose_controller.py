@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ts_drake import se2
+from ts_drake.ranges import closed
 
 
 @dataclass
@@ -16,6 +17,8 @@ class PoseControllerConfig:
     k_y: float = 1.0
     # Gain on the longitudinal error [1/s]; 0 is the paper's law (v = v*).
     k_x: float = 0.0
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {"k_theta": closed(0, 100, " 1/s"), "k_y": closed(0, 100, " rad/(m s)"), "k_x": closed(0, 100, " 1/s")}
 
 
 def pose_tracking_law(pose, desired_pose, desired_twist, config: PoseControllerConfig):

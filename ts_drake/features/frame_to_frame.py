@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ts_drake.ranges import closed
 from ts_drake.slam.camera_model import gray_image
 from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
 from ts_drake.slam.pose_optimization import estimate_pose
@@ -33,6 +34,9 @@ class FrameTrackerConfig:
     inlier_threshold_px: float = 2.5
     # Delay from an image's capture to the publication of its features [s] (as the SLAM's).
     latency: float = 0.028
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {"search_radius_px": closed(1, 1000, " px"), "max_hamming": closed(0, 256),
+              "inlier_threshold_px": closed(0.1, 100, " px"), "latency": closed(0, 1, " s")}
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ts_drake.noise import SeededNoise
+from ts_drake.ranges import closed
 from ts_drake.se2 import integrate_unicycle
 
 
@@ -25,6 +26,12 @@ class PlantConfig:
     slip_std: float = 0.015
     # ... and this correlation time [s]. Calibrated against the paper's PO level (README).
     slip_correlation_time: float = 0.3
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {
+        "time_step": closed(0.0001, 0.05, " s"), "velocity_time_constant": closed(0.001, 10, " s"),
+        "wheel_separation": closed(0.05, 2, " m"), "wheel_radius": closed(0.005, 0.5, " m"),
+        "slip_std": closed(0, 0.5), "slip_correlation_time": closed(0.001, 100, " s"),
+    }
 
 
 def wheel_rates(v, w, wheel_separation, wheel_radius):

@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ts_drake.ranges import closed, positive
+
 # Optical frame C (z forward, x right, y down) in the robot frame R (x forward, y left, z up).
 R_RC_LEVEL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
 
@@ -47,6 +49,14 @@ class CameraConfig:
     # "moderngl" only: how elongated a texture footprint (a floor or wall seen at a grazing angle) may be,
     # in texels of the mip level sampled, before it is blurred to fit; 1 is OpenGL's isotropic rule.
     texture_anisotropy: float = 4.0
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {
+        "rate_hz": closed(1, 1000, " Hz"),
+        "width": closed(64, 4096, " px"), "height": closed(48, 4096, " px"),  # images a renderer can allocate
+        "hfov_deg": closed(10, 170, " deg"), "baseline": closed(0.01, 2, " m"),
+        "near": closed(0.01, 10, " m"), "far": positive(1000, " m"), "pixel_noise_std": closed(0, 255),
+        "texture_anisotropy": closed(1, 16),
+    }
 
 
 def focal_length_px(config: CameraConfig):

@@ -10,6 +10,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from ts_drake.feature_set import empty_features
 from ts_drake.noise import SeededNoise
 from ts_drake.plant.unicycle import body_twist
+from ts_drake.ranges import closed
 from ts_drake.se2 import integrate_unicycle
 
 
@@ -22,6 +23,9 @@ class GroundTruthPoseConfig:
     position_noise_m: float = 0.0
     # Standard deviation of the heading noise [rad] (0: exact, as p3d).
     yaw_noise_rad: float = 0.0
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {"rate_hz": closed(1, 1000, " Hz"), "position_noise_m": closed(0, 10, " m"),
+              "yaw_noise_rad": closed(0, 3.15, " rad")}
 
 
 @dataclass
@@ -34,6 +38,9 @@ class OdometryConfig:
     wheel_radius_error: float = 0.001
     # Per-run relative error of the assumed wheel separation (unitless, std).
     wheel_separation_error: float = 0.005
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {"rate_hz": closed(1, 1000, " Hz"), "encoder_noise": closed(0, 1),
+              "wheel_radius_error": closed(0, 0.5), "wheel_separation_error": closed(0, 0.5)}
 
 
 class GroundTruthPoseSensor(LeafSystem):

@@ -10,6 +10,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ts_drake.commands import CommandHistory
 from ts_drake.feature_set import empty_features
+from ts_drake.ranges import closed, positive
 from ts_drake.servo.generator import NO_DESIRED_FEATURES
 from ts_drake.servo.law import ServoLaw, trajectory_servoing_law
 from ts_drake.servo.metrics import servo_metrics
@@ -43,6 +44,10 @@ class ServoConfig:
     smoothing_s: float = 0.0
     # Predict S forward to the control instant by the motion the applied commands made since its image.
     latency_compensation: bool = False
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {"gain": positive(1000, " 1/s"), "min_features": closed(1, 20000),
+              "ground_truth_points": closed(1, 100000), "max_linear_velocity": closed(0.01, 5, " m/s"),
+              "smoothing_s": closed(0, 1, " s")}  # a slower filter freezes the command
 
 
 def servo_gain(config: ServoConfig, trajectory_name, length_m):

@@ -24,6 +24,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
 from ts_drake.feature_set import empty_features
+from ts_drake.ranges import closed, positive
 from ts_drake.servo.generator import NO_DESIRED_FEATURES, NO_POOL, pool_from
 from ts_drake.servo.matching import match
 
@@ -37,6 +38,8 @@ class ReplenishmentConfig:
     threshold: int = 10
     # Longest segment [s]; null: a pool serves until it runs out (the authors' code: 2 s).
     horizon_s: typing.Optional[float] = None
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {"threshold": closed(0, 20000), "horizon_s": positive(3600, " s")}
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,7 @@ import gtsam
 import numpy as np
 from gtsam.symbol_shorthand import L, X
 
+from ts_drake.ranges import closed
 from ts_drake.slam.geometry import invert, transform
 from ts_drake.slam.map import SlamMap
 from ts_drake.slam.measurement import StereoMeasurementModel
@@ -36,6 +37,9 @@ class BackEndConfig:
     disparity_sigma: float = 0.15
     # Huber threshold on the whitened error, of tracking's motion-only bundle adjustment too.
     huber_k: float = 2.447
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {"window": closed(2, 100), "iterations": closed(1, 1000), "pixel_sigma": closed(0.01, 100, " px"),
+              "disparity_sigma": closed(0.01, 100, " px"), "huber_k": closed(0.1, 100)}
 
 
 def _pose3(T):

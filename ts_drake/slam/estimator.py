@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ts_drake.ranges import closed, positive
 from ts_drake.slam.bundle_adjustment import BackEndConfig
 from ts_drake.slam.camera_model import StereoRig, gray_image
 from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
@@ -84,6 +85,20 @@ class SlamConfig:
     ground_motion_sigma_m: float = 0.003
     ground_motion_sigma_deg: float = 0.3
     ground_motion_gate_px: float = 5.0
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {
+        "search_radius_px": closed(1, 1000, " px"), "refine_radius_px": closed(1, 1000, " px"),
+        "max_hamming": closed(0, 256), "inlier_threshold_px": closed(0.1, 100, " px"), "min_tracked": closed(4, 20000),
+        "min_initial_points": closed(4, 20000), "keyframe_ratio": positive(1), "keyframe_min_tracked": closed(1, 20000),
+        "keyframe_min_interval": closed(0, 1000),
+        "keyframe_max_interval": closed(1, 1000), "keyframe_close_tracked": closed(0, 20000),
+        "keyframe_close_new": closed(0, 20000), "close_depth_m": closed(0.1, 1000, " m"),
+        "keyframe_target_points": closed(1, 20000), "lost_extrapolation_s": closed(0, 60, " s"),
+        "relocalise_radius_m": closed(0, 1000, " m"), "relocalise_ratio": positive(1),
+        "relocalise_candidates": closed(1, 1000),
+        "relocalise_neighbours": closed(0, 1000), "ground_motion_sigma_m": closed(0.0001, 1, " m"),
+        "ground_motion_sigma_deg": closed(0.001, 90, " deg"), "ground_motion_gate_px": closed(0.1, 1000, " px"),
+    }
 
 
 @dataclass(frozen=True)

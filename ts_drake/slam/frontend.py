@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import cv2
 
+from ts_drake.ranges import Range, closed, positive
 from ts_drake.slam.camera_model import StereoRig
 from ts_drake.slam.frame import Features
 from ts_drake.slam.orb import OrbExtractor
@@ -42,6 +43,17 @@ class FrontEndConfig:
     # (a window that straddles a depth edge is pulled towards the other surface; a small one less).
     refine_check_half_window: int = 3
     refine_max_window_disagreement: float = 0.5
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {
+        "n_features": closed(1, 20000), "scale_factor": Range(1, 2, low_open=True), "n_levels": closed(1, 32),
+        "fast_threshold": closed(1, 254), "candidates_per_feature": closed(1, 100),
+        "duplicate_px": closed(0, 100, " px"),
+        "stereo_row_tolerance": closed(0, 100, " px"), "stereo_max_hamming": closed(0, 256),
+        "min_depth": closed(0.01, 100, " m"), "max_depth": positive(1000, " m"),
+        "refine_half_window": closed(1, 50, " px"), "refine_max_row_drift": closed(0, 100, " px"),
+        "refine_max_shift": closed(0, 100, " px"), "refine_max_round_trip": closed(0, 100, " px"),
+        "refine_check_half_window": closed(0, 50, " px"), "refine_max_window_disagreement": closed(0, 100, " px"),
+    }
 
 
 class FrontEnd:

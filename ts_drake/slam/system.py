@@ -13,6 +13,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 
 from ts_drake.disturbances import DisturbanceConfig
 from ts_drake.feature_set import FeatureSet, Published
+from ts_drake.ranges import closed
 from ts_drake.sensors.camera import CameraConfig, left_camera_pose, robot_pose_transform
 from ts_drake.sensors.faults import miscalibrated
 from ts_drake.sensors.image_source import ImageFeatureSource
@@ -32,6 +33,8 @@ class SlamSystemConfig:
     # "commanded" (the motion of the robot's commands since the last frame, through the camera mount:
     # TS+'s coupling of the controller to the SLAM).
     motion_prior: str = "constant_velocity"
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {"latency": closed(0, 1, " s")}
 
 
 def planar(X):

@@ -8,6 +8,7 @@ import numpy as np
 from pydrake.trajectories import PiecewisePolynomial
 
 from ts_drake import se2
+from ts_drake.ranges import closed, positive
 from ts_drake.trajectory.near_identity import NearIdentityConfig, simulate_near_identity
 from ts_drake.trajectory.spline import HermitePath
 from ts_drake.trajectory.templates import TEMPLATES
@@ -31,6 +32,8 @@ class TrajectoryConfig:
     sample_period: float = 0.01
     # The near-identity tracker that makes the path a feasible trajectory.
     near_identity: NearIdentityConfig = field(default_factory=NearIdentityConfig)
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {"speed": positive(5, " m/s"), "sample_period": closed(0.0005, 0.1, " s")}
 
 
 class DesiredTrajectory:

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ts_drake.ranges import closed, positive
+
 
 @dataclass
 class NearIdentityConfig:
@@ -35,6 +37,13 @@ class NearIdentityConfig:
     wdot_max: float = 1.78
     # Integration step of the forward simulation [s].
     time_step: float = 0.002
+    # The range of each number (ts_drake/ranges.py).
+    RANGES = {
+        "c_p": positive(100, " 1/s^2"), "c_d": positive(500, " 1/s"), "c_lambda": positive(100, " 1/s"),
+        "epsilon": positive(1, " m"), "lambda0": positive(1, " m"), "v_max": positive(5, " m/s"),
+        "w_max": positive(10, " rad/s"), "a_max": positive(20, " m/s^2"), "wdot_max": positive(100, " rad/s^2"),
+        "time_step": closed(0.0005, 0.01, " s"),  # the forward simulation is a Python loop: 1e-7 s took 97 GiB
+    }
 
 
 def _carrot(path, speed, s0, times):
