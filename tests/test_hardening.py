@@ -222,3 +222,47 @@ def test_a_number_out_of_its_range_is_refused_before_anything_runs(text, message
     with pytest.raises(ScenarioError) as error:
         load_scenario(None, text)
     assert message in str(error.value) and "\n" not in str(error.value), str(error.value)
+
+
+MESH_WORLD = """<?xml version="1.0"?>
+<sdf version="1.9"><model name="m"><static>true</static><link name="l">
+  <visual name="floor"><pose>0 0 -0.05 0 0 0</pose><geometry><box><size>40 40 0.1</size></box></geometry></visual>
+  <visual name="wall"><geometry><mesh><uri>{mesh}</uri></mesh></geometry></visual>
+</link></model></sdf>
+"""
+GOOD_OBJ = "v 0 0 0\nv 1 0 0\nv 1 0 1\nf 1 2 3\n"
+
+
+@pytest.mark.parametrize("obj, message", [
+    ("v a b c\nv 1 0 0\nv 1 0 1\nf 1 2 3\n", "line 1: 'v a b c' is not a vertex of three numbers"),
+    (GOOD_OBJ.replace("f 1 2 3", "f 1 2 999"), "line 4: a face index is not one of its 3 vertices"),
+    (GOOD_OBJ.replace("f 1 2 3", "f 1 2 x/y"), "line 4: 'f 1 2 x/y' is not a vertex of three numbers or a face"),
+    (GOOD_OBJ.replace("f 1 2 3", "f 1 2 -4"), "a face index is not one of its 3 vertices"),
+])
+def test_a_broken_mesh_is_a_one_line_error_naming_its_line(tmp_path, obj, message):
+    from ts_drake.scenario import ScenarioError, load_scenario
+
+    (tmp_path / "wall.obj").write_text(obj)
+    (tmp_path / "w.sdf").write_text(MESH_WORLD.format(mesh="wall.obj"))
+    with pytest.raises(ScenarioError) as error:
+        load_scenario(None, f"{{method: po, world: {tmp_path / 'w.sdf'}}}")
+    assert message in str(error.value) and "\n" not in str(error.value), str(error.value)
+
+
+def test_a_world_that_loops_never_reaches_drakes_parser(tmp_path):
+    from ts_drake.world.floor_plan import WorldError, check_sdf_tree
+
+    (tmp_path / "a.sdf").write_text('<sdf version="1.9"><world name="w"><include><uri>b.sdf</uri></include>'
+                                    '</world></sdf>')
+    (tmp_path / "b.sdf").write_text('<sdf version="1.9"><world name="w"><include><uri>file://'
+                                    f'{tmp_path}/a.sdf</uri></include></world></sdf>')
+    with pytest.raises(WorldError, match=r"a\.sdf includes itself: .*a\.sdf -> .*b\.sdf -> .*a\.sdf"):
+        check_sdf_tree(tmp_path / "a.sdf")
+    (tmp_path / "loop.obj").symlink_to(tmp_path / "loop.obj")
+    (tmp_path / "m.sdf").write_text(MESH_WORLD.format(mesh="loop.obj"))
+    with pytest.raises(WorldError, match=r"names .*loop\.obj, which cannot be read"):
+        check_sdf_tree(tmp_path / "m.sdf")
+    # The run refuses both at once, in one line.
+    for world in ("a.sdf", "m.sdf"):
+        refused(cli("run", "--scenario-text", f"{{method: po, world: {tmp_path / world}}}", "--out",
+                    str(tmp_path / "out"), timeout=60), "includes itself" if world == "a.sdf" else "cannot be read")

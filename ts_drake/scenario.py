@@ -488,8 +488,8 @@ def _check_between_fields(s):
     method = METHODS[s.method]
     if method.controller == "pose":
         rate = {"ground_truth": s.ground_truth.rate_hz, "odometry": s.odometry.rate_hz,
-                "slam": s.camera.rate_hz}[method.pose_source]
-        for name in ("k_theta", "k_y", "k_x"):
+                "slam": s.camera.rate_hz}.get(method.pose_source)  # None: a source of the user's own
+        for name in ("k_theta", "k_y", "k_x") if rate else ():
             gain = getattr(s.pose_controller, name)
             _require(gain <= rate, f"pose_controller.{name} must be at most the rate of method {s.method}'s pose "
                      f"({rate:g} Hz): with gain x period above 1 the discrete law overshoots at every step, "

@@ -76,22 +76,78 @@ def _box_faces(shape):
 
 
 def _obj_faces(path, scale):
+    """(vertices, faces) of an OBJ file, faces as 0-based vertex indices; WorldError naming the line of a vertex
+    that is not three numbers or a face index that is not one of its vertices."""
     vertices, faces = [], []
     try:
         lines = Path(path).read_text(errors="replace").splitlines()
     except OSError as e:
         raise WorldError(f"cannot read mesh {path} ({e.strerror})") from None
-    for line in lines:
+    for number, line in enumerate(lines, 1):
         parts = line.split()
-        if not parts:
+        if not parts or parts[0] not in ("v", "f"):
             continue
-        if parts[0] == "v" and len(parts) >= 4:
-            vertices.append([float(x) for x in parts[1:4]])
-        elif parts[0] == "f" and len(parts) >= 4:
-            faces.append([int(v.split("/")[0]) for v in parts[1:]])
+        try:
+            if parts[0] == "v" and len(parts) >= 4:
+                vertices.append([float(x) for x in parts[1:4]])
+            elif parts[0] == "f" and len(parts) >= 4:
+                faces.append((number, [int(v.split("/")[0]) for v in parts[1:]]))
+        except ValueError:
+            raise WorldError(f"mesh {path}, line {number}: {line.strip()[:60]!r} is not a vertex of three numbers "
+                             "or a face of vertex indices") from None
     v = np.array(vertices, float).reshape(-1, 3) * np.asarray(scale, float)
+    if not np.isfinite(v).all():
+        raise WorldError(f"mesh {path}: a vertex is not finite")
     # OBJ indices start at 1; negative ones count from the end.
-    return v, [[i - 1 if i > 0 else len(v) + i for i in f] for f in faces]
+    out = []
+    for number, face in faces:
+        if not all(1 <= i <= len(v) or -len(v) <= i <= -1 for i in face):
+            raise WorldError(f"mesh {path}, line {number}: a face index is not one of its {len(v)} vertices")
+        out.append([i - 1 if i > 0 else len(v) + i for i in face])
+    return v, out
+
+
+def _file_uri(uri, including):
+    """The file an SDF <uri> names (a path, absolute or relative to the including file, or file://), or None for
+    other schemes (package://, model://: Drake resolves those)."""
+    if uri.startswith("file://"):
+        return Path(uri[len("file://"):])
+    if "://" in uri:
+        return None
+    return including.parent / uri
+
+
+def check_sdf_tree(path, stack=()):
+    """WorldError if an SDF or a file it names cannot be read, or if its <include>s loop back to a file that
+    includes them (Drake's parser would recurse until the process crashes). Checked before Drake parses it."""
+    import xml.etree.ElementTree as ET
+
+    path = Path(path)
+    try:
+        key = path.resolve(strict=True)
+        root = ET.parse(path).getroot()
+    except (OSError, RuntimeError) as e:  # RuntimeError: a symlink loop, on some Pythons
+        raise WorldError(f"cannot read {path} ({getattr(e, 'strerror', None) or e})") from None
+    except ET.ParseError as e:
+        raise WorldError(f"world {path} is not XML ({e})") from None
+    if key in stack:
+        raise WorldError(f"world {stack[0]} includes itself: {' -> '.join(str(p) for p in (*stack, key))}")
+    includes = {id(uri) for include in root.iter("include") for uri in include.iter("uri")}
+    for element in root.iter("uri"):
+        target = _file_uri((element.text or "").strip(), path)
+        if target is None:
+            continue
+        included = id(element) in includes
+        if target.is_dir() and included:
+            target = target / "model.sdf"
+        if included:
+            check_sdf_tree(target, (*stack, key))
+        else:
+            try:
+                target.resolve(strict=True)
+            except (OSError, RuntimeError) as e:
+                raise WorldError(f"world {path} names {target}, which cannot be read "
+                                 f"({getattr(e, 'strerror', None) or e})") from None
 
 
 def _wall_segments(vertices_W, faces):
@@ -118,6 +174,7 @@ def _plan(path):
     from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
     from pydrake.systems.framework import DiagramBuilder
 
+    check_sdf_tree(path)
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
     try:
