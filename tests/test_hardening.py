@@ -266,3 +266,76 @@ def test_a_world_that_loops_never_reaches_drakes_parser(tmp_path):
     for world in ("a.sdf", "m.sdf"):
         refused(cli("run", "--scenario-text", f"{{method: po, world: {tmp_path / world}}}", "--out",
                     str(tmp_path / "out"), timeout=60), "includes itself" if world == "a.sdf" else "cannot be read")
+
+
+def _limited(kilobytes):
+    """A preexec_fn that caps the size of every file the command writes (RLIMIT_FSIZE): writes past it fail
+    with EFBIG, as on a full disk (Python ignores SIGXFSZ)."""
+    import resource
+
+    return lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (kilobytes * 1024, kilobytes * 1024))
+
+
+def test_a_run_that_cannot_write_its_outputs_says_which_and_keeps_the_folders_files(tmp_path):
+    out = tmp_path / "out"
+    first = cli("run", "--quiet", "diagrams/po_short.yaml", "--out", str(out))
+    assert first.returncode == 0, first.stderr[-2000:]
+    before = _snapshot(out)
+    done = subprocess.run([sys.executable, "-m", "ts_drake.cli", "run", "--quiet", "--scenario-text",
+                           "{method: ts, trajectory: {name: SS}, servo: {features: ground_truth}}", "--out", str(out)],
+                          capture_output=True, text=True, cwd=ROOT, timeout=300, preexec_fn=_limited(2000))
+    refused(done, f"cannot write replay.html into output folder {out} (File too large); it keeps the files it held")
+    assert _snapshot(out) == before and not list(out.glob(".staging-*"))
+
+
+def test_a_bench_that_cannot_write_its_report_says_which_file(tmp_path):
+    out = tmp_path / "b"
+    done = subprocess.run([sys.executable, "-m", "ts_drake.cli", "bench", "--methods", "po", "--templates", "SS",
+                           "--trials", "1", "--out", str(out)], capture_output=True, text=True, cwd=ROOT, timeout=300,
+                          preexec_fn=_limited(30))
+    assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr[-2000:]
+    last = done.stderr.splitlines()[-1]
+    assert last == f"ts-drake: error: cannot write {out}/ci_short.png (File too large): it is left as it was"
+    assert (out / "trials" / "SS-po-0.json").is_file() and not list(out.glob(".*.part"))
+
+
+def test_a_cache_that_is_a_file_is_a_one_line_error(tmp_path):
+    import os
+
+    (tmp_path / "cache").write_text("")
+    done = subprocess.run([sys.executable, "-m", "ts_drake.cli", "run", "--quiet", "--scenario-text",
+                           "{method: slam, trajectory: {name: SS}, camera: {width: 160, height: 120}, disturbances: "
+                           f"{{textureless: [[0, -1, 2, 1]]}}, {NO_OUTPUT}}}", "--out", str(tmp_path / "out")],
+                          capture_output=True, text=True, cwd=ROOT, timeout=300,
+                          env={**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache")})
+    refused(done, "cannot write the world cache")
+    assert "set XDG_CACHE_HOME to a writable folder" in done.stderr
+
+
+def test_a_display_without_a_server_is_refused_for_gl(monkeypatch):
+    from ts_drake.scenario import ScenarioError, load_scenario
+    from ts_drake.sensors.x_display import x_server_answers
+
+    assert not x_server_answers(":77") and not x_server_answers("nonsense")
+    monkeypatch.setenv("DISPLAY", ":77")
+    with pytest.raises(ScenarioError, match="DISPLAY=:77 names no X server that answers"):
+        load_scenario(None, "{method: slam, camera: {renderer: gl}}")
+    load_scenario(None, "{method: po, camera: {renderer: gl}}")  # no camera: no display needed
+
+
+@pytest.mark.parametrize("runs, csv_text, message", [
+    ("{bad", "", "runs.json is not a list of runs with their elapsed_s"),
+    ('[{"command": "x"}]', "", "a run without a number elapsed_s"),
+    ('[{"command": "x", "elapsed_s": 3}]', None, "cannot read results.csv (No such file or directory)"),
+])
+def test_bench_perf_refuses_a_broken_bench_folder_before_it_runs(tmp_path, runs, csv_text, message):
+    folder = tmp_path / "b"
+    folder.mkdir()
+    (folder / "runs.json").write_text(runs)
+    if csv_text is not None:
+        (folder / "results.csv").write_text(csv_text)
+    refused(cli("bench-perf", "--skip-long", "--bench-dir", str(folder), "--out", str(tmp_path / "p"), timeout=60),
+            message)
+    refused(cli("bench-perf", "--law-repeats", "0", "--out", str(tmp_path / "p"), timeout=60),
+            "--law-repeats must be at least 1, got 0")
+    assert not (tmp_path / "p").exists()

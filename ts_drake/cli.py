@@ -211,10 +211,11 @@ def main(argv=None):
     from ts_drake.report.files import OutputError
     from ts_drake.scenario import ScenarioError
     from ts_drake.sensors.x_display import NoXDisplay
+    from ts_drake.world.build import WorldCacheError
 
     try:
         return args.func(args)
-    except (CliError, ScenarioError, OutputError, BenchError, NoXDisplay) as e:
+    except (CliError, ScenarioError, OutputError, BenchError, NoXDisplay, WorldCacheError) as e:
         print(f"ts-drake: error: {e}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:

@@ -25,7 +25,7 @@ from ts_drake.plant.unicycle import PlantConfig
 from ts_drake.ranges import check_ranges, closed, positive
 from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig
 from ts_drake.sensors.pose_sources import GroundTruthPoseConfig, OdometryConfig
-from ts_drake.sensors.x_display import NO_DISPLAY, x_display_available
+from ts_drake.sensors.x_display import x_display_problem
 from ts_drake.servo.controller import ServoConfig, servo_gain
 from ts_drake.servo.supervisor import ReplenishmentConfig
 from ts_drake.servo.weights import WEIGHTINGS
@@ -382,7 +382,8 @@ def _check_camera(s):
     _require(c.enabled in ("auto", "on", "off"), f"camera.enabled must be one of auto, on, off, got {show(c.enabled)}")
     _require(c.renderer in RENDER_ENGINES,
              f"camera.renderer must be one of {', '.join(RENDER_ENGINES)}, got {show(c.renderer)}")
-    _require(c.renderer != "gl" or not uses_camera(s) or x_display_available(), NO_DISPLAY)
+    if c.renderer == "gl" and uses_camera(s):
+        _require(not (why := x_display_problem()), why)
     _require(isinstance(c.texture_anisotropy, (int, float)) and math.isfinite(c.texture_anisotropy)
              and c.texture_anisotropy >= 1,
              f"camera.texture_anisotropy must be a number of at least 1, got {show(c.texture_anisotropy)}")

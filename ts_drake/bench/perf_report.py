@@ -7,6 +7,7 @@ its render + SLAM time divided by the cores. Its "Targets" table holds the speed
 the main job and the protocol (TARGETS), each with the figure measured.
 """
 
+import csv
 import json
 import os
 import sys
@@ -59,15 +60,31 @@ def target_lines(figures):
     return lines + [""]
 
 
+def _elapsed(run):
+    value = run["elapsed_s"] if isinstance(run, dict) and "elapsed_s" in run else None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
+        raise ValueError(f"a run without a number elapsed_s: {json.dumps(run)[:60]}")
+    return value
+
+
 def protocol_time(bench_dirs):
     """Wall time of bench runs against their trials' render + SLAM seconds divided by the cores."""
     elapsed, work, trials = 0.0, 0.0, 0
     for d in bench_dirs:
-        runs = Path(d) / "runs.json"
-        if not runs.exists():
+        runs, results = Path(d) / "runs.json", Path(d) / "results.csv"
+        if not runs.is_file():
             raise BenchError(f"--bench-dir {d} holds no bench run (no runs.json)")
-        elapsed += sum(r["elapsed_s"] for r in json.loads(runs.read_text()))
-        rows = read_csv(Path(d) / "results.csv")
+        try:
+            logged = json.loads(runs.read_text())
+            elapsed += sum(_elapsed(r) for r in logged)
+        except (OSError, ValueError, TypeError, UnicodeDecodeError) as e:
+            raise BenchError(f"--bench-dir {d}: {runs.name} is not a list of runs with their elapsed_s "
+                             f"({str(e).splitlines()[0][:80] or type(e).__name__})") from None
+        try:
+            rows = read_csv(results)
+        except (OSError, ValueError, csv.Error, UnicodeDecodeError) as e:
+            raise BenchError(f"--bench-dir {d}: cannot read {results.name} "
+                             f"({getattr(e, 'strerror', None) or str(e)[:80] or type(e).__name__})") from None
         trials += len(rows)
         work += sum((r.get("render_s_total") or 0) + (r.get("slam_s_total") or 0) + (r.get("tracker_s_total") or 0)
                     for r in rows)
@@ -79,7 +96,7 @@ def protocol_time(bench_dirs):
 def _plot(p, out, header):
     import matplotlib.pyplot as plt
 
-    from ts_drake.bench.plots import footer
+    from ts_drake.bench.plots import footer, save_figure
 
     fig, (ax_c, ax_m) = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
     frames = np.maximum(p.chunk_frames, 1)
@@ -100,21 +117,22 @@ def _plot(p, out, header):
     ax_m.grid(alpha=0.3)
     footer(fig, header)
     fig.tight_layout(rect=(0, 0.03, 1, 1))
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    save_figure(fig, out)
 
 
 def bench_perf(args, command_line):
+    if args.law_repeats < 1:
+        raise BenchError(f"--law-repeats must be at least 1, got {args.law_repeats}")
     profilable_scenario(args.main, args.scenario_text)
     if not args.skip_long:
         profilable_scenario(args.long, args.scenario_text)
+    protocol = protocol_time(args.bench_dir) if args.bench_dir else None
     header = provenance(command_line)
     out = Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise BenchError(f"cannot create --out {out} ({e.strerror})") from None
-    protocol = protocol_time(args.bench_dir) if args.bench_dir else None
     print("bench-perf: TS law timing", file=sys.stderr)
     law = law_ms(repeats=args.law_repeats)
     # Every option on (latency compensation and the previous w are passed), at 200 features.

@@ -13,6 +13,20 @@ from ts_drake.bench.rows import METRICS, completed, methods_of, select, suites_o
 from ts_drake.bench.stats import mean_ci  # noqa: E402
 
 
+def save_figure(fig, path, dpi=110):
+    """Saves and closes a figure; the PNG is written whole (store.write_atomic) or not at all."""
+    import io
+
+    from ts_drake.bench.store import write_atomic
+
+    buffer = io.BytesIO()
+    try:
+        fig.savefig(buffer, format="png", dpi=dpi)
+    finally:
+        plt.close(fig)
+    write_atomic(path, buffer.getvalue())
+
+
 def footer(fig, header):
     """The command, commit and machine, in small print at the foot of a figure."""
     fig.text(0.01, 0.005, " | ".join(h.replace("`", "") for h in header), fontsize=6, color="0.4", va="bottom")
@@ -35,8 +49,7 @@ def ratio_heat_map(values, texts, rows, columns, title, path, header, vmax, cell
     fig.colorbar(image, ax=ax, label=label)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     footer(fig, header)
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
+    save_figure(fig, path, dpi)
     return [path]
 
 
@@ -74,8 +87,7 @@ def ci_charts(rows, out_dir: Path, header):
         fig.tight_layout(rect=(0, 0.03, 1, 1))
         footer(fig, header)
         path = out_dir / f"ci_{suite}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
+        save_figure(fig, path)
         files.append(path)
     return files
 
@@ -116,8 +128,7 @@ def path_overlays(rows, store, header):
             fig.tight_layout(rect=(0, 0.03, 1, 1))
             footer(fig, header)
             out = store.dir / f"paths_{name}.png"
-            fig.savefig(out, dpi=110)
-            plt.close(fig)
+            save_figure(fig, out)
             files.append(out)
     return files
 
@@ -161,6 +172,5 @@ def paired_scatter(rows, out_dir: Path, header, reference="ts", method="ts_plus"
     fig.tight_layout(rect=(0, 0.03, 1, 1))
     footer(fig, header)
     path = out_dir / f"{method}_vs_{reference}.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
     return [path]

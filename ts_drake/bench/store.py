@@ -47,13 +47,19 @@ class BenchError(Exception):
 
 
 def write_atomic(path: Path, data: bytes | str):
+    """Writes `path` through a temporary file renamed over it; BenchError naming it if it cannot be written (a
+    full disk, a file-size limit), with the file as it was."""
     path = Path(path)
     tmp = path.with_name(f".{path.name}.part")
-    with open(tmp, "wb") as f:
-        f.write(data.encode() if isinstance(data, str) else data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "wb") as f:
+            f.write(data.encode() if isinstance(data, str) else data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except OSError as e:
+        tmp.unlink(missing_ok=True)
+        raise BenchError(f"cannot write {path} ({e.strerror or e}): it is left as it was") from None
 
 
 def _manifest_renderer(manifest: Path, scenario_text: str):

@@ -54,33 +54,55 @@ RUN_OUTPUTS = ("metrics.json", "scenario.yaml", "desired.tum", "actual.tum", "es
 
 def write_run_outputs(out_dir, result, scenario_yaml, plots=True):
     """Writes every output of a run into `out_dir`, which then holds exactly this run's outputs (other
-    files are left alone); returns the names written."""
+    files are left alone); returns the names written. OutputError (one line naming the file) if one cannot be
+    written (a full disk, a file-size limit): the folder then keeps what it held."""
     out_dir = Path(out_dir)
-    staging = Path(tempfile.mkdtemp(prefix=".staging-", dir=out_dir))
     try:
-        (staging / "metrics.json").write_text(json.dumps(result.metrics, indent=2) + "\n")
-        (staging / "scenario.yaml").write_text(scenario_yaml)
-        trajectory = result.trajectory
-        (staging / "desired.tum").write_text(tum_lines(trajectory.times, trajectory.poses))
-        (staging / "actual.tum").write_text(tum_lines(result.times, result.actual))
-        if result.estimate is not None:
-            (staging / "estimate.tum").write_text(tum_lines(result.times, result.estimate))
-        if plots:
-            from ts_drake.report.plots import plot_tracking
-            plot_tracking(result, staging / "tracking.png")
-            if result.log.loop.method.controller == "servo":
-                from ts_drake.report.servo_plots import plot_features
-                plot_features(result, staging / "features.png")
-        if result.replay_html is not None:
-            (staging / "replay.html").write_text(result.replay_html)
-        if result.log.recording is not None:
-            from ts_drake.report.mcap_log import write_mcap
-            write_mcap(result.log, result.log.recording, staging / "run.mcap")
+        staging = Path(tempfile.mkdtemp(prefix=".staging-", dir=out_dir))
+    except OSError as e:
+        raise OutputError(f"cannot write into output folder {out_dir} ({e.strerror or e})") from None
+    name = None
+    try:
+        for name, write in _run_files(result, scenario_yaml, plots):
+            write(staging / name)
+        name = None
         written = sorted(item.name for item in staging.iterdir())
         for name in written:
             os.replace(staging / name, out_dir / name)
         for name in set(RUN_OUTPUTS) - set(written):
             (out_dir / name).unlink(missing_ok=True)  # an earlier run's, which this one does not replace
+    except OSError as e:
+        what = f"{name} into " if name else ""
+        raise OutputError(f"cannot write {what}output folder {out_dir} ({e.strerror or e}); it keeps the files "
+                          "it held") from None
     finally:
         shutil.rmtree(staging, ignore_errors=True)
     return written
+
+
+def _run_files(result, scenario_yaml, plots):
+    """(name, write(path)) of each output of the run, in the order they are written."""
+    def text(content):
+        return lambda path: path.write_text(content)
+
+    trajectory = result.trajectory
+    yield "metrics.json", text(json.dumps(result.metrics, indent=2) + "\n")
+    yield "scenario.yaml", text(scenario_yaml)
+    yield "desired.tum", text(tum_lines(trajectory.times, trajectory.poses))
+    yield "actual.tum", text(tum_lines(result.times, result.actual))
+    if result.estimate is not None:
+        yield "estimate.tum", text(tum_lines(result.times, result.estimate))
+    if plots:
+        from ts_drake.report.plots import plot_tracking
+
+        yield "tracking.png", lambda path: plot_tracking(result, path)
+        if result.log.loop.method.controller == "servo":
+            from ts_drake.report.servo_plots import plot_features
+
+            yield "features.png", lambda path: plot_features(result, path)
+    if result.replay_html is not None:
+        yield "replay.html", text(result.replay_html)
+    if result.log.recording is not None:
+        from ts_drake.report.mcap_log import write_mcap
+
+        yield "run.mcap", lambda path: write_mcap(result.log, result.log.recording, path)

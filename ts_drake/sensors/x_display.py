@@ -26,13 +26,49 @@ class NoXDisplay(RuntimeError):
     pass
 
 
+def x_display_problem():
+    """Why renderer 'gl' could not have an X display here, or "": DISPLAY names a server that answers, or
+    it is unset and Xvfb is installed."""
+    display = os.environ.get("DISPLAY")
+    if display:
+        return "" if x_server_answers(display) else (
+            f"camera.renderer 'gl' needs an X display, and DISPLAY={display} names no X server that answers: "
+            "unset DISPLAY (ts_drake then starts Xvfb), or use renderer 'moderngl'")
+    return "" if shutil.which("Xvfb") is not None else NO_DISPLAY
+
+
 def x_display_available():
-    return bool(os.environ.get("DISPLAY")) or shutil.which("Xvfb") is not None
+    return not x_display_problem()
+
+
+def x_server_answers(display, timeout_s=1.0):
+    """Whether an X server accepts connections at `display` ('[host]:N[.screen]')."""
+    import socket
+
+    host, _, rest = display.rpartition(":")
+    number = rest.split(".")[0]
+    if not number.isdigit():
+        return False
+    if host in ("", "unix"):
+        addresses = [(socket.AF_UNIX, f"/tmp/.X11-unix/X{number}"), (socket.AF_UNIX, f"\0/tmp/.X11-unix/X{number}")]
+    else:
+        addresses = [(socket.AF_INET, (host, 6000 + int(number)))]
+    for family, address in addresses:
+        try:
+            with socket.socket(family, socket.SOCK_STREAM) as s:
+                s.settimeout(timeout_s)
+                s.connect(address)
+                return True
+        except OSError:
+            continue
+    return False
 
 
 def ensure_x_display():
-    """DISPLAY, after starting Xvfb if it was unset (NoXDisplay if it cannot)."""
+    """DISPLAY, after starting Xvfb if it was unset (NoXDisplay if it cannot, or if DISPLAY names no server)."""
     if os.environ.get("DISPLAY"):
+        if why := x_display_problem():
+            raise NoXDisplay(why)
         return os.environ["DISPLAY"]
     xvfb = shutil.which("Xvfb")
     if xvfb is None:

@@ -193,18 +193,31 @@ def plain_world(boxes, world_folder, seed=0):
                        ).hexdigest()[:12]
     cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "ts_drake" / "worlds"
     folder = cache / f"corridors-plain-{key}"
-    for entry in cache.glob("corridors-plain-*"):  # those of deleted checkouts: unusable, so removed
-        if (entry / "textures").is_symlink() and not (entry / "textures").exists():
-            shutil.rmtree(entry, ignore_errors=True)
-    if not (folder / "world.sdf").exists():
+    if (folder / "world.sdf").exists():
+        return folder / "world.sdf"
+    try:
+        for entry in cache.glob("corridors-plain-*"):  # those of deleted checkouts: unusable, so removed
+            if (entry / "textures").is_symlink() and not (entry / "textures").exists():
+                shutil.rmtree(entry, ignore_errors=True)
         cache.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(dir=cache, prefix=".part-"))
+    except OSError as e:
+        raise WorldCacheError(f"cannot write the world cache {cache} ({e.strerror or e}): set XDG_CACHE_HOME to a "
+                              "writable folder") from None
+    try:
         write_world(tmp, seed, boxes, textures_from=textures)
-        try:
-            tmp.rename(folder)  # atomic: parallel runs that lose the race keep the winner's copy
-        except OSError:
-            shutil.rmtree(tmp, ignore_errors=True)
+    except OSError as e:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise WorldCacheError(f"cannot write the world cache {cache} ({e.strerror or e})") from None
+    try:
+        tmp.rename(folder)  # atomic: parallel runs that lose the race keep the winner's copy
+    except OSError:
+        shutil.rmtree(tmp, ignore_errors=True)
     return folder / "world.sdf"
+
+
+class WorldCacheError(OSError):
+    """The user's cache cannot hold a generated world; the message is one line."""
 
 
 _SDF = """<?xml version="1.0"?>
