@@ -339,3 +339,29 @@ def test_bench_perf_refuses_a_broken_bench_folder_before_it_runs(tmp_path, runs,
     refused(cli("bench-perf", "--law-repeats", "0", "--out", str(tmp_path / "p"), timeout=60),
             "--law-repeats must be at least 1, got 0")
     assert not (tmp_path / "p").exists()
+
+
+def _strict(text):
+    """JSON as strict parsers read it: NaN and Infinity are refused."""
+    def refuse(constant):
+        raise ValueError(f"{constant} is not JSON")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_metrics_are_strict_json_with_null_for_no_value(tmp_path):
+    import numpy as np
+
+    from ts_drake.report.strict_json import dumps
+
+    assert _strict(dumps({"a": float("nan"), "b": [np.float64("inf"), 1.5], "c": np.int64(3)})) == \
+        {"a": None, "b": [None, 1.5], "c": 3}
+    # Images that all arrive after the run's end give the SLAM no estimate, and so no jump to time: that
+    # metric was NaN in metrics.json and --json.
+    out = tmp_path / "out"
+    done = cli("run", "--quiet", "--json", "--scenario-text", "{method: slam, trajectory: {name: custom, waypoints: "
+               "[[0, 0, 0], [0.5, 0, 0]]}, camera: {width: 160, height: 120}, disturbances: {latency_spike_prob: 1.0, "
+               f"latency_spike_s: 10}}, {NO_OUTPUT}}}", "--out", str(out))
+    assert done.returncode == 0, done.stderr[-2000:]
+    for text in (done.stdout.splitlines()[-1], (out / "metrics.json").read_text()):
+        assert _strict(text)["slam_max_jump_time_s"] is None

@@ -9,7 +9,6 @@
 """
 
 import argparse
-import json
 import shutil
 import subprocess
 import sys
@@ -77,7 +76,9 @@ def cmd_run(args):
           f"{m['length_m']:.1f} m in {m['sim_time_s']:.1f} sim s / {m['wall_time_s']:.1f} wall s: {status}")
     print(f"wrote {out_dir}/: " + ", ".join(sorted(written)))
     if args.json:
-        print(json.dumps(m))
+        from ts_drake.report.strict_json import dumps
+
+        print(dumps(m))
     return EXIT_RUN_FAILED if m["failed"] else 0
 
 

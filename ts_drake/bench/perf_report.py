@@ -26,6 +26,7 @@ from ts_drake.bench.perf import (
 )
 from ts_drake.bench.provenance import provenance
 from ts_drake.bench.store import BenchError, read_csv, write_atomic
+from ts_drake.report import strict_json
 
 STAGE_LABELS = {"render": "render (stereo pair)", "slam_frontend": "SLAM front end (ORB + stereo)",
                 "slam_tracking": "SLAM tracking", "slam_backend": "SLAM back end (median / mean per frame)",
@@ -221,7 +222,7 @@ def bench_perf(args, command_line):
     result["targets"] = figures
     text = "\n".join(lines)
     write_atomic(out / "perf.md", text)
-    write_atomic(out / "perf.json", json.dumps(result, indent=1, default=float) + "\n")
+    write_atomic(out / "perf.json", strict_json.dumps(json.loads(json.dumps(result, default=float)), indent=1) + "\n")
     print(text)
     return 0
 

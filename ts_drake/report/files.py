@@ -6,13 +6,14 @@ moved in only when the whole set is ready, so a failed or interrupted run never
 leaves an output folder with a mixture of old and new results.
 """
 
-import json
 import os
 import shutil
 import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from ts_drake.report import strict_json
 
 
 class OutputError(OSError):
@@ -86,7 +87,7 @@ def _run_files(result, scenario_yaml, plots):
         return lambda path: path.write_text(content)
 
     trajectory = result.trajectory
-    yield "metrics.json", text(json.dumps(result.metrics, indent=2) + "\n")
+    yield "metrics.json", text(strict_json.dumps(result.metrics, indent=2) + "\n")
     yield "scenario.yaml", text(scenario_yaml)
     yield "desired.tum", text(tum_lines(trajectory.times, trajectory.poses))
     yield "actual.tum", text(tum_lines(result.times, result.actual))
