@@ -310,6 +310,7 @@ def test_a_cache_that_is_a_file_is_a_one_line_error(tmp_path):
                           env={**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache")})
     refused(done, "cannot write the world cache")
     assert "set XDG_CACHE_HOME to a writable folder" in done.stderr
+    assert not (tmp_path / "out").exists()  # the folder the run made for its outputs is gone with it
 
 
 def test_a_display_without_a_server_is_refused_for_gl(monkeypatch):
@@ -365,3 +366,14 @@ def test_metrics_are_strict_json_with_null_for_no_value(tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
     for text in (done.stdout.splitlines()[-1], (out / "metrics.json").read_text()):
         assert _strict(text)["slam_max_jump_time_s"] is None
+
+
+def test_a_ray_cluster_that_is_not_there_changes_nothing(tmp_path):
+    pytest.importorskip("ray")
+    out = tmp_path / "b"
+    args = ["bench", "--methods", "po", "--templates", "SS", "--trials", "1", "--executor", "ray", "--ray-address",
+            "auto", "--out", str(out)]
+    refused(cli(*args, timeout=120), "--ray-address auto: Ray could not connect")
+    assert not out.exists()
+    done = cli(*args[:-6], "--out", str(out))  # the next plain run is not refused as "already holds results"
+    assert done.returncode == 0, done.stderr[-2000:]

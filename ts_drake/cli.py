@@ -64,9 +64,15 @@ def cmd_run(args):
     out_dir = _out_path(args.out) if args.out is not None else None
     scenario = _load(args)
     out_dir = out_dir or _default_out(scenario)
+    created = not out_dir.exists()
     check_writable(out_dir)
-    result = run(scenario, progress=not args.quiet)
-    written = write_run_outputs(out_dir, result, yaml_dump_typed(scenario), plots=scenario.outputs.plots)
+    try:
+        result = run(scenario, progress=not args.quiet)
+        written = write_run_outputs(out_dir, result, yaml_dump_typed(scenario), plots=scenario.outputs.plots)
+    except BaseException:
+        if created and out_dir.is_dir() and not any(out_dir.iterdir()):
+            out_dir.rmdir()  # a run that ends in an error leaves no empty folder behind
+        raise
     m = result.metrics
     status = f"FAILED ({m['failure_reason']})" if m["failed"] else "ok"
     servo = (f"servoed {m['servo_distance_m']:.1f} m, nF min {m['nf_min']}, {m['replenishments']} "

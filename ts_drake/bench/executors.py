@@ -108,6 +108,23 @@ def code_runtime_env():
     return {"working_dir": str(REPOSITORY), "excludes": SHIPPED_EXCLUDES}
 
 
+def connect_ray(address):
+    """Connects this process to Ray at `address` (None: a local instance), unless it is connected; returns
+    whether it connected here. BenchError if Ray cannot connect: the bench connects before it writes anything,
+    so a refusal leaves no folder behind."""
+    check_ray_address(address)
+    import ray
+
+    if ray.is_initialized():
+        return False
+    try:
+        ray.init(address=address, include_dashboard=False, log_to_driver=False, runtime_env=code_runtime_env())
+    except Exception as e:  # Ray raises many kinds (ConnectionError, RuntimeError, ValueError, ...)
+        reason = str(e).strip().splitlines()[0][:200] if str(e).strip() else type(e).__name__
+        raise BenchError(f"--ray-address {address}: Ray could not connect ({reason})") from None
+    return True
+
+
 def run_ray(trials, jobs, address, on_end, stop):
     """Runs each trial as a Ray task on the cluster at `address` (None: a local Ray instance).
 
@@ -115,18 +132,11 @@ def run_ray(trials, jobs, address, on_end, stop):
     workers; `jobs` caps the tasks in flight (None: as many as the cluster has CPUs). The code is
     shipped with the job (code_runtime_env).
     """
-    check_ray_address(address)
     import ray
 
     from ts_drake.bench.worker import execute
 
-    started_here = not ray.is_initialized()
-    if started_here:
-        try:
-            ray.init(address=address, include_dashboard=False, log_to_driver=False, runtime_env=code_runtime_env())
-        except Exception as e:  # Ray raises many kinds (ConnectionError, RuntimeError, ValueError, ...)
-            reason = str(e).strip().splitlines()[0][:200] if str(e).strip() else type(e).__name__
-            raise BenchError(f"--ray-address {address}: Ray could not connect ({reason})") from None
+    started_here = connect_ray(address)
     task = ray.remote(num_cpus=1, max_calls=1)(execute)
     pending, running = list(trials), {}
     limit = jobs or max(1, int(ray.cluster_resources().get("CPU", 1)))

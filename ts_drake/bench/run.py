@@ -10,7 +10,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from ts_drake.bench import ablation_suite, disturbance_suite
-from ts_drake.bench.executors import check_ray_address, run_local, run_ray
+from ts_drake.bench.executors import connect_ray, run_local, run_ray
 from ts_drake.bench.protocol import protocol_trials
 from ts_drake.bench.store import DONE, BenchError, ResultStore
 
@@ -158,7 +158,7 @@ def bench(args, command_line):
     trials = suite_trials(args)
     durations = _durations(trials)
     if args.executor == "ray":
-        check_ray_address(args.ray_address)
+        connect_ray(args.ray_address)  # before anything is written: a cluster that does not answer changes nothing
     header, checkout = provenance(command_line), commit()
     store = ResultStore(args.out)
     store.open(args.scenario_text, args.resume, renderer_of(trials), args.suite, trials)
