@@ -30,8 +30,8 @@ def refused(done, message):
 # A blind run: the loss timers excuse a blackout's time so that a method may recover once the light is back;
 # a blackout to the end of the run leaves it no chance, and the run is judged by its whole loss.
 @pytest.mark.parametrize("method, blackout, reason", [
-    ("vs_plus", "[0, 1e9]", "lost the features: fewer than 2 matched for the last 13.00 s of the run"),
-    ("slam", "[0, 1e9]", "no tracked pose for the last 13.00 s of the run (it never initialised its map)"),
+    ("vs_plus", "[0, 1e9]", "the servo never had 2 matched features in the run's 13.00 s"),
+    ("slam", "[0, 1e9]", "the SLAM never initialised its map in the run's 13.00 s"),
     ("slam", "[1.5, 1e9]", "the SLAM had no tracked pose for the last 11."),
     ("ts", "[1.5, 1e9]", "for the last "),
 ])
@@ -43,7 +43,8 @@ def test_a_run_blind_to_its_end_fails_exit_3(tmp_path, method, blackout, reason)
     assert done.returncode == 3 and "FAILED" in done.stdout, (done.returncode, done.stdout, done.stderr[-2000:])
     m = json.loads((out / "metrics.json").read_text())
     assert m["failed"] and reason in m["failure_reason"], m["failure_reason"]
-    assert "which ended before it could recover from the blackout" in m["failure_reason"]
+    if "last" in reason:
+        assert "which ended before it could recover from the blackout" in m["failure_reason"]
 
 
 def _alias_bomb(levels=9):
@@ -377,3 +378,21 @@ def test_a_ray_cluster_that_is_not_there_changes_nothing(tmp_path):
     assert not out.exists()
     done = cli(*args[:-6], "--out", str(out))  # the next plain run is not refused as "already holds results"
     assert done.returncode == 0, done.stderr[-2000:]
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--report-only", "--methods", "po"], "--report-only runs nothing and rewrites --out's report from its records: "
+                                           "--methods would be ignored; leave it out"),
+    (["--report-only", "--trials", "3", "--resume"], "--trials, --resume would be ignored; leave them out"),
+    (["--ray-address", "127.0.0.1:6379"], "--ray-address is for --executor ray"),
+])
+def test_an_option_that_would_be_ignored_is_refused(tmp_path, args, message):
+    refused(cli("bench", *args, "--out", str(tmp_path / "b"), timeout=60), message)
+    assert not (tmp_path / "b").exists()
+
+
+def test_a_path_too_short_to_mean_anything_is_refused():
+    from ts_drake.scenario import ScenarioError, load_scenario
+
+    with pytest.raises(ScenarioError, match=r"the desired path is 0\.002 m long, under the 0\.5 m"):
+        load_scenario(None, "{trajectory: {name: custom, waypoints: [[0, 0, 0], [0.002, 0, 0]]}}")

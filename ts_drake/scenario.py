@@ -246,6 +246,7 @@ MAX_SEED = 2**31 - 1  # OpenCV's RANSAC takes the seed as a C int
 MAX_RATE_HZ = 1000.0  # any rate above this is no sensor or controller a ground robot has
 MAX_DURATION_S = 3600.0  # the longest desired trajectory a scenario may ask for
 MIN_IMAGE = (64, 48)  # smaller images hold too few pixels for the ORB front end
+MIN_PATH_M = 0.5  # the shortest desired path a scenario may ask for
 END_TOLERANCE_M = 0.2  # how far short of its last waypoint a desired trajectory may end ...
 SHAPE_TOLERANCE_M = 0.2  # ... and how far from its path it may pass (the templates' lag: 0.05-0.08 m)
 
@@ -344,6 +345,8 @@ def _check_trajectory(s, plan):
     _require(t.speed <= t.near_identity.v_max, f"trajectory.speed must not exceed trajectory.near_identity.v_max "
              f"({t.near_identity.v_max:g} m/s): the tracker could not keep up with the path, got {show(t.speed)}")
     length = path_length(t)
+    _require(length >= MIN_PATH_M, f"trajectory: the desired path is {length:.3f} m long, under the {MIN_PATH_M} m "
+             "that a run's error metrics can mean anything over")
     _require(length / t.speed <= MAX_DURATION_S, f"trajectory.speed {t.speed:g} m/s makes the {length:.1f} m path "
              f"last {length / t.speed:.0f} s (at most {MAX_DURATION_S:.0f} s)")
     _require(t.sample_period <= 0.1, f"trajectory.sample_period must be at most 0.1 s, got {show(t.sample_period)}")

@@ -72,11 +72,17 @@ def _slam_loss(slam):
 
 
 def _blind_at_end(loop, scenario, servo_context, t):
-    """Why a run that reached its end at time t did not do its job, or "": the loss timers excuse a
+    """Why a run that reached its end at time t did not do its job, or "": its SLAM never initialised or its
+    servo never servoed (a run shorter than the loss timers), or it ended lost. The loss timers excuse a
     blackout's time so that a method may recover once the light is back, and one still without its pose or
     its features when the run ends had no chance to. Such a run is judged by the whole of its loss, blackout
     included (a blackout to the end of the run fails every method that needs the cameras)."""
     failure = scenario.failure
+    if loop.slam is not None and not loop.slam.initialised:
+        return f"the SLAM never initialised its map in the run's {t:.2f} s"
+    servo = _servo(loop)
+    if servo is not None and not any(not step.fallback for step in servo.steps):
+        return f"the servo never had {scenario.servo.min_features} matched features in the run's {t:.2f} s"
     ended_blind = "which ended before it could recover from the blackout"
     if loop.slam is not None and (lost := loop.slam.seconds_without_pose(t)) > failure.max_slam_lost_s:
         return (f"the SLAM had no tracked pose for the last {lost:.2f} s of the run ({_slam_loss(loop.slam)}), "

@@ -48,6 +48,8 @@ def _check(args):
             if c not in names:
                 raise BenchError(f"--conditions: unknown condition '{c}' of --suite {args.suite} "
                                  f"(accepted: {', '.join(names)})")
+    if args.executor == "local" and args.ray_address is not None:
+        raise BenchError("--ray-address is for --executor ray; the local executor would ignore it")
     if args.trials < 1:
         raise BenchError(f"--trials must be at least 1, got {args.trials}")
     if not 0 <= args.first_trial < args.trials:
@@ -118,6 +120,20 @@ def _durations(trials):
     return {t.key: make_trajectory(trial_scenario(t).trajectory).duration for t in trials}
 
 
+# What a bench option is when it is not given; --report-only runs nothing, so it takes none of them.
+RUN_OPTIONS = {"suite": "short", "methods": None, "templates": None, "conditions": None, "trials": 5,
+               "first_trial": 0, "jobs": None, "executor": "local", "ray_address": None, "scenario_text": "",
+               "resume": False}
+
+
+def _check_report_only(args):
+    given = [name for name, default in RUN_OPTIONS.items() if getattr(args, name, default) != default]
+    if given:
+        raise BenchError(f"--report-only runs nothing and rewrites --out's report from its records: "
+                         f"{', '.join('--' + n.replace('_', '-') for n in given)} would be ignored; leave "
+                         f"{'it' if len(given) == 1 else 'them'} out")
+
+
 def rewrite_report(args, command_line):
     """--report-only: results.csv and the report of args.out from its trial records, by this code; runs nothing."""
     from ts_drake.bench.provenance import rewritten_provenance
@@ -151,6 +167,7 @@ def bench(args, command_line):
     from ts_drake.bench.provenance import commit, provenance
 
     if getattr(args, "report_only", False):
+        _check_report_only(args)
         return rewrite_report(args, command_line)
 
     _check(args)
