@@ -3,6 +3,7 @@ a one-line error (exit 2), never a traceback, a hang or a crash. One test (at le
 inputs as a new user would; docs/testing.md has the battery."""
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -396,3 +397,30 @@ def test_a_path_too_short_to_mean_anything_is_refused():
 
     with pytest.raises(ScenarioError, match=r"the desired path is 0\.002 m long, under the 0\.5 m"):
         load_scenario(None, "{trajectory: {name: custom, waypoints: [[0, 0, 0], [0.002, 0, 0]]}}")
+
+
+def test_messages_say_what_is_wrong_with_the_thing_given(tmp_path):
+    import os
+
+    from ts_drake.scenario import ScenarioError, load_scenario
+
+    with pytest.raises(ScenarioError, match=r"frontend.n_features must be at least slam.estimator.min_initial_points "
+                                            r"\(60\), the features the map starts from, got 5"):
+        load_scenario(None, "{method: slam, slam: {estimator: {frontend: {n_features: 5}}}}")
+    os.mkfifo(tmp_path / "fifo")
+    (tmp_path / "loop.yaml").symlink_to(tmp_path / "loop.yaml")
+    (tmp_path / "dangling").symlink_to(tmp_path / "nowhere")
+    for scenario, message in ((tmp_path / "fifo", "is not a regular file (a FIFO, a device or a socket)"),
+                              ("/dev/zero", "is not a regular file"),
+                              (tmp_path / "loop.yaml", "is a symbolic link that points nowhere or loops")):
+        refused(cli("run", str(scenario), "--out", str(tmp_path / "o"), timeout=60), message)
+    refused(cli("run", "diagrams/po_short.yaml", "--out", str(tmp_path / "dangling"), timeout=60),
+            f"is a symbolic link to {tmp_path / 'nowhere'}, which does not exist")
+    refused(cli("run", "diagrams/po_short.yaml", "--out", f"{tmp_path}/a\nb", timeout=60),
+            "--out must be a path without control characters, got '")
+    refused(cli("diagram", "diagrams/po_short.yaml", "--out", str(tmp_path / "x.txt"), timeout=60),
+            "the diagram is written as svg, png, pdf (by its suffix), not .txt")
+    assert not (tmp_path / "o").exists()
+    if shutil.which("dot"):
+        done = cli("diagram", "diagrams/po_short.yaml", "--out", str(tmp_path / "x.SVG"), timeout=120)
+        assert done.returncode == 0 and (tmp_path / "x.SVG").read_bytes().lstrip().startswith(b"<?xml")

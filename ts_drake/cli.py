@@ -9,6 +9,7 @@
 """
 
 import argparse
+import os
 import shutil
 import subprocess
 import sys
@@ -52,7 +53,13 @@ def _out_path(text):
     """A non-empty --out path (an empty one would mean the current folder)."""
     if not text or not text.strip():
         raise CliError("--out must name a folder, got an empty path")
-    return Path(text)
+    if not text.isprintable():  # a newline would split the one-line errors that name it
+        raise CliError(f"--out must be a path without control characters, got {text[:80]!r}")
+    path = Path(text)
+    if path.is_symlink() and not path.exists():
+        raise CliError(f"--out {text} is a symbolic link to {os.readlink(path)}, which does not exist "
+                       "(or loops)")
+    return path
 
 
 def cmd_run(args):
@@ -88,6 +95,9 @@ def cmd_run(args):
     return EXIT_RUN_FAILED if m["failed"] else 0
 
 
+DIAGRAM_FORMATS = ("svg", "png", "pdf")
+
+
 def cmd_diagram(args):
     from ts_drake.diagram import build_loop
 
@@ -100,7 +110,10 @@ def cmd_diagram(args):
         raise CliError(f"output folder {out.parent} does not exist")
     loop = build_loop(scenario)
     graph = loop.diagram.GetGraphvizString(max_depth=2)
-    fmt = out.suffix.lstrip(".") or "svg"
+    fmt = out.suffix.lstrip(".").lower() or "svg"
+    if fmt not in DIAGRAM_FORMATS:
+        raise CliError(f"--out {out}: the diagram is written as {', '.join(DIAGRAM_FORMATS)} (by its suffix), "
+                       f"not .{fmt}")
     done = subprocess.run([dot, f"-T{fmt}"], input=graph.encode(), capture_output=True)
     if done.returncode != 0:
         raise CliError(f"dot failed: {done.stderr.decode().strip().splitlines()[0]}")

@@ -144,8 +144,15 @@ def _read_file(filename):
     name = yaml_schema.show(str(filename))
     if path.is_dir():
         raise ScenarioError(f"scenario file {name} is a folder, not a YAML file")
+    if path.is_symlink() and not path.exists():
+        raise ScenarioError(f"scenario file {name} is a symbolic link that points nowhere or loops")
+    if path.exists() and not path.is_file():
+        raise ScenarioError(f"scenario file {name} is not a regular file (a FIFO, a device or a socket)")
     if not path.is_file():
         raise ScenarioError(f"scenario file not found: {name}")
+    if path.stat().st_size > MAX_SCENARIO_BYTES:
+        raise ScenarioError(f"scenario file {name} is {path.stat().st_size} bytes, more than any scenario needs "
+                            f"({MAX_SCENARIO_BYTES})")
     try:
         text = yaml_schema.decode(path.read_bytes())
         empty = yaml_schema.parse(text) is None
@@ -246,6 +253,7 @@ MAX_SEED = 2**31 - 1  # OpenCV's RANSAC takes the seed as a C int
 MAX_RATE_HZ = 1000.0  # any rate above this is no sensor or controller a ground robot has
 MAX_DURATION_S = 3600.0  # the longest desired trajectory a scenario may ask for
 MIN_IMAGE = (64, 48)  # smaller images hold too few pixels for the ORB front end
+MAX_SCENARIO_BYTES = 1 << 20  # a scenario file is a few hundred bytes; a bigger one is no scenario
 MIN_PATH_M = 0.5  # the shortest desired path a scenario may ask for
 END_TOLERANCE_M = 0.2  # how far short of its last waypoint a desired trajectory may end ...
 SHAPE_TOLERANCE_M = 0.2  # ... and how far from its path it may pass (the templates' lag: 0.05-0.08 m)
@@ -454,8 +462,8 @@ def _check_servo(s, trajectory):
     _require(isinstance(r.threshold, int) and r.threshold >= 0,
              f"replenishment.threshold must be a non-negative integer, got {show(r.threshold)}")
     most = v.ground_truth_points if v.features == "ground_truth" else s.slam.estimator.frontend.n_features
-    _require(r.threshold < most, f"replenishment.threshold must be below the most features a frame can have "
-             f"({most}), got {show(r.threshold)}")
+    _require(method.replenish_from is None or r.threshold < most, f"replenishment.threshold must be below the most "
+             f"features a frame can have ({most}), got {show(r.threshold)}")
     if r.horizon_s is not None:
         _positive(r.horizon_s, "replenishment.horizon_s", " [s]")
 
@@ -484,6 +492,9 @@ def _check_between_fields(s):
         _require(frontend.min_depth < frontend.max_depth, f"{name}.min_depth must be below {name}.max_depth "
                  f"({frontend.max_depth:g} m), got {show(frontend.min_depth)}")
     e = s.slam.estimator
+    _require(not METHODS[s.method].runs_slam or e.min_initial_points <= e.frontend.n_features,
+             f"slam.estimator.frontend.n_features must be at least slam.estimator.min_initial_points "
+             f"({e.min_initial_points}), the features the map starts from, got {e.frontend.n_features}")
     _require(e.keyframe_min_interval <= e.keyframe_max_interval, f"slam.estimator.keyframe_min_interval must not "
              f"exceed slam.estimator.keyframe_max_interval ({e.keyframe_max_interval}), got {e.keyframe_min_interval}")
     x, y, z = s.camera.mount_xyz
