@@ -129,7 +129,7 @@ def check_sdf_tree(path, stack=()):
     except (OSError, RuntimeError) as e:  # RuntimeError: a symlink loop, on some Pythons
         raise WorldError(f"cannot read {path} ({getattr(e, 'strerror', None) or e})") from None
     except ET.ParseError as e:
-        raise WorldError(f"world {path} is not XML ({e})") from None
+        raise WorldError(f"world {path} cannot be parsed: it is not XML ({e})") from None
     if key in stack:
         raise WorldError(f"world {stack[0]} includes itself: {' -> '.join(str(p) for p in (*stack, key))}")
     includes = {id(uri) for include in root.iter("include") for uri in include.iter("uri")}
