@@ -424,3 +424,33 @@ def test_messages_say_what_is_wrong_with_the_thing_given(tmp_path):
     if shutil.which("dot"):
         done = cli("diagram", "diagrams/po_short.yaml", "--out", str(tmp_path / "x.SVG"), timeout=120)
         assert done.returncode == 0 and (tmp_path / "x.SVG").read_bytes().lstrip().startswith(b"<?xml")
+
+
+def test_one_writer_per_output_folder_and_stale_staging_is_cleaned(tmp_path):
+    import os
+    import signal
+    import time
+
+    out = tmp_path / "out"
+    (out / ".staging-killed").mkdir(parents=True)  # what a run killed while writing leaves
+    (out / ".staging-killed" / "metrics.json").write_text("{}")
+    slow = subprocess.Popen([sys.executable, "-m", "ts_drake.cli", "run", "--quiet", "--scenario-text",
+                             f"{{method: po, trajectory: {{name: LRU}}, camera: {{enabled: 'on'}}, {NO_OUTPUT}}}", "--out",
+                             str(out)], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 60
+        while not (out / ".lock").exists() and time.time() < deadline:
+            time.sleep(0.1)
+        time.sleep(0.5)
+        refused(cli("run", "diagrams/po_short.yaml", "--out", str(out), timeout=60),
+                f"output folder {out} is in use by another run (pid {slow.pid})")
+        refused(cli("bench", "--methods", "po", "--templates", "SS", "--trials", "1", "--out", str(out), timeout=60),
+                f"is in use by another run (pid {slow.pid})")
+    finally:
+        slow.send_signal(signal.SIGINT)
+        slow.wait(timeout=60)
+    assert not (out / ".staging-killed").exists()
+    done = cli("run", "--quiet", "diagrams/po_short.yaml", "--out", str(out))
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert not any(p.name.startswith(".") for p in out.iterdir()), os.listdir(out)

@@ -65,7 +65,8 @@ def _out_path(text):
 def cmd_run(args):
     from pydrake.common.yaml import yaml_dump_typed
 
-    from ts_drake.report.files import check_writable, write_run_outputs
+    from ts_drake.folder_lock import release_folder
+    from ts_drake.report.files import check_writable, hold_output_folder, write_run_outputs
     from ts_drake.simulation import run
 
     out_dir = _out_path(args.out) if args.out is not None else None
@@ -73,13 +74,16 @@ def cmd_run(args):
     out_dir = out_dir or _default_out(scenario)
     created = not out_dir.exists()
     check_writable(out_dir)
+    lock, made_lock = hold_output_folder(out_dir)
     try:
         result = run(scenario, progress=not args.quiet)
         written = write_run_outputs(out_dir, result, yaml_dump_typed(scenario), plots=scenario.outputs.plots)
     except BaseException:
+        release_folder(out_dir, lock, remove=made_lock)
         if created and out_dir.is_dir() and not any(out_dir.iterdir()):
             out_dir.rmdir()  # a run that ends in an error leaves no empty folder behind
         raise
+    release_folder(out_dir, lock, remove=made_lock)
     m = result.metrics
     status = f"FAILED ({m['failure_reason']})" if m["failed"] else "ok"
     servo = (f"servoed {m['servo_distance_m']:.1f} m, nF min {m['nf_min']}, {m['replenishments']} "

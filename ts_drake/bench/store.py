@@ -14,7 +14,6 @@ never leaves a half-written record, and records of other trials are never touche
 """
 
 import csv
-import fcntl
 import io
 import json
 import os
@@ -25,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from ts_drake.bench.trials import Trial
+from ts_drake.folder_lock import FolderInUse, lock_folder
 
 # Record statuses: "done" ran to its end or to a failure the simulation detected (a result);
 # "crashed" and "interrupted" are kept with their reason, and --resume runs them again.
@@ -141,19 +141,13 @@ class ResultStore:
         self._lock()
 
     def _lock(self):
-        """An OS lock on DIR/.lock, held while this process lives; BenchError naming the holder if taken."""
-        path = self.dir / ".lock"
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        """The folder's lock (folder_lock.py), held while this process lives; BenchError naming the holder if
+        taken."""
         try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            holder = os.read(fd, 32).decode(errors="replace").strip() or "unknown"
-            os.close(fd)
-            raise BenchError(f"--out {self.dir} is in use by another bench driver (pid {holder}): wait for it "
-                             "to end, or choose another --out") from None
-        os.ftruncate(fd, 0)
-        os.write(fd, f"{os.getpid()}\n".encode())
-        self._lock_fd = fd  # closed, and so released, when the process ends
+            self._lock_fd = lock_folder(self.dir, "bench driver")  # closed, and so released, when the process ends
+        except FolderInUse as e:
+            raise BenchError(f"--out {self.dir} is in use by {e.holder}: wait for it to end, or choose another "
+                             "--out") from None
 
     def records(self):
         """{key: record} of every readable trial record in the folder; `broken` lists the others as

@@ -33,6 +33,24 @@ def check_writable(out_dir):
         raise OutputError(f"output folder {out_dir} is not writable ({e.strerror or e})") from None
 
 
+def hold_output_folder(out_dir):
+    """The folder's lock for this run (folder_lock.py; OutputError if a run or a bench holds it), then the
+    staging folders of writers that were killed while they wrote (a live one would hold the lock) removed.
+    Returns (the lock's file descriptor, whether this run made the lock file)."""
+    from ts_drake.folder_lock import LOCK_NAME, FolderInUse, lock_folder
+
+    out_dir = Path(out_dir)
+    made = not (out_dir / LOCK_NAME).exists()  # a bench's folder keeps its own lock file
+    try:
+        fd = lock_folder(out_dir, "run")
+    except FolderInUse as e:
+        raise OutputError(f"output folder {out_dir} is in use by {e.holder}: wait for it to end, or choose another "
+                          "--out") from None
+    for stale in out_dir.glob(".staging-*"):
+        shutil.rmtree(stale, ignore_errors=True)
+    return fd, made
+
+
 def tum_lines(times, poses, z=0.0):
     """TUM trajectory lines: 'timestamp tx ty tz qx qy qz qw' (planar pose, yaw about z)."""
     half = 0.5 * np.asarray(poses)[:, 2]
