@@ -434,10 +434,9 @@ def test_one_writer_per_output_folder_and_stale_staging_is_cleaned(tmp_path):
     out = tmp_path / "out"
     (out / ".staging-killed").mkdir(parents=True)  # what a run killed while writing leaves
     (out / ".staging-killed" / "metrics.json").write_text("{}")
-    slow = subprocess.Popen([sys.executable, "-m", "ts_drake.cli", "run", "--quiet", "--scenario-text",
-                             f"{{method: po, trajectory: {{name: LRU}}, camera: {{enabled: 'on'}}, {NO_OUTPUT}}}", "--out",
-                             str(out)], cwd=ROOT,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    text = f"{{method: po, trajectory: {{name: LRU}}, camera: {{enabled: 'on'}}, {NO_OUTPUT}}}"  # renders: slow
+    slow = subprocess.Popen([sys.executable, "-m", "ts_drake.cli", "run", "--quiet", "--scenario-text", text, "--out",
+                             str(out)], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         deadline = time.time() + 60
         while not (out / ".lock").exists() and time.time() < deadline:
