@@ -453,3 +453,41 @@ def test_one_writer_per_output_folder_and_stale_staging_is_cleaned(tmp_path):
     done = cli("run", "--quiet", "diagrams/po_short.yaml", "--out", str(out))
     assert done.returncode == 0, done.stderr[-2000:]
     assert not any(p.name.startswith(".") for p in out.iterdir()), os.listdir(out)
+
+
+@pytest.mark.parametrize("sig, status, said", [("SIGTERM", 143, "ended by SIGTERM"), ("SIGHUP", 129, "ended by SIGHUP"),
+                                               ("SIGINT", 130, "interrupted")])
+def test_every_way_a_run_ends_has_a_documented_status(tmp_path, sig, status, said):
+    import signal
+    import time
+
+    out = tmp_path / "out"
+    first = cli("run", "--quiet", "diagrams/po_short.yaml", "--out", str(out))
+    assert first.returncode == 0
+    before = _snapshot(out)
+    text = f"{{method: po, trajectory: {{name: LRU}}, camera: {{enabled: 'on'}}, {NO_OUTPUT}}}"
+    proc = subprocess.Popen([sys.executable, "-m", "ts_drake.cli", "run", "--quiet", "--scenario-text", text,
+                             "--out", str(out)], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(8)
+    proc.send_signal(getattr(signal, sig))
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == status and "Traceback" not in stderr, (proc.returncode, stderr[-2000:])
+    assert f"ts-drake: {said}; earlier results were left as they were" in stderr
+    assert _snapshot(out) == before
+    helped = cli("--help")
+    assert all(s in " ".join(helped.stdout.split()) for s in ("0 done", "1 a bench with crashed", "2 bad input",
+                                                              "3 a run that completed as FAILED", "4 an internal error",
+                                                              "130 Ctrl-C", "143 SIGTERM", "129 SIGHUP"))
+
+
+def test_an_internal_error_is_status_4_with_its_traceback(monkeypatch, capsys):
+    from ts_drake import cli as ts_cli
+
+    def broken(args):
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(ts_cli, "cmd_diagram", broken)
+    assert ts_cli.main(["diagram", "--out", "x.svg"]) == 4
+    err = capsys.readouterr().err
+    assert "ZeroDivisionError: a bug" in err and err.rstrip().endswith("ts-drake: internal error (a bug in ts_drake: "
+                                                                       "the traceback above says where)")

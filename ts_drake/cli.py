@@ -16,13 +16,18 @@ import sys
 from pathlib import Path
 
 from ts_drake import DIAGRAMS_DIR
+from ts_drake.ending import (
+    EXIT_INTERNAL,
+    EXIT_RUN_FAILED,
+    EXIT_TRIALS_CRASHED,
+    EXIT_USAGE,
+    HELP,
+    end_on_signals,
+    exit_status,
+)
 
 DEFAULT_SCENARIO = DIAGRAMS_DIR / "default.yaml"
-# Exit statuses: 0 done (a run that reached the end of its trajectory; a bench whose trials all ran),
-# 1 a bench with trials that crashed or were interrupted, 2 bad input (nothing was run or written),
-# 3 a run that completed as FAILED (its outputs are written), 130 interrupted.
-EXIT_USAGE = 2
-EXIT_RUN_FAILED = 3
+# The exit statuses are ts_drake/ending.py's.
 
 
 class CliError(Exception):
@@ -138,7 +143,7 @@ def cmd_bench(args):
     from ts_drake.bench.run import bench
 
     args.out = _out_path(args.out)
-    return 1 if bench(args, _command_line()) else 0
+    return EXIT_TRIALS_CRASHED if bench(args, _command_line()) else 0
 
 
 def cmd_bench_perf(args):
@@ -161,8 +166,7 @@ class _ShowDefaults(argparse.HelpFormatter):
 
 def _parser():
     parser = argparse.ArgumentParser(prog="ts-drake", description="Trajectory servoing in a Drake diagram.",
-                                     epilog="Exit status: 0 done; 1 a bench with crashed or interrupted trials; "
-                                            "2 bad input; 3 a run that completed as FAILED; 130 interrupted.")
+                                     epilog=HELP)
     sub = parser.add_subparsers(dest="command", required=True)
     formatter = _ShowDefaults
 
@@ -237,14 +241,22 @@ def main(argv=None):
     from ts_drake.sensors.x_display import NoXDisplay
     from ts_drake.world.build import WorldCacheError
 
+    end_on_signals()
     try:
         return args.func(args)
     except (CliError, ScenarioError, OutputError, BenchError, NoXDisplay, WorldCacheError) as e:
         print(f"ts-drake: error: {e}", file=sys.stderr)
         return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("ts-drake: interrupted; earlier results were left as they were", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as e:
+        print(f"ts-drake: {'interrupted' if exit_status(e) == 130 else f'ended by {e}'}; earlier results were "
+              "left as they were", file=sys.stderr)
+        return exit_status(e)
+    except Exception:
+        import traceback
+
+        traceback.print_exc()
+        print("ts-drake: internal error (a bug in ts_drake: the traceback above says where)", file=sys.stderr)
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ from ts_drake.bench import ablation_suite, disturbance_suite
 from ts_drake.bench.executors import connect_ray, run_local, run_ray
 from ts_drake.bench.protocol import protocol_trials
 from ts_drake.bench.store import DONE, BenchError, ResultStore
+from ts_drake.ending import ENDING_SIGNALS, Ended
 
 # Fields every trial sets from its own labels; --scenario-text may not set them.
 BENCH_FIELDS = {"method": "--methods", "random_seed": "--trials and --first-trial", "trajectory.name": "--templates"}
@@ -208,13 +209,22 @@ def bench(args, command_line):
         store.log_run(command_line, started, time.time() - started, len(todo), jobs, ended=False)
 
     # Ctrl-C and SIGTERM only ask the executor to stop; it does so between polls (see executors.py).
-    stop = threading.Event()
-    previous = {sig: signal.signal(sig, lambda signum, frame: stop.set()) for sig in (signal.SIGINT, signal.SIGTERM)}
+    stop, signals = threading.Event(), []
+
+    def ask_to_stop(signum, frame):
+        signals.append(signum)
+        stop.set()
+
+    previous = {sig: signal.signal(sig, ask_to_stop) for sig in ENDING_SIGNALS}
     try:
         if args.executor == "ray":
             run_ray(todo, args.jobs, args.ray_address, on_end, stop)
         else:
             run_local(todo, args.jobs or 2, store.logs_dir, on_end, stop)
+    except KeyboardInterrupt:
+        if signals and signals[0] != signal.SIGINT:
+            raise Ended(signals[0]) from None  # the exit status names the signal that stopped it
+        raise
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)

@@ -1,0 +1,42 @@
+"""How a ts-drake command ends: the exit statuses, and the signals that end it with its results intact.
+
+    0    done: a run that reached the end of its trajectory; a bench whose trials all ran
+    1    a bench with trials that crashed or were interrupted (their records say why; --resume reruns them)
+    2    bad input: a one-line error; nothing was run, written or changed
+    3    a run that completed as FAILED (its outputs are written; a bench records it as a result)
+    4    an internal error: a bug in ts_drake, with its traceback
+    128 + N  ended by signal N: 129 SIGHUP, 130 SIGINT (Ctrl-C), 143 SIGTERM; earlier results are left as they
+         were and a bench keeps every finished trial. SIGKILL (137) cannot be caught: every file is still
+         written whole or not at all.
+"""
+
+import signal
+
+EXIT_DONE, EXIT_TRIALS_CRASHED, EXIT_USAGE, EXIT_RUN_FAILED, EXIT_INTERNAL = 0, 1, 2, 3, 4
+ENDING_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+HELP = ("Exit status: 0 done; 1 a bench with crashed or interrupted trials; 2 bad input (nothing changed); "
+        "3 a run that completed as FAILED; 4 an internal error (a bug); 128 + N ended by signal N (130 Ctrl-C, "
+        "143 SIGTERM, 129 SIGHUP), earlier results left as they were.")
+
+
+class Ended(KeyboardInterrupt):
+    """The command was asked to end by `signum` (SIGINT arrives as KeyboardInterrupt itself)."""
+
+    def __init__(self, signum):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def end_on_signals():
+    """Makes SIGTERM and SIGHUP end the command as Ctrl-C does (raising Ended in the main thread), so that
+    every way of stopping it unwinds through the same cleanup."""
+    def raise_ended(signum, frame):
+        raise Ended(signum)
+
+    for sig in ENDING_SIGNALS[1:]:
+        signal.signal(sig, raise_ended)
+
+
+def exit_status(interrupt):
+    """128 + the signal of a KeyboardInterrupt or Ended."""
+    return 128 + (interrupt.signum if isinstance(interrupt, Ended) else signal.SIGINT)
