@@ -22,7 +22,7 @@ from ts_drake.disturbances import check as check_disturbances
 from ts_drake.features.frame_to_frame import FrameTrackerConfig
 from ts_drake.methods import METHODS
 from ts_drake.plant.unicycle import PlantConfig
-from ts_drake.ranges import check_ranges, closed, positive
+from ts_drake.ranges import check_ranges, closed
 from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig
 from ts_drake.sensors.pose_sources import GroundTruthPoseConfig, OdometryConfig
 from ts_drake.sensors.x_display import x_display_problem
@@ -74,7 +74,7 @@ class OutputConfig:
     mcap_image_rate_hz: typing.Optional[float] = None
     # The range of each number (ts_drake/ranges.py).
     RANGES = {"replay_rate_hz": closed(0.1, 1000, " Hz"), "log_period": closed(0.001, 0.1, " s"),
-              "mcap_image_rate_hz": positive(1000, " Hz")}
+              "mcap_image_rate_hz": closed(0.1, 1000, " Hz")}
 
 
 @dataclass

@@ -24,7 +24,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
 from ts_drake.feature_set import empty_features
-from ts_drake.ranges import closed, positive
+from ts_drake.ranges import closed
 from ts_drake.servo.generator import NO_DESIRED_FEATURES, NO_POOL, pool_from
 from ts_drake.servo.matching import match
 
@@ -39,7 +39,7 @@ class ReplenishmentConfig:
     # Longest segment [s]; null: a pool serves until it runs out (the authors' code: 2 s).
     horizon_s: typing.Optional[float] = None
     # The range of each number (ts_drake/ranges.py).
-    RANGES = {"threshold": closed(0, 20000), "horizon_s": positive(3600, " s")}
+    RANGES = {"threshold": closed(0, 20000), "horizon_s": closed(0.1, 3600, " s")}
 
 
 @dataclass(frozen=True)
