@@ -196,7 +196,8 @@ def option_probes(tmp):
         yield "option", f"bench-perf {name}", ["bench-perf", "--skip-long", *args, "--out", str(Path(tmp) / "p")]
     run = {"--seed -1": ["--seed", "-1"], "--seed 2**40": ["--seed", str(2 ** 40)], "--seed abc": ["--seed", "abc"],
            "two scenario files": ["diagrams/po_short.yaml", "diagrams/po_short.yaml"],
-           "--scenario-text empty mapping": ["--scenario-text", "{}"], "no such option": ["--fast"]}
+           "--scenario-text empty mapping": ["diagrams/po_short.yaml", "--scenario-text", "{}"],
+           "no such option": ["--fast"]}
     for name, args in run.items():
         yield "option", f"run {name}", ["run", *args, "--out", str(Path(tmp) / "r")]
 

@@ -491,3 +491,29 @@ def test_an_internal_error_is_status_4_with_its_traceback(monkeypatch, capsys):
     err = capsys.readouterr().err
     assert "ZeroDivisionError: a bug" in err and err.rstrip().endswith("ts-drake: internal error (a bug in ts_drake: "
                                                                        "the traceback above says where)")
+
+
+@pytest.mark.parametrize("sig, status", [("SIGINT", 130), ("SIGTERM", 143)])
+def test_a_signal_while_the_modules_load_ends_with_its_status(sig, status):
+    # One that arrives while a compiled module initialises surfaces as that module's ImportError.
+    import signal
+    import time
+
+    for delay in (0.3, 0.8):
+        proc = subprocess.Popen([sys.executable, "-m", "ts_drake.cli", "run", "--quiet", "diagrams/po_short.yaml",
+                                 "--out", "/nonexistent/never"], cwd=ROOT, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
+        time.sleep(delay)
+        proc.send_signal(getattr(signal, sig))
+        _, stderr = proc.communicate(timeout=60)
+        assert proc.returncode == status and "Traceback" not in stderr, (delay, proc.returncode, stderr[-2000:])
+
+
+def test_usage_errors_are_one_line():
+    for args, message in ((["bench", "--trials", "1e3"], "ts-drake bench: error: argument --trials: invalid int "
+                                                          "value: '1e3' (see ts-drake bench --help)"),
+                          (["run", "--fast"], "unrecognized arguments: --fast"),
+                          ([], "the following arguments are required: command")):
+        refused(cli(*args, timeout=60), message)
+    refused(cli("run", "x" * 5000, timeout=60), "is longer than the system allows")
+    refused(cli("run", "diagrams/po_short.yaml", "--out", "y" * 5000, timeout=60), "is longer than the system allows")

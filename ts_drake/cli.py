@@ -11,6 +11,7 @@
 import argparse
 import os
 import shutil
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -22,8 +23,9 @@ from ts_drake.ending import (
     EXIT_TRIALS_CRASHED,
     EXIT_USAGE,
     HELP,
+    RECEIVED,
     end_on_signals,
-    exit_status,
+    ending_signal,
 )
 
 DEFAULT_SCENARIO = DIAGRAMS_DIR / "default.yaml"
@@ -54,12 +56,23 @@ def _default_out(scenario):
     return Path("out") / f"{scenario.trajectory.name}_{scenario.method}_seed{scenario.random_seed}"
 
 
+NAME_MAX, PATH_MAX = 255, 4096  # Linux's limits on a file name and a path [bytes]
+
+
+def path_fits(text):
+    """Whether a path's names and length are within what the system allows (longer ones raise ENAMETOOLONG)."""
+    return len(text.encode()) < PATH_MAX and all(len(part.encode()) <= NAME_MAX for part in Path(text).parts)
+
+
 def _out_path(text):
     """A non-empty --out path (an empty one would mean the current folder)."""
     if not text or not text.strip():
         raise CliError("--out must name a folder, got an empty path")
     if not text.isprintable():  # a newline would split the one-line errors that name it
         raise CliError(f"--out must be a path without control characters, got {text[:80]!r}")
+    if not path_fits(text):
+        raise CliError(f"--out: a path of {len(text)} characters, or one of its names, is longer than the system "
+                       f"allows (names of {NAME_MAX} bytes, paths of {PATH_MAX}), got {text[:40]!r}...")
     path = Path(text)
     if path.is_symlink() and not path.exists():
         raise CliError(f"--out {text} is a symbolic link to {os.readlink(path)}, which does not exist "
@@ -153,6 +166,14 @@ def cmd_bench_perf(args):
     return bench_perf(args, _command_line())
 
 
+class _OneLineErrors(argparse.ArgumentParser):
+    """argparse, with a usage error on one line (as every other error) instead of the usage text and the error."""
+
+    def error(self, message):
+        print(f"{self.prog}: error: {message} (see {self.prog} --help)", file=sys.stderr)
+        sys.exit(EXIT_USAGE)
+
+
 class _ShowDefaults(argparse.HelpFormatter):
     """Help that ends each option with its default, unless the help already says it or there is none."""
 
@@ -165,9 +186,9 @@ class _ShowDefaults(argparse.HelpFormatter):
 
 
 def _parser():
-    parser = argparse.ArgumentParser(prog="ts-drake", description="Trajectory servoing in a Drake diagram.",
+    parser = _OneLineErrors(prog="ts-drake", description="Trajectory servoing in a Drake diagram.",
                                      epilog=HELP)
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_OneLineErrors)
     formatter = _ShowDefaults
 
     def scenario_args(p):
@@ -234,6 +255,19 @@ def _parser():
 
 
 def main(argv=None):
+    end_on_signals()  # first: a SIGTERM while the modules load ends the command as it would later
+    try:
+        return _main(argv)
+    except BaseException as e:
+        signum = ending_signal(e)
+        if signum is None:
+            raise
+        said = "interrupted" if signum == signal.SIGINT else f"ended by {signal.Signals(signum).name}"
+        print(f"ts-drake: {said}; earlier results were left as they were", file=sys.stderr)
+        return 128 + signum
+
+
+def _main(argv):
     args = _parser().parse_args(argv)
     from ts_drake.bench.store import BenchError
     from ts_drake.report.files import OutputError
@@ -241,17 +275,14 @@ def main(argv=None):
     from ts_drake.sensors.x_display import NoXDisplay
     from ts_drake.world.build import WorldCacheError
 
-    end_on_signals()
     try:
         return args.func(args)
     except (CliError, ScenarioError, OutputError, BenchError, NoXDisplay, WorldCacheError) as e:
         print(f"ts-drake: error: {e}", file=sys.stderr)
         return EXIT_USAGE
-    except KeyboardInterrupt as e:
-        print(f"ts-drake: {'interrupted' if exit_status(e) == 130 else f'ended by {e}'}; earlier results were "
-              "left as they were", file=sys.stderr)
-        return exit_status(e)
     except Exception:
+        if RECEIVED:
+            raise  # what a signal turned into (main says so)
         import traceback
 
         traceback.print_exc()

@@ -27,16 +27,26 @@ class Ended(KeyboardInterrupt):
         self.signum = signum
 
 
-def end_on_signals():
-    """Makes SIGTERM and SIGHUP end the command as Ctrl-C does (raising Ended in the main thread), so that
-    every way of stopping it unwinds through the same cleanup."""
-    def raise_ended(signum, frame):
-        raise Ended(signum)
+RECEIVED = []  # the ending signals this process has received, first first
 
-    for sig in ENDING_SIGNALS[1:]:
+
+def end_on_signals():
+    """Makes SIGTERM and SIGHUP end the command as Ctrl-C does (raising Ended, a KeyboardInterrupt, in the main
+    thread), so that every way of stopping it unwinds through the same cleanup; each is recorded in RECEIVED,
+    since one that arrives while a compiled module initialises surfaces as that module's ImportError."""
+    def raise_ended(signum, frame):
+        RECEIVED.append(signum)
+        raise KeyboardInterrupt if signum == signal.SIGINT else Ended(signum)
+
+    for sig in ENDING_SIGNALS:
         signal.signal(sig, raise_ended)
 
 
-def exit_status(interrupt):
-    """128 + the signal of a KeyboardInterrupt or Ended."""
-    return 128 + (interrupt.signum if isinstance(interrupt, Ended) else signal.SIGINT)
+def ending_signal(error):
+    """The signal that ended the command with `error` (an Ended, a KeyboardInterrupt, or whatever a signal
+    turned into), or None."""
+    if isinstance(error, Ended):
+        return error.signum
+    if RECEIVED:
+        return RECEIVED[0]
+    return signal.SIGINT if isinstance(error, KeyboardInterrupt) else None

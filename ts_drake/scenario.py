@@ -142,6 +142,9 @@ def _read_file(filename):
     """The text of a scenario file, which must exist, be UTF-8 and set at least one field."""
     path = Path(filename)
     name = yaml_schema.show(str(filename))
+    if len(str(filename).encode()) >= 4096 or any(len(part.encode()) > 255 for part in path.parts):
+        raise ScenarioError(f"scenario file {name}: the path, or one of its names, is longer than the system allows "
+                            "(names of 255 bytes, paths of 4096)")
     if path.is_dir():
         raise ScenarioError(f"scenario file {name} is a folder, not a YAML file")
     if path.is_symlink() and not path.exists():
