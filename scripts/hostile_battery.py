@@ -204,7 +204,8 @@ def option_probes(tmp):
 
 def signal_probes(tmp):
     """(kind, name, args, (delay, signal)) of signals while run and bench load, simulate and write."""
-    slow = f"{{method: po, trajectory: {{name: LRU}}, camera: {{enabled: 'on'}}, {SMALL}}}"
+    slow = ("{method: po, trajectory: {name: LRU}, camera: {enabled: 'on', width: 160, height: 120}, "
+            "outputs: {replay: false, plots: false, mcap: false}}")
     for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
         for stage, delay in (("loading", 0.5), ("simulating", 6.0)):
             yield "signal", f"run: {sig.name} while {stage}", ["run", "--quiet", "--scenario-text", slow, "--out",
@@ -228,10 +229,10 @@ def main():
         results.append((kind, name, *classify_in_process(text)))
     accepted = [(n, t) for (k, n, t), r in zip(numeric, results) if r[2] == "ran" and not n.startswith("po")]
     step = max(1, len(accepted) // max(args.run_accepted, 1))
+    small = Path(tempfile.mkdtemp(prefix="battery-run-")) / "small.yaml"  # the probe's text is layered over it
+    small.write_text(f"{{trajectory: {{name: SS}}, {SMALL}}}\n")
     for name, text in tqdm(accepted[::step][:args.run_accepted], desc="accepted, run", unit="run"):
-        small = text.replace("{method: slam,", f"{{method: slam, trajectory: {{name: SS}}, {SMALL},").replace(
-            "{method: ts,", f"{{method: ts, trajectory: {{name: SS}}, {SMALL},")
-        results.append(("accepted, run", name, *cli(["run", "--quiet", "--scenario-text", small, "--out",
+        results.append(("accepted, run", name, *cli(["run", "--quiet", str(small), "--scenario-text", text, "--out",
                                                       tempfile.mkdtemp(prefix="battery-run-")], timeout=300)))
     if not args.skip_cli:
         with tempfile.TemporaryDirectory(prefix="battery-") as tmp:

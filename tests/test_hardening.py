@@ -6,26 +6,11 @@ import json
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
+from cli_helpers import FLAT_WORLD, ROOT, cli, refused  # tests/cli_helpers.py
 
-ROOT = Path(__file__).resolve().parents[1]
 NO_OUTPUT = "outputs: {replay: false, plots: false, mcap: false}"
-
-
-def cli(*args, cwd=ROOT, timeout=300):
-    return subprocess.run([sys.executable, "-m", "ts_drake.cli", *args], capture_output=True, text=True, cwd=cwd,
-                          timeout=timeout)
-
-
-def refused(done, message):
-    """Exit status 2 with one line on stderr that holds `message`, and no traceback."""
-    lines = [line for line in done.stderr.splitlines() if not line.startswith("INFO:drake")]
-    assert done.returncode == 2, (done.returncode, done.stderr[-2000:])
-    assert len(lines) == 1 and "Traceback" not in done.stderr, done.stderr[-2000:]
-    assert message in lines[0], lines[0]
-    return lines[0]
 
 
 # A blind run: the loss timers excuse a blackout's time so that a method may recover once the light is back;
@@ -101,13 +86,6 @@ def test_a_desired_trajectory_that_is_not_its_template_is_refused(tmp_path):
 def test_a_name_given_twice_is_refused_before_a_trial_runs(tmp_path, args, message):
     refused(cli("bench", "--trials", "1", *args, "--out", str(tmp_path / "b"), timeout=120), message)
     assert not (tmp_path / "b").exists()
-
-
-FLAT_WORLD = """<?xml version="1.0"?>
-<sdf version="1.9"><model name="flat"><static>true</static><link name="l">
-  <visual name="floor"><pose>0 0 -0.05 0 0 0</pose><geometry><box><size>40 40 0.1</size></box></geometry></visual>
-</link></model></sdf>
-"""
 
 
 def _snapshot(folder):
