@@ -53,7 +53,7 @@ class FailureConfig:
     # start, or lost since its last tracked image.
     max_slam_lost_s: float = 2.0
     # The range of each number (ts_drake/ranges.py).
-    RANGES = {"max_position_error_m": closed(0.01, 100, " m"), "min_wall_distance_m": closed(0, 5, " m"),
+    RANGES = {"max_position_error_m": closed(0.001, 100, " m"), "min_wall_distance_m": closed(0, 5, " m"),
               "max_servo_loss_s": closed(0.1, 3600, " s"), "max_slam_lost_s": closed(0.1, 3600, " s")}
 
 
