@@ -51,6 +51,9 @@ class OrbExtractor:
         self.radii = [config.duplicate_px * config.scale_factor**level for level in range(config.n_levels)]
         self._orbs = [[cv2.ORB_create(nfeatures=budget, scaleFactor=config.scale_factor, nlevels=1,
                                       fastThreshold=config.fast_threshold) for budget in budgets] for _ in range(2)]
+        # The compiled distribution is compiled (or loaded from numba's cache) here, in the calling thread, before
+        # the two threads first call it at once.
+        keep_on_level(np.zeros((1, 2)), np.zeros(1), np.zeros((1, 2)), 1, 1.0)
         self._pool = ThreadPoolExecutor(2)
 
     def pyramid(self, gray):
