@@ -484,8 +484,8 @@ def test_a_signal_while_the_modules_load_ends_with_its_status(sig, status):
         time.sleep(delay)
         proc.send_signal(getattr(signal, sig))
         _, stderr = proc.communicate(timeout=60)
-        # A process killed by the signal itself (-N here) is 128 + N to the shell, as documented; Python ends so
-        # when a second interrupt meets its shutdown, which is rare.
+        # -N: the process ended by the signal's own action, which the shell reports as 128 + N too (seen once in
+        # a fresh clone's CI for SIGINT at 0.3 s, after the one-line message; the cause was not isolated).
         assert proc.returncode in (status, 128 - status) and "Traceback" not in stderr, \
             (delay, proc.returncode, stderr[-2000:])
 
