@@ -56,20 +56,14 @@ def _default_out(scenario):
     return Path("out") / f"{scenario.trajectory.name}_{scenario.method}_seed{scenario.random_seed}"
 
 
-NAME_MAX, PATH_MAX = 255, 4096  # Linux's limits on a file name and a path [bytes]
-
-
-def path_fits(text):
-    """Whether a path's names and length are within what the system allows (longer ones raise ENAMETOOLONG)."""
-    return len(text.encode()) < PATH_MAX and all(len(part.encode()) <= NAME_MAX for part in Path(text).parts)
-
-
 def _out_path(text):
     """A non-empty --out path (an empty one would mean the current folder)."""
     if not text or not text.strip():
         raise CliError("--out must name a folder, got an empty path")
     if not text.isprintable():  # a newline would split the one-line errors that name it
         raise CliError(f"--out must be a path without control characters, got {text[:80]!r}")
+    from ts_drake.scenario import NAME_MAX, PATH_MAX, path_fits
+
     if not path_fits(text):
         raise CliError(f"--out: a path of {len(text)} characters, or one of its names, is longer than the system "
                        f"allows (names of {NAME_MAX} bytes, paths of {PATH_MAX}), got {text[:40]!r}...")

@@ -138,13 +138,21 @@ def _layer(scenario, text, source, provenance):
         raise ScenarioError(f"{source}: {str(e).strip().splitlines()[0][:200]}") from None
 
 
+NAME_MAX, PATH_MAX = 255, 4096  # Linux's limits on a file name and a path [bytes]
+
+
+def path_fits(text):
+    """Whether a path's names and length are within what the system allows (longer ones raise ENAMETOOLONG)."""
+    return len(text.encode()) < PATH_MAX and all(len(part.encode()) <= NAME_MAX for part in Path(text).parts)
+
+
 def _read_file(filename):
     """The text of a scenario file, which must exist, be UTF-8 and set at least one field."""
     path = Path(filename)
     name = yaml_schema.show(str(filename))
-    if len(str(filename).encode()) >= 4096 or any(len(part.encode()) > 255 for part in path.parts):
+    if not path_fits(str(filename)):
         raise ScenarioError(f"scenario file {name}: the path, or one of its names, is longer than the system allows "
-                            "(names of 255 bytes, paths of 4096)")
+                            f"(names of {NAME_MAX} bytes, paths of {PATH_MAX})")
     if path.is_dir():
         raise ScenarioError(f"scenario file {name} is a folder, not a YAML file")
     if path.is_symlink() and not path.exists():
@@ -310,8 +318,7 @@ def _check_pose_list(values, name, allow_empty):
 
 
 def _check_world(s):
-    _require(0 < len(s.world.encode()) < 4096 and "\0" not in s.world
-             and all(len(part.encode()) <= 255 for part in Path(s.world).parts),
+    _require(0 < len(s.world.encode()) and "\0" not in s.world and path_fits(s.world),
              f"world must be a folder name under models/world/ or an SDF path, got {show(s.world)}")
     sdf = world_sdf(s)
     try:
