@@ -25,19 +25,18 @@ import argparse
 import sys
 from pathlib import Path
 
+import cv2
+import numpy as np
+
+from ts_drake.scenario import load_scenario, world_sdf
+from ts_drake.slam.camera_model import stereo_rig
+from ts_drake.slam.frontend import FrontEnd
+from ts_drake.slam.frontend_truth import OFF_PX, disparity_errors, distinct_count
+from ts_drake.trajectory.desired import make_trajectory
+from ts_drake.trajectory.templates import TEMPLATES
+from ts_drake.world.views import CameraViews
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import cv2  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ts_drake.scenario import load_scenario, world_sdf  # noqa: E402
-from ts_drake.slam.camera_model import stereo_rig  # noqa: E402
-from ts_drake.slam.frontend import FrontEnd  # noqa: E402
-from ts_drake.slam.frontend_truth import OFF_PX, disparity_errors, distinct_count  # noqa: E402
-from ts_drake.trajectory.desired import make_trajectory  # noqa: E402
-from ts_drake.trajectory.templates import TEMPLATES  # noqa: E402
-from ts_drake.world.views import CameraViews  # noqa: E402
 
 COLUMNS = ("keypoints", "distinct", "matches", "distinct matches", "errors", "centre", "edge")
 

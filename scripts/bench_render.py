@@ -27,22 +27,20 @@ Laplacian (VTK's bilinear textures without mipmaps are the reference) and the me
 import argparse
 import os
 import shutil
-import sys
 import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
+from ts_drake.child_process import in_fresh_process
+from ts_drake.scenario import load_scenario, world_sdf
+from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig
+from ts_drake.simulation import run
+from ts_drake.trajectory.desired import make_trajectory
+from ts_drake.world.views import CameraViews
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import numpy as np  # noqa: E402
-
-from ts_drake.child_process import in_fresh_process  # noqa: E402
-from ts_drake.scenario import load_scenario, world_sdf  # noqa: E402
-from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig  # noqa: E402
-from ts_drake.simulation import run  # noqa: E402
-from ts_drake.trajectory.desired import make_trajectory  # noqa: E402
-from ts_drake.world.views import CameraViews  # noqa: E402
 
 
 def median_ms(samples):

@@ -10,12 +10,8 @@ on (linear velocity, smoothing, latency compensation and each weighting).
 """
 
 import argparse
-import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from ts_drake.bench.perf import TS_PLUS_LAWS, law_ms  # noqa: E402
+from ts_drake.bench.perf import TS_PLUS_LAWS, law_ms
 
 
 def main():

@@ -26,15 +26,14 @@ import csv
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
 import numpy as np  # noqa: E402
 
 from ts_drake.bench.executors import run_trials  # noqa: E402
 from ts_drake.bench.store import BenchError, read_csv  # noqa: E402
 from ts_drake.bench.trials import Trial  # noqa: E402
 from ts_drake.trajectory.templates import LONG  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
 
 COLUMNS = (("trajectory", "template", "{}"), ("seed", "seed", "{}"), ("slam_drift_pct", "drift %", "{:.2f}"),
            ("slam_ate_cm", "ATE cm", "{:.1f}"), ("slam_max_jump_cm", "max jump cm", "{:.1f}"),

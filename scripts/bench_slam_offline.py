@@ -17,18 +17,17 @@ import hashlib
 import sys
 from pathlib import Path
 
+import cv2
+import numpy as np
+
+from ts_drake.scenario import load_scenario, world_sdf
+from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig, left_camera_pose
+from ts_drake.slam.camera_model import stereo_rig
+from ts_drake.slam.estimator import StereoSlam
+from ts_drake.trajectory.desired import make_trajectory
+from ts_drake.world.views import CameraViews
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import cv2  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ts_drake.scenario import load_scenario, world_sdf  # noqa: E402
-from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig, left_camera_pose  # noqa: E402
-from ts_drake.slam.camera_model import stereo_rig  # noqa: E402
-from ts_drake.slam.estimator import StereoSlam  # noqa: E402
-from ts_drake.trajectory.desired import make_trajectory  # noqa: E402
-from ts_drake.world.views import CameraViews  # noqa: E402
 
 
 def render_frames(trajectory, frames, renderer, path):

@@ -18,18 +18,16 @@ import argparse
 import hashlib
 import json
 import re
-import sys
 from pathlib import Path
 
+import cv2
+import numpy as np
+
+from ts_drake.bench.provenance import commit, cpu_model
+from ts_drake.child_process import in_fresh_process
+from ts_drake.sensors.camera import RENDER_ENGINES
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import cv2  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ts_drake.bench.provenance import commit, cpu_model  # noqa: E402
-from ts_drake.child_process import in_fresh_process  # noqa: E402
-from ts_drake.sensors.camera import RENDER_ENGINES  # noqa: E402
 
 RECORDS = ROOT / "docs" / "results" / "fingerprints"
 TEXTURES = ROOT / "models" / "world" / "corridors" / "textures"

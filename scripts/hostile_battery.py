@@ -28,10 +28,9 @@ import typing
 from collections import Counter
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from ts_drake.scenario import Scenario, ScenarioError, load_scenario
 
-from ts_drake.scenario import Scenario, ScenarioError, load_scenario  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 GOOD = ("refused", "ran", "stopped")
 NUMBERS = ("0", "-1", "1e-12", "1e300", ".nan", "-.inf", "'NaN'", "1e400", "abc")

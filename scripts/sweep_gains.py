@@ -20,9 +20,6 @@ import csv
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
 import numpy as np  # noqa: E402
 
 from ts_drake.bench.executors import run_trials  # noqa: E402
@@ -30,6 +27,8 @@ from ts_drake.bench.store import BenchError  # noqa: E402
 from ts_drake.bench.trials import Trial  # noqa: E402
 from ts_drake.methods import METHODS  # noqa: E402
 from ts_drake.trajectory.templates import LONG, SHORT  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
 
 FIELDS = ("method", "k", "slip", "trajectory", "seed", "ale_cm", "te_cm", "acs", "length_m", "failed", "failure_reason")
 

@@ -14,14 +14,13 @@ import csv
 import sys
 from pathlib import Path
 
+import numpy as np
+
+from ts_drake.bench.executors import run_trials
+from ts_drake.bench.store import BenchError
+from ts_drake.bench.trials import Trial
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import numpy as np  # noqa: E402
-
-from ts_drake.bench.executors import run_trials  # noqa: E402
-from ts_drake.bench.store import BenchError  # noqa: E402
-from ts_drake.bench.trials import Trial  # noqa: E402
 
 FIELDS = ("tau", "horizon_s", "trajectory", "seed", "ale_cm", "te_cm", "acs", "replenishments",
           "replenishments_per_m", "nf_min", "nf_mean", "servo_distance_m", "length_m", "failed", "failure_reason")

@@ -18,7 +18,7 @@ MAX_RESULTS_LINES = 400
 
 
 def markdown_files():
-    return [README, *sorted((ROOT / "docs").rglob("*.md"))]
+    return [README, ROOT / "analysis" / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
 
 
 def without_fences(text):

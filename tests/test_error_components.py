@@ -1,11 +1,11 @@
-"""scripts/error_components.py: the split of a run's errors along and across the desired path."""
+"""analysis/error_components.py: the split of a run's errors along and across the desired path."""
 
 import importlib.util
 from pathlib import Path
 
 import numpy as np
 
-SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "error_components.py"
+SCRIPT = Path(__file__).resolve().parents[1] / "analysis" / "error_components.py"
 
 
 def load_script():

@@ -213,7 +213,7 @@ def test_the_foxglove_layout_is_committed_and_names_only_what_the_log_holds():
     from ts_drake.report.mcap_log import CONTROL_SCHEMA, STATUS_SCHEMA, TOPICS
 
     text = (Path(ROOT) / "docs" / "foxglove_layout.json").read_text()
-    assert text == layout_json(), "docs/foxglove_layout.json is stale: run scripts/foxglove_layout.py"
+    assert text == layout_json(), "docs/foxglove_layout.json is stale: run ts-drake foxglove-layout"
     fields = {"/status": STATUS_SCHEMA["properties"], "/control": CONTROL_SCHEMA["properties"]}
     named = []
 
@@ -267,3 +267,27 @@ def test_features_without_a_pool_are_drawn_unmatched_and_flags_must_match_the_fe
     assert len(servoed.circles) == 2
     with pytest.raises(ValueError, match="2 matched flags for 3 features"):
         fm.feature_annotations(1.0, uv, [True, False], np.zeros((0, 2)), none)
+
+
+def test_foxglove_layout_and_mcap_preview_are_commands_of_the_cli(logged, tmp_path):
+    """`ts-drake foxglove-layout` writes the committed layout; `ts-drake mcap-preview` draws the logged run at the
+    moment asked (clamped to the run), and refuses a file that is no run log with one line."""
+    from cli_helpers import cli, refused
+
+    from ts_drake.report.foxglove_layout import layout_json
+
+    _, out, _ = logged
+    done = cli("foxglove-layout", "--out", str(tmp_path / "layout.json"))
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert (tmp_path / "layout.json").read_text() == layout_json()
+
+    done = cli("mcap-preview", str(out / "run.mcap"), "--time", "99", "--out", str(tmp_path / "p.png"))
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "t = 13.00 s" in done.stdout  # SS ends at 13 s
+    picture = cv2.imread(str(tmp_path / "p.png"))
+    assert picture.shape == (850, 1500, 3) and picture.std() > 10
+
+    (tmp_path / "not.mcap").write_text("hello")
+    refused(cli("mcap-preview", str(tmp_path / "not.mcap"), "--out", str(tmp_path / "q.png")), "not a readable MCAP")
+    refused(cli("mcap-preview", str(tmp_path / "none.mcap")), "is not a file")
+    assert not (tmp_path / "q.png").exists()

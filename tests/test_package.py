@@ -178,3 +178,16 @@ def test_every_relative_link_of_the_docs_resolves_to_a_file_and_heading():
             if not path.exists() or (anchor and path.suffix == ".md" and anchor not in markdown_anchors(path)):
                 broken.append(f"{name}: {link}")
     assert not broken, broken
+
+
+TOOLS = sorted([*(ROOT / "analysis").glob("*.py"), *(ROOT / "scripts").glob("*.py")])
+
+
+@pytest.mark.parametrize("tool", TOOLS, ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_analysis_and_script_starts_from_the_installed_package(tool):
+    """`--help` exits 0: its imports resolve against the installed package, with no path set up for it."""
+    text = tool.read_text()
+    assert "sys.path.insert(0, str(ROOT))" not in text and "sys.path[:0]" not in text
+    done = subprocess.run([sys.executable, str(tool), "--help"], capture_output=True, text=True, cwd="/",
+                          timeout=120)
+    assert done.returncode == 0 and "usage:" in done.stdout, done.stderr[-2000:]

@@ -166,3 +166,19 @@ def test_on_walkers_finds_the_points_on_a_walker_where_it_stood_then():
     other_at = other.positions([10.0])[0]
     wall = np.array([[6.0, other_at[1] * 6.0 / 5.0, 1.0], [5.0, other_at[1], 1.0]])
     np.testing.assert_array_equal(on_walkers(origins[:2], wall, times[:2], [walker, other], np.full(2, 0.1)), [-1, 1])
+
+
+@pytest.mark.slow
+def test_make_world_writes_the_committed_world_byte_for_byte(tmp_path):
+    """`ts-drake make-world` at its default seed draws models/world/corridors/ as committed, every file."""
+    from cli_helpers import ROOT, cli
+
+    done = cli("make-world", "--out", str(tmp_path / "corridors"))
+    assert done.returncode == 0, done.stderr[-2000:]
+    committed = ROOT / "models" / "world" / "corridors"
+    names = sorted(p.relative_to(committed) for p in committed.rglob("*") if p.is_file())
+    assert names == sorted(p.relative_to(tmp_path / "corridors") for p in (tmp_path / "corridors").rglob("*")
+                           if p.is_file())
+    assert len(names) > 40
+    for name in names:
+        assert (committed / name).read_bytes() == (tmp_path / "corridors" / name).read_bytes(), name

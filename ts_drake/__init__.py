@@ -12,5 +12,6 @@
 from pathlib import Path
 
 PACKAGE_ROOT = Path(__file__).resolve().parent
-MODELS_DIR = PACKAGE_ROOT.parent / "models"
-DIAGRAMS_DIR = PACKAGE_ROOT.parent / "diagrams"
+ROOT_DIR = PACKAGE_ROOT.parent  # the checkout (the package is installed editable)
+MODELS_DIR = ROOT_DIR / "models"
+DIAGRAMS_DIR = ROOT_DIR / "diagrams"

@@ -6,6 +6,9 @@
                    [--conditions ...] [--trials N] [--jobs N] [--executor local|ray] [--ray-address ADDR]
                    [--scenario-text YAML] [--out DIR] [--resume | --report-only]
     ts-drake bench-perf [--main SCENARIO] [--long SCENARIO] [--bench-dir DIR ...] [--out DIR]
+    ts-drake make-world [--seed N] [--out DIR]
+    ts-drake foxglove-layout [--out FILE]
+    ts-drake mcap-preview RUN_MCAP [--time S] [--out FILE.png]
 """
 
 import argparse
@@ -16,7 +19,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from ts_drake import DIAGRAMS_DIR
+from ts_drake import DIAGRAMS_DIR, ROOT_DIR
 from ts_drake.ending import (
     EXIT_INTERNAL,
     EXIT_RUN_FAILED,
@@ -160,6 +163,39 @@ def cmd_bench_perf(args):
     return bench_perf(args, _command_line())
 
 
+def cmd_make_world(args):
+    from ts_drake.world.build import write_world
+
+    out = _out_path(args.out)
+    try:
+        print(write_world(out, args.seed))
+    except OSError as e:
+        raise CliError(f"cannot write the world into {out} ({e.strerror})") from None
+    return 0
+
+
+def cmd_foxglove_layout(args):
+    from ts_drake.bench.store import write_atomic
+    from ts_drake.report.foxglove_layout import layout_json
+
+    out = _out_path(args.out)
+    write_atomic(out, layout_json())
+    print(f"wrote {out}")
+    return 0
+
+
+def cmd_mcap_preview(args):
+    from ts_drake.report.mcap_preview import NotARunLog, preview
+
+    out = _out_path(args.out)
+    try:
+        t = preview(args.mcap, args.time, out)
+    except NotARunLog as e:
+        raise CliError(str(e)) from None
+    print(f"wrote {out} (t = {t:.2f} s)")
+    return 0
+
+
 class _OneLineErrors(argparse.ArgumentParser):
     """argparse, with a usage error on one line (as every other error) instead of the usage text and the error."""
 
@@ -245,6 +281,24 @@ def _parser():
     perf.add_argument("--bench-dir", nargs="+", help="bench results folders whose wall time to report")
     perf.add_argument("--out", default=str(Path("out") / "perf"), help="output folder")
     perf.set_defaults(func=cmd_bench_perf)
+
+    world = sub.add_parser("make-world", formatter_class=formatter,
+                           help="draw the procedurally textured corridors world (the same seed, the same files)")
+    world.add_argument("--seed", type=int, default=0, help="texture and layout seed")
+    world.add_argument("--out", default=str(ROOT_DIR / "models" / "world" / "corridors"), help="the world's folder")
+    world.set_defaults(func=cmd_make_world)
+
+    layout = sub.add_parser("foxglove-layout", formatter_class=formatter,
+                            help="write the Foxglove layout for run.mcap (Layouts > Import from file)")
+    layout.add_argument("--out", default=str(ROOT_DIR / "docs" / "foxglove_layout.json"), help="the layout file")
+    layout.set_defaults(func=cmd_foxglove_layout)
+
+    preview = sub.add_parser("mcap-preview", formatter_class=formatter,
+                             help="draw one moment of a run.mcap as Foxglove's layout shows it (no Foxglove needed)")
+    preview.add_argument("mcap", help="a run's run.mcap")
+    preview.add_argument("--time", type=float, help="the moment to draw, s (default: the middle of the run)")
+    preview.add_argument("--out", default="preview.png", help="the picture (PNG)")
+    preview.set_defaults(func=cmd_mcap_preview)
     return parser
 
 

@@ -1,7 +1,7 @@
 """The Foxglove layout for run.mcap (docs/foxglove_layout.json): the left image with S and S* drawn on
 it, the 3D scene, and plots of y~, nF, v and w, built with the foxglove-sdk's layout types.
 
-`scripts/foxglove_layout.py` writes the file; a test checks that it is this layout and that it names
+`ts-drake foxglove-layout` writes the file; a test checks that it is this layout and that it names
 only topics and fields the MCAP writer writes.
 """
 

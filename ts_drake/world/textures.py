@@ -1,6 +1,6 @@
 """Procedural textures for the world's walls, floor and ceiling.
 
-Every texture is a pure function of an integer seed, so `scripts/make_world.py`
+Every texture is a pure function of an integer seed, so `ts-drake make-world`
 regenerates the same world byte for byte. The patterns are chosen for visual
 SLAM: corners at several scales (text, polygons, bricks), no long periodic
 structure that would make feature matching ambiguous, and moderate contrast so

@@ -2,7 +2,7 @@
 """The depth errors of each feature pool's points against the rendered depth, and the along-track error
 of the segment that pool served (docs/ts_plus.md, linear velocity with the SLAM's features).
 
-Usage: scripts/pool_depth_errors.py [--seed 101] [--scenario-text YAML]
+Usage: analysis/pool_depth_errors.py [--seed 101] [--scenario-text YAML]
 
 Runs the scenario (default: `ts` with `servo.linear_velocity` on SS), then, for each pool, renders
 the left depth image at the true pose of the pool's image and compares it with the depth of the
@@ -18,17 +18,16 @@ import argparse
 import sys
 from pathlib import Path
 
+import numpy as np
+
+from ts_drake.scenario import load_scenario, world_sdf
+from ts_drake.se2 import along_track_offsets
+from ts_drake.sensors.camera import project_camera_points
+from ts_drake.sensors.faults import servo_intrinsics
+from ts_drake.simulation import run
+from ts_drake.world.views import CameraViews
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import numpy as np  # noqa: E402
-
-from ts_drake.scenario import load_scenario, world_sdf  # noqa: E402
-from ts_drake.se2 import along_track_offsets  # noqa: E402
-from ts_drake.sensors.camera import project_camera_points  # noqa: E402
-from ts_drake.sensors.faults import servo_intrinsics  # noqa: E402
-from ts_drake.simulation import run  # noqa: E402
-from ts_drake.world.views import CameraViews  # noqa: E402
 
 DEFAULT = ("{method: ts, trajectory: {name: SS}, servo: {linear_velocity: true}, "
            "outputs: {replay: false, mcap: false, plots: false}}")

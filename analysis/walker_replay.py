@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The SLAM along a template's desired path with one walker, and without it: where a walker moves the pose.
 
-Usage: scripts/walker_replay.py [--trajectory LRU] [--walker 2] [--start 30] [--end 52] [--every 0.2]
+Usage: analysis/walker_replay.py [--trajectory LRU] [--walker 2] [--start 30] [--end 52] [--every 0.2]
                                 [--no-backend] [--no-ground-motion-check]
 
 Renders the stereo pair at the camera rate along the desired path (no controller: the same views in
@@ -17,24 +17,22 @@ as before the check existed).
 """
 
 import argparse
-import sys
 from pathlib import Path
 
+import numpy as np
+
+from ts_drake.scenario import load_scenario, world_sdf
+from ts_drake.sensors.camera import left_camera_pose, robot_pose_transform
+from ts_drake.slam.bundle_adjustment import BackEndConfig
+from ts_drake.slam.camera_model import stereo_rig
+from ts_drake.slam.estimator import SlamConfig, StereoSlam
+from ts_drake.slam.evaluation import points_on_walkers
+from ts_drake.trajectory.desired import make_trajectory
+from ts_drake.world.floor_plan import floor_plan
+from ts_drake.world.views import CameraViews
+from ts_drake.world.walkers import walker_paths
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import numpy as np  # noqa: E402
-
-from ts_drake.scenario import load_scenario, world_sdf  # noqa: E402
-from ts_drake.sensors.camera import left_camera_pose, robot_pose_transform  # noqa: E402
-from ts_drake.slam.backend import BackEndConfig  # noqa: E402
-from ts_drake.slam.camera_model import stereo_rig  # noqa: E402
-from ts_drake.slam.estimator import SlamConfig, StereoSlam  # noqa: E402
-from ts_drake.slam.evaluation import points_on_walkers  # noqa: E402
-from ts_drake.trajectory.desired import make_trajectory  # noqa: E402
-from ts_drake.world.floor_plan import floor_plan  # noqa: E402
-from ts_drake.world.views import CameraViews  # noqa: E402
-from ts_drake.world.walkers import walker_paths  # noqa: E402
 
 
 def replay(scenario, walkers, times, backend=True, ground_motion_check=True):

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """A bench's terminal errors (TE) split along and across the desired path, per suite and method.
 
-Usage: scripts/terminal_error_split.py BENCH_DIR [--methods ts ts_plus]
+Usage: analysis/terminal_error_split.py BENCH_DIR [--methods ts ts_plus]
 
 BENCH_DIR is a `ts-drake bench` folder (results.csv and paths/*.npz, as in docs/results/protocol/); in one of
 the disturbance suite or the ablation, each condition or variant has its own row.
@@ -15,15 +15,14 @@ import argparse
 import sys
 from pathlib import Path
 
+import numpy as np
+
+from ts_drake.bench.rows import completed, methods_of, select, suites_of
+from ts_drake.bench.store import read_csv
+from ts_drake.bench.trials import Trial
+from ts_drake.se2 import along_track_offsets, lateral_offsets
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import numpy as np  # noqa: E402
-
-from ts_drake.bench.rows import completed, methods_of, select, suites_of  # noqa: E402
-from ts_drake.bench.store import read_csv  # noqa: E402
-from ts_drake.bench.trials import Trial  # noqa: E402
-from ts_drake.se2 import along_track_offsets, lateral_offsets  # noqa: E402
 
 
 def terminal_split(desired, actual):

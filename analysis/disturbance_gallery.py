@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """What the estimator receives under each of the disturbance suite's image disturbances: one left image each.
 
-Usage: scripts/disturbance_gallery.py [--trajectory STT] [--seed 0] [--out docs/images/disturbances_STT.png]
+Usage: analysis/disturbance_gallery.py [--trajectory STT] [--seed 0] [--out docs/images/disturbances_STT.png]
 
 The robot stands on the desired path (no controller), and each image goes through the same functions as
 in the simulation (ts_drake.sensors.frame_grabber and ts_drake.sensors.faults), with the suite's
@@ -15,11 +15,7 @@ A blackout's frame is black and a dropped one never arrives, so neither is drawn
 """
 
 import argparse
-import sys
 from pathlib import Path
-
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
@@ -33,6 +29,8 @@ from ts_drake.trajectory.desired import make_trajectory  # noqa: E402
 from ts_drake.world.floor_plan import floor_plan  # noqa: E402
 from ts_drake.world.views import CameraViews  # noqa: E402
 from ts_drake.world.walkers import walker_paths  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def scenario_of(template, condition, seed):
@@ -113,7 +111,7 @@ def main():
         ax.set_title(title, fontsize=10)
         ax.axis("off")
     fig.suptitle(f"The left image the estimator receives, {args.trajectory}, seed {args.seed} "
-                 "(scripts/disturbance_gallery.py)")
+                 "(analysis/disturbance_gallery.py)")
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=90)

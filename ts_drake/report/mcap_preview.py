@@ -1,7 +1,5 @@
-#!/usr/bin/env python3
-"""One moment of a run.mcap as a picture, read with the `mcap` package alone (no Foxglove needed).
-
-Usage: scripts/mcap_preview.py RUN_MCAP [--time 37.0] [--out preview.png]
+"""One moment of a run.mcap as a picture, read with the `mcap` package alone (no Foxglove needed):
+`ts-drake mcap-preview RUN_MCAP [--time 37.0] [--out preview.png]`.
 
 Draws what docs/foxglove_layout.json shows at --time: the left image with S (green: matched by the
 TS law, orange: not) and S* (blue rings) and the line from each matched S to its S*; the true,
@@ -10,9 +8,7 @@ run with a cursor at --time. It is also an example of reading the log in Python:
 decoded with the schema stored in the file.
 """
 
-import argparse
 import json
-import sys
 from pathlib import Path
 
 import cv2
@@ -22,10 +18,17 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from mcap.decoder import DecoderFactory  # noqa: E402
+from mcap.exceptions import McapError  # noqa: E402
 from mcap.reader import make_reader  # noqa: E402
 from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoders  # noqa: E402
 
+from ts_drake.bench.plots import save_figure  # noqa: E402
+
 NS = 1e9
+
+
+class NotARunLog(Exception):
+    """The file is not a run.mcap this can draw: one line, naming the file."""
 
 
 class JsonDecoders(DecoderFactory):
@@ -124,29 +127,26 @@ def draw_series(axes, messages, t):
     axes[-1].set_xlabel("simulation time [s]")
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("mcap", help="a run's run.mcap")
-    parser.add_argument("--time", type=float, default=None, help="the moment to draw [s] (default: the middle)")
-    parser.add_argument("--out", default="preview.png", help="the picture")
-    args = parser.parse_args()
-    if not Path(args.mcap).is_file():
-        sys.exit(f"mcap_preview: {args.mcap} is not a file")
-    messages = read(args.mcap)
-    if "/camera/left/image" not in messages:
-        sys.exit(f"mcap_preview: {args.mcap} holds no camera images (a method without cameras)")
+def preview(mcap, time, out):
+    """Draws `mcap` at `time` s (None: the middle of the run, else clamped to it) into the PNG `out`; returns
+    the time drawn."""
+    mcap = Path(mcap)
+    if not mcap.is_file():
+        raise NotARunLog(f"{mcap} is not a file")
+    try:
+        messages = read(mcap)
+    except (McapError, ValueError, OSError) as e:
+        raise NotARunLog(f"{mcap} is not a readable MCAP file ({type(e).__name__}: {str(e)[:80]})") from None
+    if "/camera/left/image" not in messages or "/pose/true" not in messages:
+        raise NotARunLog(f"{mcap} holds no camera images (a method without cameras, or not a ts-drake run log)")
     end = messages["/pose/true"][-1][0]
-    t = end / 2 if args.time is None else min(max(args.time, 0.0), end)
+    t = end / 2 if time is None else min(max(time, 0.0), end)
     fig = plt.figure(figsize=(15, 8.5))
     grid = fig.add_gridspec(4, 3, width_ratios=[1.4, 1.0, 1.2])
     draw_image(fig.add_subplot(grid[:2, 0]), messages, t)
     draw_scene(fig.add_subplot(grid[2:, 0]), messages, t)
     draw_series([fig.add_subplot(grid[i, 1:]) for i in range(4)], messages, t)
-    fig.suptitle(f"{args.mcap} at t = {t:.2f} s", fontsize=10)
+    fig.suptitle(f"{mcap} at t = {t:.2f} s", fontsize=10)
     fig.tight_layout()
-    fig.savefig(args.out, dpi=100)
-    print(f"wrote {args.out}")
-
-
-if __name__ == "__main__":
-    main()
+    save_figure(fig, Path(out), dpi=100)
+    return t

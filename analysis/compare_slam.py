@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The SLAM's ATE and largest jump per trial, of two bench results.csv files side by side.
 
-Usage: scripts/compare_slam.py BEFORE_CSV AFTER_CSV [--method slam] [--labels before after]
+Usage: analysis/compare_slam.py BEFORE_CSV AFTER_CSV [--method slam] [--labels before after]
                                [--out out/compare_slam]
 
 Writes table.md (one row per template and seed: ATE, largest jump, the method's ALE, before -> after,

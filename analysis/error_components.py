@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """A run's tracking error beside its estimator's error, along and across the desired path.
 
-Usage: scripts/error_components.py RUN_DIR [--every 5] [--out RUN_DIR/error_components.png]
+Usage: analysis/error_components.py RUN_DIR [--every 5] [--out RUN_DIR/error_components.png]
 
 RUN_DIR is a `ts-drake run` output folder (desired.tum, actual.tum, estimate.tum; run.mcap, when the run
 wrote one, gives the replenishment times). Both errors are split along the desired heading (+: ahead)
@@ -19,13 +19,12 @@ import json
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
 import numpy as np  # noqa: E402
 
 from ts_drake.report.files import read_tum  # noqa: E402
 from ts_drake.se2 import along_track_offsets, lateral_offsets, wrap_angle  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def error_components(desired, actual, estimate):
