@@ -278,7 +278,7 @@ def test_dropped_and_stalled_frames_in_the_slam_loop():
 
 def test_the_servo_law_applies_the_feedforward_to_a_stale_feature_set():
     law = ServoLaw.for_camera(Scenario().camera, 7.0)
-    controller = TrajectoryServoController(law, 30.0, offset=0.02)
+    controller = TrajectoryServoController(law, rate_hz=30.0, offset_s=0.02)
     context = controller.CreateDefaultContext()
     context.SetTime(1.02)
     rng = np.random.default_rng(0)

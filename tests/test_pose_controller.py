@@ -34,7 +34,8 @@ def test_converges_from_an_offset():
     source = builder.AddSystem(TrajectorySource(g))
     start = g.pose(0.0) + [0.0, 0.15, -0.1]  # 15 cm left, heading 0.1 rad right
     plant = builder.AddSystem(UnicyclePlant(PlantConfig(slip_std=0.0), 0, start, g.twist(0.0)))
-    controller = builder.AddSystem(PoseTrackingController(PoseControllerConfig(), 100.0, g.twist(0.0)))
+    controller = builder.AddSystem(PoseTrackingController(PoseControllerConfig(), rate_hz=100.0,
+                                                          initial_command=g.twist(0.0)))
     builder.Connect(plant.pose_output, controller.pose_input)  # perfect pose feedback
     builder.Connect(source.pose_output, controller.desired_pose_input)
     builder.Connect(source.twist_output, controller.desired_twist_input)
@@ -64,7 +65,7 @@ def test_po_acts_on_the_pose_of_its_own_instant():
                                             g.twist(0.0)))
     sensor = builder.AddSystem(GroundTruthPoseSensor(GroundTruthPoseConfig(), 0))
     config = PoseControllerConfig()
-    controller = builder.AddSystem(PoseTrackingController(config, 100.0, g.twist(0.0)))
+    controller = builder.AddSystem(PoseTrackingController(config, rate_hz=100.0, initial_command=g.twist(0.0)))
     builder.Connect(plant.pose_output, sensor.true_pose_input)
     builder.Connect(sensor.pose_output, controller.pose_input)
     builder.Connect(source.pose_output, controller.desired_pose_input)

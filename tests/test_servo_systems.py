@@ -108,7 +108,7 @@ def test_generator_waits_for_a_tracked_feature_set(stt):
 
 def _controller_step(tracked, desired, twist):
     law = ServoLaw.for_camera(CAMERA, 7.0)
-    controller = TrajectoryServoController(law, 30.0)
+    controller = TrajectoryServoController(law, rate_hz=30.0)
     context = controller.CreateDefaultContext()
     controller.features_input.FixValue(context, tracked)
     controller.desired_features_input.FixValue(context, desired)

@@ -270,7 +270,7 @@ def test_ts_with_every_option_on_exact_features_and_slip():
 def test_the_commanded_motion_prior_predicts_a_known_arc_exactly():
     from ts_drake.slam.system import SlamEstimatorSystem, SlamSystemConfig
 
-    system = SlamEstimatorSystem(CONFIG, SlamSystemConfig(motion_prior="commanded"), np.zeros(3), 0)
+    system = SlamEstimatorSystem(CONFIG, SlamSystemConfig(motion_prior="commanded"), start_pose=np.zeros(3), seed=0)
     context = system.CreateDefaultContext()
     # The plant's period is 5 ms: straight at 0.3 m/s, then from 10 ms an arc at 0.4 rad/s.
     for k in range(8):

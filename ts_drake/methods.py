@@ -8,11 +8,14 @@ or its control loop (`diagram.CONTROL_LOOPS`); docs/extending.md has a worked
 example.
 """
 
+import dataclasses
 from dataclasses import dataclass
 
 import yaml
 
-FEATURE_SOURCES = ("slam", "frame_tracker")
+# Where a servo method's S(t) comes from; "ground_truth" is the exact-features variant of any servo method
+# (`exact_features`), which a scenario asks for with `servo.features: ground_truth`.
+FEATURE_SOURCES = ("slam", "frame_tracker", "ground_truth")
 
 
 @dataclass(frozen=True)
@@ -27,10 +30,11 @@ class Method:
     needs_images: bool
     # Pose-based: the pose fed back, a key of diagram.POSE_SOURCES ("ground_truth", "odometry", "slam").
     pose_source: str | None = None
-    # Servo: where S(t) comes from, "slam" (map points with persistent ids) or "frame_tracker" (no map).
+    # Servo: where S(t) comes from, one of FEATURE_SOURCES: "slam" (map points with persistent ids),
+    # "frame_tracker" (no map) or "ground_truth" (exact projections of wall points, no images).
     feature_source: str | None = None
-    # Servo: the pose a replenishment queries, "slam" or "ground_truth"; None: it never replenishes
-    # (its first pool is taken with the feature source's own pose).
+    # Servo: the pose a replenishment queries, "slam" or "ground_truth" (with exact features: the true pose);
+    # None: it never replenishes (its first pool is taken with the feature source's own pose).
     replenish_from: str | None = None
     # Scenario YAML the method implies (TS+'s options of the law, say), layered over the Scenario
     # defaults before the scenario file and text, which still override it; "" for none.
@@ -42,6 +46,23 @@ class Method:
 
 
 METHODS: dict[str, Method] = {}
+
+
+def exact_features(method: Method) -> Method:
+    """A servo method on exact features: S(t) from GroundTruthFeatureSensor, a replenishment (if the method
+    replenishes at all) from the true pose, and no images; the law, its options and the supervisor as the
+    method has them."""
+    return dataclasses.replace(method, feature_source="ground_truth", needs_images=False,
+                               replenish_from=None if method.replenish_from is None else "ground_truth")
+
+
+def method_of(scenario) -> Method:
+    """The method a scenario runs: its `method`'s record, or, for a servo method with `servo.features:
+    ground_truth`, that record's exact-features variant. The one place where `servo.features` is read."""
+    method = METHODS[scenario.method]
+    if method.controller == "servo" and scenario.servo.features == "ground_truth":
+        return exact_features(method)
+    return method
 
 
 def register(method: Method):

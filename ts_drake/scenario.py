@@ -20,7 +20,7 @@ from ts_drake.control.pose_controller import PoseControllerConfig
 from ts_drake.disturbances import DisturbanceConfig
 from ts_drake.disturbances import check as check_disturbances
 from ts_drake.features.frame_to_frame import FrameTrackerConfig
-from ts_drake.methods import METHODS
+from ts_drake.methods import METHODS, method_of
 from ts_drake.plant.unicycle import PlantConfig
 from ts_drake.ranges import check_ranges, closed
 from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig
@@ -250,10 +250,7 @@ def is_corridors(scenario):
 
 def needs_images(scenario):
     """Whether the method's controller consumes camera images (exact servo features need none)."""
-    method = METHODS[scenario.method]
-    if method.controller == "servo" and scenario.servo.features == "ground_truth":
-        return False
-    return method.needs_images
+    return method_of(scenario).needs_images
 
 
 def uses_camera(scenario):
@@ -398,7 +395,7 @@ def _farthest_apart(a, b):
 
 def _check_camera(s):
     c = s.camera
-    method = METHODS[s.method]
+    method = method_of(s)
     _require(c.mode in ("stereo", "rgbd"), f"camera.mode must be one of stereo, rgbd, got {show(c.mode)}")
     _require(c.enabled in ("auto", "on", "off"), f"camera.enabled must be one of auto, on, off, got {show(c.enabled)}")
     _require(c.renderer in RENDER_ENGINES,
@@ -431,7 +428,7 @@ def _check_camera(s):
     period = 1.0 / c.rate_hz
     for name, latency, used in (("slam.latency", s.slam.latency, method.runs_slam),
                                 ("frame_tracker.latency", s.frame_tracker.latency,
-                                 method.feature_source == "frame_tracker" and s.servo.features == "tracker")):
+                                 method.feature_source == "frame_tracker")):
         if used and uses_camera(s):
             _require(0 <= latency < period, f"{name} must be in [0, {period:.4f}) s, below the frame period of "
                      f"camera.rate_hz {c.rate_hz:g} Hz, got {show(latency)}: lower {name} or camera.rate_hz")
@@ -444,7 +441,7 @@ def _check_camera(s):
 
 
 def _check_servo(s, trajectory):
-    v, c, method = s.servo, s.camera, METHODS[s.method]
+    v, c, method = s.servo, s.camera, method_of(s)
     if v.gain is not None:
         _positive(v.gain, "servo.gain", " [1/s]")
     gain = servo_gain(v, s.trajectory.name, trajectory.length)  # the gain the diagram will use
@@ -465,13 +462,13 @@ def _check_servo(s, trajectory):
              f"servo.smoothing_s must be a time constant >= 0 [s], got {show(v.smoothing_s)}")
     _require(isinstance(v.ground_truth_points, int) and v.ground_truth_points > 0,
              f"servo.ground_truth_points must be a positive integer, got {show(v.ground_truth_points)}")
-    _require(v.features != "ground_truth" or method.controller != "servo" or is_corridors(s),
+    _require(method.feature_source != "ground_truth" or is_corridors(s),
              f"servo.features 'ground_truth' samples the walls of the corridors world only, not of world "
              f"{show(s.world)}: use servo.features 'tracker'")
     r = s.replenishment
     _require(isinstance(r.threshold, int) and r.threshold >= 0,
              f"replenishment.threshold must be a non-negative integer, got {show(r.threshold)}")
-    most = v.ground_truth_points if v.features == "ground_truth" else s.slam.estimator.frontend.n_features
+    most = v.ground_truth_points if method.feature_source == "ground_truth" else s.slam.estimator.frontend.n_features
     _require(method.replenish_from is None or r.threshold < most, f"replenishment.threshold must be below the most "
              f"features a frame can have ({most}), got {show(r.threshold)}")
     if r.horizon_s is not None:
@@ -502,7 +499,7 @@ def _check_between_fields(s):
         _require(frontend.min_depth < frontend.max_depth, f"{name}.min_depth must be below {name}.max_depth "
                  f"({frontend.max_depth:g} m), got {show(frontend.min_depth)}")
     e = s.slam.estimator
-    _require(not METHODS[s.method].runs_slam or e.min_initial_points <= e.frontend.n_features,
+    _require(not method_of(s).runs_slam or e.min_initial_points <= e.frontend.n_features,
              f"slam.estimator.frontend.n_features must be at least slam.estimator.min_initial_points "
              f"({e.min_initial_points}), the features the map starts from, got {e.frontend.n_features}")
     _require(e.keyframe_min_interval <= e.keyframe_max_interval, f"slam.estimator.keyframe_min_interval must not "

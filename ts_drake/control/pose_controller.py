@@ -45,7 +45,7 @@ class PoseTrackingController(LeafSystem):
     SLAM); `command` is (v, w).
     """
 
-    def __init__(self, config: PoseControllerConfig, rate_hz: float, initial_command=(0.0, 0.0), offset=0.0):
+    def __init__(self, config: PoseControllerConfig, *, rate_hz: float, offset_s=0.0, initial_command=(0.0, 0.0)):
         super().__init__()
         self._config = config
         self._rate_hz = rate_hz
@@ -53,8 +53,8 @@ class PoseTrackingController(LeafSystem):
         self.desired_pose_input = self.DeclareVectorInputPort("desired_pose", 3)
         self.desired_twist_input = self.DeclareVectorInputPort("desired_twist", 2)
         self._command = self.DeclareDiscreteState(BasicVector(np.asarray(initial_command, float)))
-        # `offset` lets it act when its pose source publishes (SLAM: one latency after each image).
-        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate_hz, offset, self._update)
+        # `offset_s` lets it act when its pose source publishes (SLAM: one latency after each image).
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate_hz, offset_s, self._update)
         self.command_output = self.DeclareStateOutputPort("command", self._command)
 
     def metrics(self, log):

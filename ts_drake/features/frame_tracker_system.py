@@ -30,9 +30,10 @@ class FrameTrackerSystem(ImageFeatureSource):
     is the start pose throughout: the tracker estimates no pose.
     """
 
-    def __init__(self, camera: CameraConfig, config: FrameTrackerConfig, start_pose, seed,
-                 disturbances: DisturbanceConfig | None = None):
-        super().__init__(camera, config.latency, start_pose, seed, disturbances)
+    def __init__(self, camera: CameraConfig, config: FrameTrackerConfig, *, start_pose, seed,
+                 disturbances: DisturbanceConfig | None = None, recording=None):
+        super().__init__(camera, latency=config.latency, start_pose=start_pose, seed=seed, disturbances=disturbances,
+                         recording=recording)
         rig = miscalibrated(stereo_rig(camera), disturbances or DisturbanceConfig(), seed)
         self.tracker = FrameToFrameTracker(rig, config, seed)
         self.seconds = []  # the tracker's wall time of every frame, for metrics (not state)

@@ -8,7 +8,9 @@ run with a cursor at --time. It is also an example of reading the log in Python:
 decoded with the schema stored in the file.
 """
 
+import io
 import json
+import os
 from pathlib import Path
 
 import cv2
@@ -22,13 +24,11 @@ from mcap.exceptions import McapError  # noqa: E402
 from mcap.reader import make_reader  # noqa: E402
 from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoders  # noqa: E402
 
-from ts_drake.bench.plots import save_figure  # noqa: E402
-
 NS = 1e9
 
 
 class NotARunLog(Exception):
-    """The file is not a run.mcap this can draw: one line, naming the file."""
+    """The file is not a run.mcap this can draw, or the picture cannot be written: one line, naming the file."""
 
 
 class JsonDecoders(DecoderFactory):
@@ -148,5 +148,15 @@ def preview(mcap, time, out):
     draw_series([fig.add_subplot(grid[i, 1:]) for i in range(4)], messages, t)
     fig.suptitle(f"{mcap} at t = {t:.2f} s", fontsize=10)
     fig.tight_layout()
-    save_figure(fig, Path(out), dpi=100)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=100)
+    plt.close(fig)
+    out = Path(out)
+    tmp = out.with_name(f".{out.name}.part")  # the picture is written whole or not at all
+    try:
+        tmp.write_bytes(buffer.getvalue())
+        os.replace(tmp, out)
+    except OSError as e:
+        tmp.unlink(missing_ok=True)
+        raise NotARunLog(f"cannot write {out} ({e.strerror or e})") from None
     return t

@@ -103,7 +103,9 @@ def servo_camera_model(scenario):
     """(K, baseline) that the servo law and the feature-trajectory generator use: the estimator's
     (miscalibrated) ones under a calibration error, else None (the camera's own). Exact features come from the
     true camera, so they keep it."""
-    if scenario.disturbances.calibration_error_pct > 0 and scenario.servo.features != "ground_truth":
+    from ts_drake.methods import method_of
+
+    if scenario.disturbances.calibration_error_pct > 0 and method_of(scenario).feature_source != "ground_truth":
         return believed_intrinsics(scenario.camera, scenario.disturbances, scenario.random_seed)
     return None
 

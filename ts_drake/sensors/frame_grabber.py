@@ -106,15 +106,16 @@ class CameraFrameGrabber(LeafSystem):
     inside the evaluation), for metrics (not state).
     """
 
-    def __init__(self, rate_hz, mode, pixel_noise_std, seed):
+    def __init__(self, *, rate_hz, mode, pixel_noise_std, seed, recording=None):
         super().__init__()
         self._rate_hz = rate_hz
         self._mode = mode
         self._pixel_noise_std = pixel_noise_std
         self._seed = seed
         self.render_seconds = []
-        self.recording = None  # a ts_drake.report.run_recording.RunRecording, for the MCAP log (not state)
+        self.recording = recording  # a ts_drake.report.run_recording.RunRecording for the MCAP log, or None
         self.left_input, self.right_input, self.depth_input = declare_image_inputs(self, mode)
+        self.robot_twist_input = self.command_input = None  # it neither blurs nor predicts: no motion inputs
         self._frame = self.DeclareAbstractState(AbstractValue.Make(EMPTY_FRAME))
         self.DeclarePeriodicUnrestrictedUpdateEvent(1.0 / rate_hz, 0.0, self._capture)
         self.frame_output = self.DeclareStateOutputPort("frame", self._frame)

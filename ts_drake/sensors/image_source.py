@@ -45,21 +45,22 @@ class ImageFeatureSource(LeafSystem):
     `metrics(log)` includes the render figures of `render_metrics` and the disturbance counts.
     """
 
-    def __init__(self, camera: CameraConfig, latency, start_pose, seed,
-                 disturbances: DisturbanceConfig | None = None):
+    def __init__(self, camera: CameraConfig, *, latency, start_pose, seed,
+                 disturbances: DisturbanceConfig | None = None, recording=None):
         super().__init__()
         self._camera, self._latency, self._seed = camera, latency, seed
         self._disturbances = disturbances or DisturbanceConfig()
         self._start = np.asarray(start_pose, float)
         self.render_seconds = []  # wall time of each frame's image evaluation (the rendering), for benchmarks
         self.fault_counts = {}  # frames dropped, skipped while stalled, stalled and dark (not state: metrics)
-        self.recording = None  # a ts_drake.report.run_recording.RunRecording, for the MCAP log (not state)
+        self.recording = recording  # a ts_drake.report.run_recording.RunRecording for the MCAP log, or None
         self.left_input, self.right_input, self.depth_input = declare_image_inputs(self, camera.mode)
         # The robot's (v, w), for motion blur only: the camera turns with the robot's yaw rate.
         self.robot_twist_input = None
         if self._disturbances.motion_blur:
             self.robot_twist_input = self.DeclareVectorInputPort("robot_twist", 2)
             self._K, self._yaw_axis_C = faults.blur_model(camera)
+        self.command_input = None  # the robot's command, for a source whose motion prior reads it
         # (previous, latest, when latest is published): a stalled frame is published late.
         self._state = self.DeclareAbstractState(AbstractValue.Make(self._initial_state()))
         self.DeclareInitializationUnrestrictedUpdateEvent(self._reset)

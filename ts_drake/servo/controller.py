@@ -97,11 +97,12 @@ class TrajectoryServoController(LeafSystem):
     every step (diagnostics, not state).
     """
 
-    def __init__(self, law: ServoLaw, rate_hz, offset=0.0, initial_command=(0.0, 0.0), latency_compensation=False):
+    def __init__(self, law: ServoLaw, *, rate_hz, offset_s=0.0, initial_command=(0.0, 0.0),
+                 latency_compensation=False):
         super().__init__()
         self.law = law
         self._latency_compensation = latency_compensation
-        self._period, self._offset = 1.0 / rate_hz, offset
+        self._period, self._offset = 1.0 / rate_hz, offset_s
         self.steps = []
         self.features_input = self.DeclareAbstractInputPort("features", AbstractValue.Make(empty_features()))
         self.desired_features_input = self.DeclareAbstractInputPort(
@@ -114,12 +115,14 @@ class TrajectoryServoController(LeafSystem):
             history = CommandHistory(COMMAND_HISTORY, [(0.0, *initial_command)])
             self._history = self.DeclareDiscreteState(BasicVector(history.as_array().reshape(-1)))
         self.DeclareInitializationUnrestrictedUpdateEvent(self._reset)
-        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate_hz, offset, self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate_hz, offset_s, self._update)
         self.command_output = self.DeclareStateOutputPort("command", self._command)
         self.status_output = self.DeclareStateOutputPort("servo_status", self._status)
 
     def last_servo_time(self, context):
-        return context.get_discrete_state(self._status).get_value()[1]
+        """The time of the last step that servoed (not a fallback), as `servo_status` gives it: the failure
+        monitor reads the port through this."""
+        return self.status_output.Eval(context)[1]
 
     def metrics(self, log):
         out = {"servo_gain": self.law.gain, **servo_metrics(self.steps, self.law.min_features, log.times, log.actual)}
@@ -158,5 +161,5 @@ class TrajectoryServoController(LeafSystem):
         if history is not None:
             history.record(t, command.v, command.w, only_changes=False)
             discrete_state.set_value(self._history, history.as_array().reshape(-1))
-        last = self.last_servo_time(context)
+        last = context.get_discrete_state(self._status).get_value()[1]
         discrete_state.set_value(self._status, [command.matched, last if command.fallback else t])

@@ -64,12 +64,12 @@ class SlamEstimatorSystem(ImageFeatureSource):
     starts, as odometry does), so estimates are comparable with ground truth.
     """
 
-    def __init__(self, camera: CameraConfig, config: SlamSystemConfig, start_pose, seed,
-                 disturbances: DisturbanceConfig | None = None, command_period_s=0.005):
-        super().__init__(camera, config.latency, start_pose, seed, disturbances)
+    def __init__(self, camera: CameraConfig, config: SlamSystemConfig, *, start_pose, seed,
+                 disturbances: DisturbanceConfig | None = None, command_period_s=0.005, walkers=(), recording=None):
+        super().__init__(camera, latency=config.latency, start_pose=start_pose, seed=seed, disturbances=disturbances,
+                         recording=recording)
         # With the commanded motion prior: the command the plant applies, read at the plant's period
         # (it changes only there for the plant), kept by the estimator's motion model outside the context.
-        self.command_input = None
         if config.motion_prior == "commanded":
             self.command_input = self.DeclareVectorInputPort("command", 2)
             self.DeclarePeriodicPublishEvent(command_period_s, 0.0, self._record_command)
@@ -82,7 +82,7 @@ class SlamEstimatorSystem(ImageFeatureSource):
         self.estimates = []  # (image time, planar pose estimate) of every image
         self.lost_images = 0  # images reported lost (not state: for the failure monitor and metrics)
         self._recorded_keyframes = 0  # keyframes in the last map snapshot of `recording`
-        self.walkers = ()  # the scene's WalkerPaths, to judge its map points by (metrics only, never estimation)
+        self.walkers = tuple(walkers)  # the scene's WalkerPaths, to judge its map points by (metrics only)
 
     def map_points_in_world(self):
         """Positions of the live map points in the world frame (N x 3)."""
