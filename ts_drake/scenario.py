@@ -15,24 +15,21 @@ from pathlib import Path
 import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 
-from ts_drake import MODELS_DIR, yaml_schema
+from ts_drake import MODELS_DIR, checks, yaml_schema
 from ts_drake.control.pose_controller import PoseControllerConfig
 from ts_drake.disturbances import DisturbanceConfig
 from ts_drake.disturbances import check as check_disturbances
-from ts_drake.features.frame_to_frame import FrameTrackerConfig
+from ts_drake.features.frame_to_frame import FrameTrackerConfig, check_frame_tracker
 from ts_drake.methods import METHODS, method_of
-from ts_drake.plant.unicycle import PlantConfig
+from ts_drake.plant.unicycle import PlantConfig, check_plant
 from ts_drake.ranges import check_ranges, closed
-from ts_drake.sensors.camera import RENDER_ENGINES, CameraConfig
-from ts_drake.sensors.pose_sources import GroundTruthPoseConfig, OdometryConfig
+from ts_drake.sensors.camera_config import CameraConfig, check_camera
+from ts_drake.sensors.pose_sources import GroundTruthPoseConfig, OdometryConfig, check_ground_truth, check_odometry
 from ts_drake.sensors.x_display import x_display_problem
-from ts_drake.servo.controller import ServoConfig, servo_gain
-from ts_drake.servo.supervisor import ReplenishmentConfig
-from ts_drake.servo.weights import WEIGHTINGS
-from ts_drake.slam.motion_model import MOTION_PRIORS
-from ts_drake.slam.system import SlamSystemConfig
-from ts_drake.trajectory.desired import TrajectoryConfig, make_trajectory, path_length
-from ts_drake.trajectory.templates import TEMPLATES
+from ts_drake.servo.controller import ServoConfig, check_servo, servo_gain
+from ts_drake.servo.supervisor import ReplenishmentConfig, check_replenishment
+from ts_drake.slam.system import SlamSystemConfig, check_slam
+from ts_drake.trajectory.desired import TrajectoryConfig, check_trajectory
 from ts_drake.world.floor_plan import WorldError, floor_plan
 from ts_drake.yaml_schema import show
 
@@ -258,33 +255,12 @@ def uses_camera(scenario):
 
 
 MAX_SEED = 2**31 - 1  # OpenCV's RANSAC takes the seed as a C int
-MAX_RATE_HZ = 1000.0  # any rate above this is no sensor or controller a ground robot has
-MAX_DURATION_S = 3600.0  # the longest desired trajectory a scenario may ask for
-MIN_IMAGE = (64, 48)  # smaller images hold too few pixels for the ORB front end
 MAX_SCENARIO_BYTES = 1 << 20  # a scenario file is a few hundred bytes; a bigger one is no scenario
-MIN_PATH_M = 0.5  # the shortest desired path a scenario may ask for
-END_TOLERANCE_M = 0.2  # how far short of its last waypoint a desired trajectory may end ...
-SHAPE_TOLERANCE_M = 0.2  # ... and how far from its path it may pass (the templates' lag: 0.05-0.08 m)
 
 
 def _require(ok, message):
     if not ok:
         raise ScenarioError(message)
-
-
-def _positive(value, name, unit=""):
-    _require(isinstance(value, (int, float)) and math.isfinite(value) and value > 0,
-             f"{name} must be a positive number{unit}, got {show(value)}")
-
-
-def _non_negative(value, name):
-    _require(isinstance(value, (int, float)) and math.isfinite(value) and value >= 0,
-             f"{name} must be >= 0, got {show(value)}")
-
-
-def _rate(value, name):
-    _positive(value, name, " [Hz]")
-    _require(value <= MAX_RATE_HZ, f"{name} must be at most {MAX_RATE_HZ:g} Hz, got {show(value)}")
 
 
 def _floats(value, name):
@@ -307,13 +283,6 @@ def _finite_numbers(config, where=""):
             _require(math.isfinite(x), f"{path} must be a finite number, got {show(x)}")
 
 
-def _check_pose_list(values, name, allow_empty):
-    if allow_empty and len(values) == 0:
-        return
-    _require(len(values) == 3 and all(isinstance(v, (int, float)) and math.isfinite(v) for v in values),
-             f"{name} must be [x, y, yaw_deg] (three finite numbers), got {show(values)}")
-
-
 def _check_world(s):
     _require(0 < len(s.world.encode()) and "\0" not in s.world and path_fits(s.world),
              f"world must be a folder name under models/world/ or an SDF path, got {show(s.world)}")
@@ -329,150 +298,29 @@ def _check_world(s):
         raise ScenarioError(str(e)) from None
 
 
-def _check_trajectory(s, plan):
-    t = s.trajectory
-    names = (*TEMPLATES, "custom")
-    _require(t.name in names, f"unknown trajectory.name {show(t.name)} (accepted: {', '.join(names)})")
-    if t.name == "custom":
-        _require(len(t.waypoints) >= 2, "trajectory.waypoints needs at least two [x, y, yaw_deg] rows for a "
-                 "custom trajectory")
-        for i, row in enumerate(t.waypoints):
-            _check_pose_list(row, f"trajectory.waypoints[{i}]", allow_empty=False)
-        for i in range(1, len(t.waypoints)):
-            gap = math.dist(t.waypoints[i][:2], t.waypoints[i - 1][:2])
-            _require(gap > 1e-3, f"trajectory.waypoints[{i}] repeats the position of the waypoint before it")
-    else:
-        _require(not t.waypoints, f"trajectory.waypoints is only used with trajectory.name 'custom' "
-                 f"(got name {show(t.name)})")
-    _check_pose_list(t.start_pose, "trajectory.start_pose", allow_empty=True)
-    _positive(t.speed, "trajectory.speed", " [m/s]")
-    _positive(t.sample_period, "trajectory.sample_period", " [s]")
-    for f in dataclasses.fields(t.near_identity):
-        _positive(getattr(t.near_identity, f.name), f"trajectory.near_identity.{f.name}")
-    # Before the tracker is simulated: its loop's length and stability follow from these.
-    check_ranges(t, ScenarioError, "trajectory.")
-    n = t.near_identity
-    steps = t.sample_period / n.time_step
-    _require(abs(steps - round(steps)) < 1e-6 * steps, f"trajectory.sample_period must be a whole multiple of "
-             f"trajectory.near_identity.time_step ({n.time_step:g} s), got {show(t.sample_period)}")
-    _require(n.c_d * n.time_step < 1, f"trajectory.near_identity.c_d x time_step must be below 1 for the tracker's "
-             f"discrete loop to be stable, got {n.c_d:g} x {n.time_step:g} s")
-    _require(t.speed <= t.near_identity.v_max, f"trajectory.speed must not exceed trajectory.near_identity.v_max "
-             f"({t.near_identity.v_max:g} m/s): the tracker could not keep up with the path, got {show(t.speed)}")
-    length = path_length(t)
-    _require(length >= MIN_PATH_M, f"trajectory: the desired path is {length:.3f} m long, under the {MIN_PATH_M} m "
-             "that a run's error metrics can mean anything over")
-    _require(length / t.speed <= MAX_DURATION_S, f"trajectory.speed {t.speed:g} m/s makes the {length:.1f} m path "
-             f"last {length / t.speed:.0f} s (at most {MAX_DURATION_S:.0f} s)")
-    _require(t.sample_period <= 0.1, f"trajectory.sample_period must be at most 0.1 s, got {show(t.sample_period)}")
-    g = make_trajectory(t)
-    short = float(np.linalg.norm(g.poses[-1, :2] - g.path[-1]))
-    _require(short <= END_TOLERANCE_M, f"trajectory: the desired trajectory ends {short:.2f} m short of its last "
-             "waypoint (trajectory.speed or the near_identity saturations leave the tracker behind its carrot)")
-    # A trajectory that cuts the path's turns is another path under the template's name.
-    stray, x, y = _farthest_apart(g.path, g.poses[:, :2])
-    _require(stray <= SHAPE_TOLERANCE_M, f"trajectory: the desired trajectory passes {stray:.2f} m from its path "
-             f"at ({x:.1f}, {y:.1f}) m (at most {SHAPE_TOLERANCE_M} m): the near_identity saturations keep the "
-             f"tracker from following {show(t.name)}")
-    outside = ~plan.inside(g.poses[:, :2])
-    if outside.any():
-        x, y = g.poses[np.argmax(outside), :2]
-        _require(False, f"trajectory: the desired path leaves world {show(s.world)} at ({x:.1f}, {y:.1f}) m "
-                 f"(its geometry spans x {plan.lower[0]:.1f}..{plan.upper[0]:.1f}, y {plan.lower[1]:.1f}.."
-                 f"{plan.upper[1]:.1f} m): set trajectory.start_pose")
-    return g
+def check_failure(f: FailureConfig):
+    """ConfigError naming the field (`failure.`) for a bad value."""
+    checks.positive(f.max_servo_loss_s, "failure.max_servo_loss_s", " [s]")
+    checks.positive(f.max_slam_lost_s, "failure.max_slam_lost_s", " [s]")
+    checks.positive(f.max_position_error_m, "failure.max_position_error_m", " [m]")
+    checks.non_negative(f.min_wall_distance_m, "failure.min_wall_distance_m")
 
 
-def _farthest_apart(a, b):
-    """(distance, x, y): the point of either of two point sets (N x 2) farthest from the other set."""
-    from scipy.spatial import cKDTree
-
-    d_ab, _ = cKDTree(b).query(a)
-    d_ba, _ = cKDTree(a).query(b)
-    i, j = int(np.argmax(d_ab)), int(np.argmax(d_ba))
-    return (d_ab[i], *a[i]) if d_ab[i] >= d_ba[j] else (d_ba[j], *b[j])
+def check_outputs(o: OutputConfig):
+    """ConfigError naming the field (`outputs.`) for a bad value."""
+    checks.rate(o.replay_rate_hz, "outputs.replay_rate_hz")
+    checks.positive(o.log_period, "outputs.log_period", " [s]")
+    if o.mcap_image_rate_hz is not None:
+        checks.rate(o.mcap_image_rate_hz, "outputs.mcap_image_rate_hz")
 
 
-def _check_camera(s):
-    c = s.camera
-    method = method_of(s)
-    _require(c.mode in ("stereo", "rgbd"), f"camera.mode must be one of stereo, rgbd, got {show(c.mode)}")
-    _require(c.enabled in ("auto", "on", "off"), f"camera.enabled must be one of auto, on, off, got {show(c.enabled)}")
-    _require(c.renderer in RENDER_ENGINES,
-             f"camera.renderer must be one of {', '.join(RENDER_ENGINES)}, got {show(c.renderer)}")
-    if c.renderer == "gl" and uses_camera(s):
-        _require(not (why := x_display_problem()), why)
-    _require(isinstance(c.texture_anisotropy, (int, float)) and math.isfinite(c.texture_anisotropy)
-             and c.texture_anisotropy >= 1,
-             f"camera.texture_anisotropy must be a number of at least 1, got {show(c.texture_anisotropy)}")
-    _require(not (c.enabled == "off" and needs_images(s)),
-             f"camera.enabled is 'off' but method {show(s.method)} needs the camera images")
-    _rate(c.rate_hz, "camera.rate_hz")
-    for name, least in zip(("width", "height"), MIN_IMAGE):
-        value = getattr(c, name)
-        _require(isinstance(value, int) and value >= least,
-                 f"camera.{name} must be an integer of at least {least} px, got {show(value)}")
-    _require(0 < c.hfov_deg < 180, f"camera.hfov_deg must be in (0, 180), got {show(c.hfov_deg)}")
-    _require(len(c.principal_point) in (0, 2), "camera.principal_point must be [] or [cx, cy]")
-    if c.principal_point:
-        cx, cy = c.principal_point
-        _require(0 < cx < c.width and 0 < cy < c.height, f"camera.principal_point must lie inside the "
-                 f"{c.width} x {c.height} image (0 < cx < {c.width}, 0 < cy < {c.height}), "
-                 f"got {show(c.principal_point)}")
-    _positive(c.baseline, "camera.baseline", " [m]")
-    _require(len(c.mount_xyz) == 3, "camera.mount_xyz must be [x, y, z]")
-    _require(len(c.mount_rpy_deg) == 3, "camera.mount_rpy_deg must be [roll, pitch, yaw]")
-    _positive(c.near, "camera.near", " [m]")
-    _require(c.far > c.near, f"camera.far must exceed camera.near ({c.near}), got {show(c.far)}")
-    _non_negative(c.pixel_noise_std, "camera.pixel_noise_std")
-    period = 1.0 / c.rate_hz
-    for name, latency, used in (("slam.latency", s.slam.latency, method.runs_slam),
-                                ("frame_tracker.latency", s.frame_tracker.latency,
-                                 method.feature_source == "frame_tracker")):
-        if used and uses_camera(s):
-            _require(0 <= latency < period, f"{name} must be in [0, {period:.4f}) s, below the frame period of "
-                     f"camera.rate_hz {c.rate_hz:g} Hz, got {show(latency)}: lower {name} or camera.rate_hz")
-    _require(s.slam.motion_prior in MOTION_PRIORS,
-             f"slam.motion_prior must be one of {', '.join(MOTION_PRIORS)}, got {show(s.slam.motion_prior)}")
-    e = s.slam.estimator
-    _positive(e.ground_motion_sigma_m, "slam.estimator.ground_motion_sigma_m", " [m]")
-    _positive(e.ground_motion_sigma_deg, "slam.estimator.ground_motion_sigma_deg", " [deg]")
-    _positive(e.ground_motion_gate_px, "slam.estimator.ground_motion_gate_px", " [px]")
-
-
-def _check_servo(s, trajectory):
-    v, c, method = s.servo, s.camera, method_of(s)
-    if v.gain is not None:
-        _positive(v.gain, "servo.gain", " [1/s]")
-    gain = servo_gain(v, s.trajectory.name, trajectory.length)  # the gain the diagram will use
-    # The law runs once per feature set, at the camera rate.
-    _require(method.controller != "servo" or gain <= c.rate_hz, f"servo.gain must be at most camera.rate_hz "
-             f"({c.rate_hz:g}): with gain x frame period above 1 the discrete law overshoots at every step, "
-             f"got {show(gain)}")
-    _require(isinstance(v.min_features, int) and v.min_features >= 1,
-             f"servo.min_features must be a positive integer, got {show(v.min_features)}")
-    _require(v.features in ("tracker", "ground_truth"),
-             f"servo.features must be one of tracker, ground_truth, got {show(v.features)}")
-    _require(v.weighting in WEIGHTINGS,
-             f"servo.weighting must be one of {', '.join(WEIGHTINGS)}, got {show(v.weighting)}")
-    _positive(v.max_linear_velocity, "servo.max_linear_velocity", " [m/s]")
-    _require(v.feedforward or not v.linear_velocity, "servo.linear_velocity needs servo.feedforward: true (v* is the "
-             "feedforward of the regulated v; without it v would fall to 0)")
-    _require(isinstance(v.smoothing_s, (int, float)) and math.isfinite(v.smoothing_s) and v.smoothing_s >= 0,
-             f"servo.smoothing_s must be a time constant >= 0 [s], got {show(v.smoothing_s)}")
-    _require(isinstance(v.ground_truth_points, int) and v.ground_truth_points > 0,
-             f"servo.ground_truth_points must be a positive integer, got {show(v.ground_truth_points)}")
-    _require(method.feature_source != "ground_truth" or is_corridors(s),
-             f"servo.features 'ground_truth' samples the walls of the corridors world only, not of world "
-             f"{show(s.world)}: use servo.features 'tracker'")
-    r = s.replenishment
-    _require(isinstance(r.threshold, int) and r.threshold >= 0,
-             f"replenishment.threshold must be a non-negative integer, got {show(r.threshold)}")
-    most = v.ground_truth_points if method.feature_source == "ground_truth" else s.slam.estimator.frontend.n_features
-    _require(method.replenish_from is None or r.threshold < most, f"replenishment.threshold must be below the most "
-             f"features a frame can have ({most}), got {show(r.threshold)}")
-    if r.horizon_s is not None:
-        _positive(r.horizon_s, "replenishment.horizon_s", " [s]")
+# Each section's checks, beside its config; `validate` runs them in this order.
+SECTION_CHECKS = (
+    ("plant", check_plant), ("trajectory", check_trajectory), ("camera", check_camera), ("slam", check_slam),
+    ("disturbances", lambda d: check_disturbances(d, checks.ConfigError)), ("ground_truth", check_ground_truth),
+    ("odometry", check_odometry), ("servo", check_servo), ("replenishment", check_replenishment),
+    ("frame_tracker", check_frame_tracker), ("failure", check_failure), ("outputs", check_outputs),
+)
 
 
 def mcap_image_stride(s: Scenario):
@@ -485,15 +333,52 @@ def _check_mcap(s):
     rate = s.outputs.mcap_image_rate_hz
     if rate is None:
         return
-    _rate(rate, "outputs.mcap_image_rate_hz")
     c = s.camera.rate_hz
     stride = c / rate
     _require(rate <= c and abs(stride - round(stride)) < 1e-9, f"outputs.mcap_image_rate_hz must divide "
              f"camera.rate_hz {c:g} Hz (e.g. {c:g}, {c / 2:g}, {c / 3:g}), got {show(rate)}")
 
 
-def _check_between_fields(s):
-    """Rules between numbers that each lie in their range."""
+def _check_between_sections(s, plan, trajectory):
+    """The rules between sections and between fields that each lie in their range."""
+    method, c = method_of(s), s.camera
+    outside = ~plan.inside(trajectory.poses[:, :2])
+    if outside.any():
+        x, y = trajectory.poses[np.argmax(outside), :2]
+        _require(False, f"trajectory: the desired path leaves world {show(s.world)} at ({x:.1f}, {y:.1f}) m "
+                 f"(its geometry spans x {plan.lower[0]:.1f}..{plan.upper[0]:.1f}, y {plan.lower[1]:.1f}.."
+                 f"{plan.upper[1]:.1f} m): set trajectory.start_pose")
+    if c.renderer == "gl" and uses_camera(s):
+        _require(not (why := x_display_problem()), why)
+    _require(not (c.enabled == "off" and needs_images(s)),
+             f"camera.enabled is 'off' but method {show(s.method)} needs the camera images")
+    period = 1.0 / c.rate_hz
+    for name, latency, used in (("slam.latency", s.slam.latency, method.runs_slam),
+                                ("frame_tracker.latency", s.frame_tracker.latency,
+                                 method.feature_source == "frame_tracker")):
+        if used and uses_camera(s):
+            _require(0 <= latency < period, f"{name} must be in [0, {period:.4f}) s, below the frame period of "
+                     f"camera.rate_hz {c.rate_hz:g} Hz, got {show(latency)}: lower {name} or camera.rate_hz")
+    if s.disturbances.sensor_fields_set() and not needs_images(s):
+        users = ", ".join(m.name for m in METHODS.values() if m.needs_images)
+        name = s.disturbances.sensor_fields_set()[0]
+        raise ScenarioError(f"disturbances.{name} acts between the cameras and an estimator, and method "
+                            f"{s.method}{' with servo.features ground_truth' if METHODS[s.method].needs_images else ''}"
+                            f" has none (methods with one: {users}; not with servo.features ground_truth)")
+    _require(not s.disturbances.textureless or is_corridors(s), "disturbances.textureless draws plain regions "
+             f"into the generated corridors world only, not into world {show(s.world)}")
+    gain = servo_gain(s.servo, s.trajectory.name, trajectory.length)  # the gain the diagram will use
+    # The law runs once per feature set, at the camera rate.
+    _require(method.controller != "servo" or gain <= c.rate_hz, f"servo.gain must be at most camera.rate_hz "
+             f"({c.rate_hz:g}): with gain x frame period above 1 the discrete law overshoots at every step, "
+             f"got {show(gain)}")
+    _require(method.feature_source != "ground_truth" or is_corridors(s),
+             f"servo.features 'ground_truth' samples the walls of the corridors world only, not of world "
+             f"{show(s.world)}: use servo.features 'tracker'")
+    r, exact = s.replenishment, method.feature_source == "ground_truth"
+    most = s.servo.ground_truth_points if exact else s.slam.estimator.frontend.n_features
+    _require(method.replenish_from is None or r.threshold < most, f"replenishment.threshold must be below the most "
+             f"features a frame can have ({most}), got {show(r.threshold)}")
     for name, frontend in (("slam.estimator.frontend", s.slam.estimator.frontend),
                            ("frame_tracker.frontend", s.frame_tracker.frontend)):
         _require(frontend.min_depth < frontend.max_depth, f"{name}.min_depth must be below {name}.max_depth "
@@ -516,52 +401,27 @@ def _check_between_fields(s):
             _require(gain <= rate, f"pose_controller.{name} must be at most the rate of method {s.method}'s pose "
                      f"({rate:g} Hz): with gain x period above 1 the discrete law overshoots at every step, "
                      f"got {show(gain)}")
+    _require(s.outputs.log_period >= 1e-3, f"outputs.log_period must be at least 0.001 s, got "
+             f"{show(s.outputs.log_period)}")
 
 
 def validate(s: Scenario):
+    """ScenarioError (one line, naming the field) for the first bad value: the seed and the method, every
+    number finite, the world, each section's own checks, every number in its range, then the rules between
+    sections."""
     _require(isinstance(s.random_seed, int) and 0 <= s.random_seed <= MAX_SEED,
              f"random_seed must be an integer in [0, {MAX_SEED}] (OpenCV takes the seed as a C int), "
              f"got {show(s.random_seed)}")
     _require(s.method in METHODS, f"unknown method {show(s.method)} (accepted: {', '.join(METHODS)})")
     _finite_numbers(s)
     plan = _check_world(s)
-
-    p = s.plant
-    for name in ("time_step", "velocity_time_constant", "wheel_separation", "wheel_radius",
-                 "slip_correlation_time"):
-        _positive(getattr(p, name), f"plant.{name}")
-    _require(1e-4 <= p.time_step <= 0.05, f"plant.time_step must be in [0.0001, 0.05] s, got {show(p.time_step)}")
-    _non_negative(p.slip_std, "plant.slip_std")
-    trajectory = _check_trajectory(s, plan)
-    _check_camera(s)
-    check_disturbances(s.disturbances, ScenarioError)
-    if s.disturbances.sensor_fields_set() and not needs_images(s):
-        users = ", ".join(m.name for m in METHODS.values() if m.needs_images)
-        name = s.disturbances.sensor_fields_set()[0]
-        raise ScenarioError(f"disturbances.{name} acts between the cameras and an estimator, and method "
-                            f"{s.method}{' with servo.features ground_truth' if METHODS[s.method].needs_images else ''}"
-                            f" has none (methods with one: {users}; not with servo.features ground_truth)")
-    _require(not s.disturbances.textureless or is_corridors(s), "disturbances.textureless draws plain regions "
-             f"into the generated corridors world only, not into world {show(s.world)}")
-
-    _rate(s.ground_truth.rate_hz, "ground_truth.rate_hz")
-    _non_negative(s.ground_truth.position_noise_m, "ground_truth.position_noise_m")
-    _non_negative(s.ground_truth.yaw_noise_rad, "ground_truth.yaw_noise_rad")
-    _rate(s.odometry.rate_hz, "odometry.rate_hz")
-    for name in ("encoder_noise", "wheel_radius_error", "wheel_separation_error"):
-        _non_negative(getattr(s.odometry, name), f"odometry.{name}")
-    _check_servo(s, trajectory)
-    f = s.frame_tracker
-    _positive(f.search_radius_px, "frame_tracker.search_radius_px", " [px]")
-    _positive(f.inlier_threshold_px, "frame_tracker.inlier_threshold_px", " [px]")
-    _positive(s.failure.max_servo_loss_s, "failure.max_servo_loss_s", " [s]")
-    _positive(s.failure.max_slam_lost_s, "failure.max_slam_lost_s", " [s]")
-    _positive(s.failure.max_position_error_m, "failure.max_position_error_m", " [m]")
-    _non_negative(s.failure.min_wall_distance_m, "failure.min_wall_distance_m")
-    _rate(s.outputs.replay_rate_hz, "outputs.replay_rate_hz")
-    _positive(s.outputs.log_period, "outputs.log_period", " [s]")
-    check_ranges(s, ScenarioError)
-    _check_between_fields(s)
-    _require(s.outputs.log_period >= 1e-3, f"outputs.log_period must be at least 0.001 s, got "
-             f"{show(s.outputs.log_period)}")
+    trajectory = None
+    try:
+        for section, check in SECTION_CHECKS:
+            made = check(getattr(s, section))
+            trajectory = made if section == "trajectory" else trajectory
+        check_ranges(s, checks.ConfigError)
+    except checks.ConfigError as e:
+        raise ScenarioError(str(e)) from None
+    _check_between_sections(s, plan, trajectory)
     _check_mcap(s)

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ts_drake.checks import positive
 from ts_drake.ranges import closed
 from ts_drake.slam.camera_model import gray_image
 from ts_drake.slam.frontend import FrontEnd, FrontEndConfig
@@ -37,6 +38,12 @@ class FrameTrackerConfig:
     # The range of each number (ts_drake/ranges.py).
     RANGES = {"search_radius_px": closed(1, 1000, " px"), "max_hamming": closed(0, 256),
               "inlier_threshold_px": closed(0.1, 100, " px"), "latency": closed(0, 1, " s")}
+
+
+def check_frame_tracker(f: FrameTrackerConfig):
+    """ConfigError naming the field (`frame_tracker.`) for a bad value."""
+    positive(f.search_radius_px, "frame_tracker.search_radius_px", " [px]")
+    positive(f.inlier_threshold_px, "frame_tracker.inlier_threshold_px", " [px]")
 
 
 @dataclass(frozen=True)

@@ -6,9 +6,11 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from ts_drake.checks import non_negative, positive, require
 from ts_drake.noise import SeededNoise
 from ts_drake.ranges import closed
 from ts_drake.se2 import integrate_unicycle
+from ts_drake.yaml_schema import show
 
 
 @dataclass
@@ -32,6 +34,14 @@ class PlantConfig:
         "wheel_separation": closed(0.05, 2, " m"), "wheel_radius": closed(0.005, 0.5, " m"),
         "slip_std": closed(0, 0.5), "slip_correlation_time": closed(0.001, 100, " s"),
     }
+
+
+def check_plant(p: PlantConfig):
+    """ConfigError naming the field (`plant.`) for a bad value."""
+    for name in ("time_step", "velocity_time_constant", "wheel_separation", "wheel_radius", "slip_correlation_time"):
+        positive(getattr(p, name), f"plant.{name}")
+    require(1e-4 <= p.time_step <= 0.05, f"plant.time_step must be in [0.0001, 0.05] s, got {show(p.time_step)}")
+    non_negative(p.slip_std, "plant.slip_std")
 
 
 def wheel_rates(v, w, wheel_separation, wheel_radius):

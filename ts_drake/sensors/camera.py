@@ -20,6 +20,8 @@ from pydrake.systems.sensors import CameraInfo, RgbdSensor
 
 from ts_drake.sensors import camera_config
 from ts_drake.sensors.camera_config import (  # noqa: F401 (the camera's names, kept here for their users)
+    DRAKE_RENDER_ENGINES,
+    RENDER_ENGINES,
     CameraConfig,
     focal_length_px,
     intrinsic_matrix,
@@ -29,8 +31,6 @@ from ts_drake.sensors.camera_config import (  # noqa: F401 (the camera's names, 
 )
 
 RENDERER = "cameras"  # the SceneGraph renderer's name
-DRAKE_RENDER_ENGINES = ("vtk", "gl")  # RgbdSensor engines; "moderngl" is ts_drake's own
-RENDER_ENGINES = (*DRAKE_RENDER_ENGINES, "moderngl")
 
 R_RC_LEVEL = RotationMatrix(camera_config.R_RC_LEVEL)
 

@@ -6,7 +6,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ts_drake.checks import non_negative, rate, require
+from ts_drake.checks import positive as positive_number
 from ts_drake.ranges import closed, positive
+from ts_drake.yaml_schema import show
 
 # Optical frame C (z forward, x right, y down) in the robot frame R (x forward, y left, z up).
 R_RC_LEVEL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
@@ -57,6 +60,40 @@ class CameraConfig:
         "near": closed(0.01, 10, " m"), "far": positive(1000, " m"), "pixel_noise_std": closed(0, 255),
         "texture_anisotropy": closed(1, 16),
     }
+
+
+DRAKE_RENDER_ENGINES = ("vtk", "gl")  # RgbdSensor engines; "moderngl" is ts_drake's own
+RENDER_ENGINES = (*DRAKE_RENDER_ENGINES, "moderngl")
+MIN_IMAGE = (64, 48)  # smaller images hold too few pixels for the ORB front end
+
+
+def check_camera(c: CameraConfig):
+    """ConfigError naming the field (`camera.`) for a bad value."""
+    require(c.mode in ("stereo", "rgbd"), f"camera.mode must be one of stereo, rgbd, got {show(c.mode)}")
+    require(c.enabled in ("auto", "on", "off"), f"camera.enabled must be one of auto, on, off, got {show(c.enabled)}")
+    require(c.renderer in RENDER_ENGINES,
+            f"camera.renderer must be one of {', '.join(RENDER_ENGINES)}, got {show(c.renderer)}")
+    require(isinstance(c.texture_anisotropy, (int, float)) and math.isfinite(c.texture_anisotropy)
+            and c.texture_anisotropy >= 1,
+            f"camera.texture_anisotropy must be a number of at least 1, got {show(c.texture_anisotropy)}")
+    rate(c.rate_hz, "camera.rate_hz")
+    for name, least in zip(("width", "height"), MIN_IMAGE):
+        value = getattr(c, name)
+        require(isinstance(value, int) and value >= least,
+                f"camera.{name} must be an integer of at least {least} px, got {show(value)}")
+    require(0 < c.hfov_deg < 180, f"camera.hfov_deg must be in (0, 180), got {show(c.hfov_deg)}")
+    require(len(c.principal_point) in (0, 2), "camera.principal_point must be [] or [cx, cy]")
+    if c.principal_point:
+        cx, cy = c.principal_point
+        require(0 < cx < c.width and 0 < cy < c.height, f"camera.principal_point must lie inside the "
+                f"{c.width} x {c.height} image (0 < cx < {c.width}, 0 < cy < {c.height}), "
+                f"got {show(c.principal_point)}")
+    positive_number(c.baseline, "camera.baseline", " [m]")
+    require(len(c.mount_xyz) == 3, "camera.mount_xyz must be [x, y, z]")
+    require(len(c.mount_rpy_deg) == 3, "camera.mount_rpy_deg must be [roll, pitch, yaw]")
+    positive_number(c.near, "camera.near", " [m]")
+    require(c.far > c.near, f"camera.far must exceed camera.near ({c.near}), got {show(c.far)}")
+    non_negative(c.pixel_noise_std, "camera.pixel_noise_std")
 
 
 def focal_length_px(config: CameraConfig):

@@ -7,6 +7,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from ts_drake.checks import non_negative, rate
 from ts_drake.feature_set import empty_features
 from ts_drake.noise import SeededNoise
 from ts_drake.plant.unicycle import body_twist
@@ -41,6 +42,20 @@ class OdometryConfig:
     # The range of each number (ts_drake/ranges.py).
     RANGES = {"rate_hz": closed(1, 1000, " Hz"), "encoder_noise": closed(0, 1),
               "wheel_radius_error": closed(0, 0.5), "wheel_separation_error": closed(0, 0.5)}
+
+
+def check_ground_truth(g: GroundTruthPoseConfig):
+    """ConfigError naming the field (`ground_truth.`) for a bad value."""
+    rate(g.rate_hz, "ground_truth.rate_hz")
+    non_negative(g.position_noise_m, "ground_truth.position_noise_m")
+    non_negative(g.yaw_noise_rad, "ground_truth.yaw_noise_rad")
+
+
+def check_odometry(o: OdometryConfig):
+    """ConfigError naming the field (`odometry.`) for a bad value."""
+    rate(o.rate_hz, "odometry.rate_hz")
+    for name in ("encoder_noise", "wheel_radius_error", "wheel_separation_error"):
+        non_negative(getattr(o, name), f"odometry.{name}")
 
 
 class GroundTruthPoseSensor(LeafSystem):

@@ -1,5 +1,6 @@
 """TrajectoryServoController: the TS law (eq. 13) as a discrete LeafSystem."""
 
+import math
 import time
 import typing
 from dataclasses import dataclass
@@ -8,13 +9,16 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from ts_drake import checks
 from ts_drake.commands import CommandHistory
 from ts_drake.feature_set import empty_features
 from ts_drake.ranges import closed, positive
 from ts_drake.servo.generator import NO_DESIRED_FEATURES
 from ts_drake.servo.law import ServoLaw, trajectory_servoing_law
 from ts_drake.servo.metrics import servo_metrics
+from ts_drake.servo.weights import WEIGHTINGS
 from ts_drake.trajectory.templates import TEMPLATES
+from ts_drake.yaml_schema import show
 
 
 @dataclass
@@ -48,6 +52,28 @@ class ServoConfig:
     RANGES = {"gain": positive(1000, " 1/s"), "min_features": closed(1, 20000),
               "ground_truth_points": closed(1, 100000), "max_linear_velocity": closed(0.01, 5, " m/s"),
               "smoothing_s": closed(0, 1, " s")}  # a slower filter freezes the command
+
+
+FEATURES = ("tracker", "ground_truth")  # servo.features
+
+
+def check_servo(v: ServoConfig):
+    """ConfigError naming the field (`servo.`) for a bad value."""
+    if v.gain is not None:
+        checks.positive(v.gain, "servo.gain", " [1/s]")
+    checks.require(isinstance(v.min_features, int) and v.min_features >= 1,
+            f"servo.min_features must be a positive integer, got {show(v.min_features)}")
+    checks.require(v.features in FEATURES,
+                   f"servo.features must be one of {', '.join(FEATURES)}, got {show(v.features)}")
+    checks.require(v.weighting in WEIGHTINGS,
+            f"servo.weighting must be one of {', '.join(WEIGHTINGS)}, got {show(v.weighting)}")
+    checks.positive(v.max_linear_velocity, "servo.max_linear_velocity", " [m/s]")
+    checks.require(v.feedforward or not v.linear_velocity, "servo.linear_velocity needs servo.feedforward: true "
+                   "(v* is the feedforward of the regulated v; without it v would fall to 0)")
+    checks.require(isinstance(v.smoothing_s, (int, float)) and math.isfinite(v.smoothing_s) and v.smoothing_s >= 0,
+            f"servo.smoothing_s must be a time constant >= 0 [s], got {show(v.smoothing_s)}")
+    checks.require(isinstance(v.ground_truth_points, int) and v.ground_truth_points > 0,
+            f"servo.ground_truth_points must be a positive integer, got {show(v.ground_truth_points)}")
 
 
 def servo_gain(config: ServoConfig, trajectory_name, length_m):

@@ -23,10 +23,12 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
+from ts_drake.checks import positive, require
 from ts_drake.feature_set import empty_features
 from ts_drake.ranges import closed
 from ts_drake.servo.generator import NO_DESIRED_FEATURES, NO_POOL, pool_from
 from ts_drake.servo.matching import match
+from ts_drake.yaml_schema import show
 
 
 @dataclass
@@ -40,6 +42,14 @@ class ReplenishmentConfig:
     horizon_s: typing.Optional[float] = None
     # The range of each number (ts_drake/ranges.py).
     RANGES = {"threshold": closed(0, 20000), "horizon_s": closed(0.1, 3600, " s")}
+
+
+def check_replenishment(r: ReplenishmentConfig):
+    """ConfigError naming the field (`replenishment.`) for a bad value."""
+    require(isinstance(r.threshold, int) and r.threshold >= 0,
+            f"replenishment.threshold must be a non-negative integer, got {show(r.threshold)}")
+    if r.horizon_s is not None:
+        positive(r.horizon_s, "replenishment.horizon_s", " [s]")
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
+from ts_drake.checks import positive, require
 from ts_drake.disturbances import DisturbanceConfig
 from ts_drake.feature_set import FeatureSet, Published
 from ts_drake.ranges import closed
@@ -20,6 +21,8 @@ from ts_drake.sensors.image_source import ImageFeatureSource
 from ts_drake.slam.camera_model import stereo_rig
 from ts_drake.slam.estimator import SlamConfig, StereoSlam
 from ts_drake.slam.evaluation import SlamFrameRecord, slam_metrics, walker_point_metrics
+from ts_drake.slam.motion_model import MOTION_PRIORS
+from ts_drake.yaml_schema import show
 
 
 @dataclass
@@ -35,6 +38,16 @@ class SlamSystemConfig:
     motion_prior: str = "constant_velocity"
     # The range of each number (ts_drake/ranges.py).
     RANGES = {"latency": closed(0, 1, " s")}
+
+
+def check_slam(config: SlamSystemConfig):
+    """ConfigError naming the field (`slam.`) for a bad value."""
+    require(config.motion_prior in MOTION_PRIORS,
+            f"slam.motion_prior must be one of {', '.join(MOTION_PRIORS)}, got {show(config.motion_prior)}")
+    e = config.estimator
+    positive(e.ground_motion_sigma_m, "slam.estimator.ground_motion_sigma_m", " [m]")
+    positive(e.ground_motion_sigma_deg, "slam.estimator.ground_motion_sigma_deg", " [deg]")
+    positive(e.ground_motion_gate_px, "slam.estimator.ground_motion_gate_px", " [px]")
 
 
 def planar(X):

@@ -2,16 +2,20 @@
 
 import dataclasses
 import functools
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.trajectories import PiecewisePolynomial
 
 from ts_drake import se2
-from ts_drake.ranges import closed, positive
+from ts_drake.checks import ConfigError, pose_list, require
+from ts_drake.checks import positive as positive_number
+from ts_drake.ranges import check_ranges, closed, positive
 from ts_drake.trajectory.near_identity import NearIdentityConfig, simulate_near_identity
 from ts_drake.trajectory.spline import HermitePath
 from ts_drake.trajectory.templates import TEMPLATES
+from ts_drake.yaml_schema import show
 
 
 @dataclass
@@ -128,3 +132,68 @@ def make_trajectory(config: TrajectoryConfig):
     waypoints, start = _waypoints_and_start(config)
     return _desired(tuple(map(tuple, waypoints)), tuple(start), config.speed,
                     dataclasses.astuple(config.near_identity), config.sample_period)
+
+
+MIN_PATH_M = 0.5  # the shortest desired path a scenario may ask for
+MAX_DURATION_S = 3600.0  # the longest desired trajectory a scenario may ask for
+END_TOLERANCE_M = 0.2  # how far short of its last waypoint a desired trajectory may end ...
+SHAPE_TOLERANCE_M = 0.2  # ... and how far from its path it may pass (the templates' lag: 0.05-0.08 m)
+
+
+def check_trajectory(t: TrajectoryConfig):
+    """ConfigError naming the field (`trajectory.`) for a bad value; returns the desired trajectory it makes,
+    which must end at its last waypoint and follow its path."""
+    names = (*TEMPLATES, "custom")
+    require(t.name in names, f"unknown trajectory.name {show(t.name)} (accepted: {', '.join(names)})")
+    if t.name == "custom":
+        require(len(t.waypoints) >= 2, "trajectory.waypoints needs at least two [x, y, yaw_deg] rows for a "
+                "custom trajectory")
+        for i, row in enumerate(t.waypoints):
+            pose_list(row, f"trajectory.waypoints[{i}]", allow_empty=False)
+        for i in range(1, len(t.waypoints)):
+            gap = math.dist(t.waypoints[i][:2], t.waypoints[i - 1][:2])
+            require(gap > 1e-3, f"trajectory.waypoints[{i}] repeats the position of the waypoint before it")
+    else:
+        require(not t.waypoints, f"trajectory.waypoints is only used with trajectory.name 'custom' "
+                f"(got name {show(t.name)})")
+    pose_list(t.start_pose, "trajectory.start_pose", allow_empty=True)
+    positive_number(t.speed, "trajectory.speed", " [m/s]")
+    positive_number(t.sample_period, "trajectory.sample_period", " [s]")
+    for f in dataclasses.fields(t.near_identity):
+        positive_number(getattr(t.near_identity, f.name), f"trajectory.near_identity.{f.name}")
+    # Before the tracker is simulated: its loop's length and stability follow from these.
+    check_ranges(t, ConfigError, "trajectory.")
+    n = t.near_identity
+    steps = t.sample_period / n.time_step
+    require(abs(steps - round(steps)) < 1e-6 * steps, f"trajectory.sample_period must be a whole multiple of "
+            f"trajectory.near_identity.time_step ({n.time_step:g} s), got {show(t.sample_period)}")
+    require(n.c_d * n.time_step < 1, f"trajectory.near_identity.c_d x time_step must be below 1 for the tracker's "
+            f"discrete loop to be stable, got {n.c_d:g} x {n.time_step:g} s")
+    require(t.speed <= t.near_identity.v_max, f"trajectory.speed must not exceed trajectory.near_identity.v_max "
+            f"({t.near_identity.v_max:g} m/s): the tracker could not keep up with the path, got {show(t.speed)}")
+    length = path_length(t)
+    require(length >= MIN_PATH_M, f"trajectory: the desired path is {length:.3f} m long, under the {MIN_PATH_M} m "
+            "that a run's error metrics can mean anything over")
+    require(length / t.speed <= MAX_DURATION_S, f"trajectory.speed {t.speed:g} m/s makes the {length:.1f} m path "
+            f"last {length / t.speed:.0f} s (at most {MAX_DURATION_S:.0f} s)")
+    require(t.sample_period <= 0.1, f"trajectory.sample_period must be at most 0.1 s, got {show(t.sample_period)}")
+    g = make_trajectory(t)
+    short = float(np.linalg.norm(g.poses[-1, :2] - g.path[-1]))
+    require(short <= END_TOLERANCE_M, f"trajectory: the desired trajectory ends {short:.2f} m short of its last "
+            "waypoint (trajectory.speed or the near_identity saturations leave the tracker behind its carrot)")
+    # A trajectory that cuts the path's turns is another path under the template's name.
+    stray, x, y = _farthest_apart(g.path, g.poses[:, :2])
+    require(stray <= SHAPE_TOLERANCE_M, f"trajectory: the desired trajectory passes {stray:.2f} m from its path "
+            f"at ({x:.1f}, {y:.1f}) m (at most {SHAPE_TOLERANCE_M} m): the near_identity saturations keep the "
+            f"tracker from following {show(t.name)}")
+    return g
+
+
+def _farthest_apart(a, b):
+    """(distance, x, y): the point of either of two point sets (N x 2) farthest from the other set."""
+    from scipy.spatial import cKDTree
+
+    d_ab, _ = cKDTree(b).query(a)
+    d_ba, _ = cKDTree(a).query(b)
+    i, j = int(np.argmax(d_ab)), int(np.argmax(d_ba))
+    return (d_ab[i], *a[i]) if d_ab[i] >= d_ba[j] else (d_ba[j], *b[j])
