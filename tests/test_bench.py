@@ -222,12 +222,14 @@ def test_bad_arguments_give_one_line_errors(tmp_path):
 def test_a_sensor_disturbance_in_the_scenario_text_is_checked_on_each_trials_method(tmp_path):
     """A frame drop is valid for `ts` (it has an estimator), not for `po`: the bench checks the text on each
     trial's scenario, so it accepts the first and names the method in a one-line error for the second."""
+    from ts_drake.bench.config import BenchConfig
     from ts_drake.bench.run import _check, _durations, suite_trials
     from ts_drake.cli import _parser
 
     text = ["--scenario-text", "{disturbances: {frame_drop_prob: 0.1}}"]
     ok = _parser().parse_args(["bench", "--suite", "short", "--templates", "SS", "--methods", "ts", "--trials", "1",
                                *text])
+    ok = BenchConfig.from_options(ok)
     _check(ok)
     assert [t.method for t in suite_trials(ok)] == ["ts"] and all(d > 0 for d in _durations(suite_trials(ok)).values())
     done = bench("--suite", "short", "--templates", "SS", "--methods", "po", "--trials", "1", *text,
@@ -536,17 +538,18 @@ def test_a_fresh_process_ends_with_its_parent(tmp_path):
 
 
 def test_the_disturbance_suite_runs_every_condition_on_the_same_seeds():
+    from ts_drake.bench.config import BenchConfig
     from ts_drake.bench.disturbance_suite import COMBINED, ORDER, UNDISTURBED, conditions, suite_trials
 
-    trials = suite_trials(None, 3)
+    trials = suite_trials(BenchConfig(trials=3))
     assert len(trials) == 3 * 2 * 12 * 4 and len({t.key for t in trials}) == len(trials)
     assert {t.condition for t in trials} == {UNDISTURBED, *ORDER, COMBINED}
-    walkers = suite_trials(None, 3, only=["walkers"])  # --conditions walkers: the same trials, only those
+    walkers = suite_trials(BenchConfig(trials=3, conditions=("walkers",)))  # the same trials, only those
     assert walkers == [t for t in trials if t.condition == "walkers"] and len(walkers) == 3 * 2 * 4
     assert {t.method for t in trials} == {"slam", "ts", "ts_po", "ts_plus"}
     assert {t.trajectory for t in trials} == {"STT", "LRU"}
     # A method without an estimator (po) runs only the conditions that act on the world and the plant.
-    po = suite_trials(["po"], 1)
+    po = suite_trials(BenchConfig(methods=("po",), trials=1))
     assert {t.condition for t in po} == {UNDISTURBED, "walkers", "slippery", "textureless"} and len(po) == 2 * 4
     for template in ("STT", "LRU"):
         texts = conditions(template)
@@ -656,14 +659,15 @@ def test_the_robustness_report_checks_the_targets():
 
 def test_the_ablation_runs_each_option_alone_on_development_seeds_only():
     from ts_drake.bench.ablation_suite import DEV_SEED, ONLY_ON, REFERENCE, VARIANTS, suite_trials
+    from ts_drake.bench.config import BenchConfig
     from ts_drake.bench.trials import trial_scenario
 
-    trials = suite_trials(None, 5)  # each variant, then the registered ts_plus on all nine templates
+    trials = suite_trials(BenchConfig(trials=5))  # each variant, then the registered ts_plus on all nine templates
     assert len(trials) == 5 * (9 * (len(VARIANTS) - len(ONLY_ON)) + 2 * len(ONLY_ON)) + 5 * 9
     assert len({t.key for t in trials}) == len(trials)
     assert {t.seed for t in trials} == set(range(DEV_SEED, DEV_SEED + 5)) and min(t.seed for t in trials) >= 100
     assert {t.method for t in trials} == {"ts"} and {t.condition for t in trials} == {*VARIANTS, "ts_plus"}
-    assert suite_trials(None, 5, only=["ts", "frame_drops"]) == [t for t in trials
+    assert suite_trials(BenchConfig(trials=5, conditions=("ts", "frame_drops"))) == [t for t in trials
                                                                 if t.condition in ("ts", "frame_drops")]
     by_variant = {t.condition: trial_scenario(t) for t in trials if t.trajectory == "STT" and t.seed == DEV_SEED}
     paper = by_variant[REFERENCE]
@@ -799,9 +803,10 @@ def test_the_rule_chooses_ts_plus_from_the_suite_ratios():
 
 def test_the_ablation_runs_the_registered_ts_plus_as_a_variant_of_ts():
     from ts_drake.bench.ablation_suite import DEV_SEED, VARIANTS, suite_trials
+    from ts_drake.bench.config import BenchConfig
     from ts_drake.bench.trials import trial_scenario
 
-    trials = [t for t in suite_trials(None, 2) if t.condition == "ts_plus"]
+    trials = [t for t in suite_trials(BenchConfig(trials=2)) if t.condition == "ts_plus"]
     assert len(trials) == 2 * 9 and {t.method for t in trials} == {"ts"} and {t.seed for t in trials} == {
         DEV_SEED, DEV_SEED + 1}
     scenario = trial_scenario(trials[0])
@@ -813,6 +818,7 @@ def test_the_ablation_runs_the_registered_ts_plus_as_a_variant_of_ts():
 
 def test_the_protocol_runs_every_method_where_it_can_and_ts_plus_everywhere():
     from ts_drake.bench import disturbance_suite
+    from ts_drake.bench.config import BenchConfig
     from ts_drake.bench.protocol import protocol_trials
 
     def methods_on(trials, template):
@@ -821,7 +827,8 @@ def test_the_protocol_runs_every_method_where_it_can_and_ts_plus_everywhere():
     trials = protocol_trials("all", trials=1)
     assert methods_on(trials, "SS") == ["po", "slam", "ts", "ts_plus", "ts_po", "vs_plus"]
     assert methods_on(trials, "LZZ") == ["po", "slam", "ts", "ts_plus", "ts_po"]  # VS+ only where the paper ran it
-    assert len([t for t in disturbance_suite.suite_trials(None, 3) if t.method == "ts_plus"]) == 3 * 2 * 12
+    disturbed = disturbance_suite.suite_trials(BenchConfig(trials=3))
+    assert len([t for t in disturbed if t.method == "ts_plus"]) == 3 * 2 * 12
 
 
 def test_the_summary_headline_gives_suite_averages_beside_the_papers():
@@ -914,3 +921,58 @@ def test_the_summary_checks_ts_plus_targets_against_ts_and_po():
     text = summary_md(short, ["command: test"])
     assert "| ALE | 1.000 | ts 1.000 | 1.00 | <= 0.8 | 0 | no |" in text and "| TE |" not in text
     assert "TS+'s targets" not in summary_md([r for r in short if r["method"] != "ts_plus"], ["command: test"])
+
+
+def test_every_suite_is_a_record_of_the_one_registry_and_its_trials_are_valid_scenarios():
+    """Suites are data: each names its templates and conditions, makes its trials from a BenchConfig, and every
+    trial's scenario loads (a condition's layer is a valid scenario on its template, for each method)."""
+    from ts_drake.bench.config import BenchConfig
+    from ts_drake.bench.suites import SUITES
+    from ts_drake.bench.sweeps import gain_of, replenishment_of
+
+    assert set(SUITES) == {"short", "long", "all", "disturbances", "ablation", "gains", "replenishment", "slam"}
+    for name, suite in SUITES.items():
+        trials = suite.trials(BenchConfig(suite=name, trials=1))
+        assert trials and len({t.key for t in trials}) == len(trials), name
+        assert {t.trajectory for t in trials} <= set(suite.templates), name
+        assert {t.condition for t in trials} == (set(suite.conditions) or {""}), name
+    gains = SUITES["gains"].trials(BenchConfig(suite="gains", trials=1, methods=("po", "ts"), templates=("SS",)))
+    by = {(t.method, t.condition): trial_scenario(t) for t in gains}
+    assert by[("po", "k4")].pose_controller.k_y == by[("po", "k4")].pose_controller.k_theta == 4.0
+    assert by[("ts", "k4")].servo.gain == 4.0 and by[("ts", "k4")].pose_controller.k_y == 1.0
+    assert by[("po", "k4_no_slip")].plant.slip_std == 0.0 and by[("po", "k4")].plant.slip_std == 0.015
+    assert gain_of("k0.5_no_slip") == (0.5, False) and gain_of("k7") == (7.0, True)
+    replenish = {t.condition: trial_scenario(t) for t in SUITES["replenishment"].trials(
+        BenchConfig(suite="replenishment", trials=1, templates=("LRU",)))}
+    assert (replenish["tau5"].replenishment.threshold, replenish["tau5"].replenishment.horizon_s) == (5, None)
+    assert (replenish["tau20_h2"].replenishment.threshold, replenish["tau20_h2"].replenishment.horizon_s) == (20, 2.0)
+    assert replenishment_of("tau10_h2") == (10, 2.0)
+    slam = SUITES["slam"].trials(BenchConfig(suite="slam", trials=2))
+    assert {t.method for t in slam} == {"slam"} and len(slam) == 2 * 4
+
+
+def test_a_sweep_runs_as_a_suite_with_its_records_resume_and_report(tmp_path):
+    """--suite gains: each gain a condition with its own record; bench.json names the suite, so --report-only
+    writes the gain table (not the protocol's), and its figures are the trials' means."""
+    out = tmp_path / "gains"
+    args = ["--suite", "gains", "--templates", "SS", "--conditions", "k1", "k4", "k4_no_slip", "--trials", "1"]
+    bench(*args, "--out", str(out))
+    assert json.loads((out / "bench.json").read_text())["suite"] == "gains"
+    rows = {r["condition"]: r for r in read_csv(out / "results.csv")}
+    assert set(rows) == {"k1", "k4", "k4_no_slip"} and all(r["method"] == "po" for r in rows.values())
+    assert rows["k4"]["ale_cm"] < rows["k1"]["ale_cm"]  # the stiffer loop rejects more of the slip
+    assert rows["k4_no_slip"]["ale_cm"] < rows["k4"]["ale_cm"]
+    table = (out / "gains.md").read_text()
+    assert f"| 4 | on | {rows['k4']['ale_cm']:.3f} |" in table and (out / "ale_vs_gain.png").stat().st_size > 1000
+    assert not (out / "summary.md").exists()
+    (out / "gains.md").unlink()
+    bench("--report-only", "--out", str(out))
+    def body(text):  # the header comments say which command wrote the file
+        return [line for line in text.splitlines() if not line.startswith("<!--")]
+
+    assert body((out / "gains.md").read_text()) == body(table)
+    done = bench(*args, "--out", str(out), "--resume")
+    assert "3 already done, 0 to run" in done.stderr
+    refused = bench("--suite", "short", "--templates", "SS", "--methods", "po", "--trials", "1", "--out", str(out),
+                    "--resume", check=False)
+    assert refused.returncode == 2 and "holds results of --suite gains" in refused.stderr

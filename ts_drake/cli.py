@@ -2,7 +2,8 @@
 
     ts-drake run [SCENARIO_FILE] [--scenario-text YAML] [--seed N] [--out DIR]
     ts-drake diagram [SCENARIO_FILE] [--scenario-text YAML] --out FILE.svg
-    ts-drake bench [--suite short|long|all|disturbances|ablation] [--methods ...] [--templates ...]
+    ts-drake bench [--suite short|long|all|disturbances|ablation|gains|replenishment|slam] [--methods ...]
+                   [--templates ...]
                    [--conditions ...] [--trials N] [--jobs N] [--executor local|ray] [--ray-address ADDR]
                    [--scenario-text YAML] [--out DIR] [--resume | --report-only]
     ts-drake bench-perf [--main SCENARIO] [--long SCENARIO] [--bench-dir DIR ...] [--out DIR]
@@ -37,16 +38,6 @@ DEFAULT_SCENARIO = DIAGRAMS_DIR / "default.yaml"
 
 class CliError(Exception):
     """A user-facing error: printed as one line, exit status 2."""
-
-
-def _suite_methods():
-    """Each bench suite's default methods, as --methods' help names them."""
-    from ts_drake.bench import ablation_suite, disturbance_suite
-    from ts_drake.bench.protocol import suite_methods
-
-    suites = {"short": suite_methods("short"), "long": suite_methods("long"),
-              "disturbances": disturbance_suite.suite_methods(), "ablation": ablation_suite.METHODS}
-    return "; ".join(f"{name} {' '.join(methods)}" for name, methods in suites.items())
 
 
 def _load(args):
@@ -150,10 +141,11 @@ def _command_line():
 
 
 def cmd_bench(args):
+    from ts_drake.bench.config import BenchConfig
     from ts_drake.bench.run import bench
 
     args.out = _out_path(args.out)
-    return EXIT_TRIALS_CRASHED if bench(args, _command_line()) else 0
+    return EXIT_TRIALS_CRASHED if bench(BenchConfig.from_options(args), _command_line()) else 0
 
 
 def cmd_bench_perf(args):
@@ -243,21 +235,18 @@ def _parser():
     diagram.add_argument("--out", required=True, help="output file (.svg, .png or .pdf)")
     diagram.set_defaults(func=cmd_diagram)
 
-    from ts_drake.bench.ablation_suite import SUITE as ABLATION
-    from ts_drake.bench.disturbance_suite import SUITE as DISTURBANCES
-    from ts_drake.bench.protocol import SUITES
+    from ts_drake.bench.suites import SUITES
 
     bench = sub.add_parser("bench", formatter_class=formatter,
-                           help="run the paper's protocol as independent trials and write its report")
-    bench.add_argument("--suite", choices=(*SUITES, DISTURBANCES, ABLATION), default="short",
-                       help="templates to run; 'disturbances': STT and LRU undisturbed, under each disturbance "
-                            "and under the mild ones together (docs/disturbances.md); 'ablation': ts with each "
-                            "TS+ option alone, all nine templates, on development seeds 100 + k (docs/ts_plus.md)")
+                           help="run a suite (the paper's protocol, say) as independent trials and write its report")
+    bench.add_argument("--suite", choices=tuple(SUITES), default="short",
+                       help="what to run: " + "; ".join(f"'{s.name}': {s.summary}" for s in SUITES.values()))
     bench.add_argument("--methods", nargs="+",
-                       help=f"methods (default: the protocol's for each suite: {_suite_methods()})")
+                       help="methods to run on every template of the suite (default: each suite's own: " +
+                            "; ".join(f"{s.name} {s.default_methods_text()}" for s in SUITES.values()) + ")")
     bench.add_argument("--templates", nargs="+", help="only these templates of the suite")
-    bench.add_argument("--conditions", nargs="+", help="only these of the disturbance suite's conditions or the "
-                                                      "ablation's variants (default: all)")
+    bench.add_argument("--conditions", nargs="+", help="only these of the suite's conditions: a disturbance, an "
+                                                      "ablation variant, a gain, a tau (default: all)")
     bench.add_argument("--trials", type=int, default=5, help="trials per template and method; trial k uses seed k")
     bench.add_argument("--first-trial", type=int, default=0, help="run trials first..N-1 only (to split a protocol)")
     bench.add_argument("--jobs", type=int, help="trials at a time (default: 2 local, the cluster's CPUs on Ray)")

@@ -35,8 +35,8 @@ VARIANTS = {
 }
 # Each variant's ratios are to this one (the frame-drop pair compares the priors under drops).
 REFERENCE_OF = {"frame_drops_commanded": "frame_drops"}
-# The method the rule chooses (docs/ts_plus.md). Once it is registered, the suite also runs it, as the
-# variant of `ts` that its scenario makes (item 6 of the rule).
+# The method the rule chose (docs/ts_plus.md): the suite also runs it, as the variant of `ts` that its scenario
+# makes (item 6 of the rule).
 COMBINATION = "ts_plus"
 # Variants run on the disturbance suite's templates only (the rest run on all nine).
 ONLY_ON = {"frame_drops": ("STT", "LRU"), "frame_drops_commanded": ("STT", "LRU")}
@@ -49,15 +49,12 @@ def templates():
 
 
 def variants():
-    """{name: scenario overrides}: VARIANTS, then COMBINATION once its method is registered."""
+    """{name: scenario overrides}: VARIANTS, then COMBINATION."""
     import yaml
 
     from ts_drake.methods import METHODS
 
-    out = dict(VARIANTS)
-    if COMBINATION in METHODS:
-        out[COMBINATION] = yaml.safe_load(METHODS[COMBINATION].scenario) or {}
-    return out
+    return {**VARIANTS, COMBINATION: yaml.safe_load(METHODS[COMBINATION].scenario) or {}}
 
 
 def condition_names():
@@ -65,13 +62,14 @@ def condition_names():
     return list(variants())
 
 
-def suite_trials(methods=None, trials=5, first_trial=0, templates_=None, scenario_text="", only=None):
-    """The suite's trials (ts_drake.bench.trials.Trial), trial index outermost; `only`: these variants."""
+def suite_trials(config):
+    """The suite's trials (ts_drake.bench.trials.Trial) for a BenchConfig, trial index outermost."""
     from ts_drake.bench.trials import Trial
 
+    methods, scenario_text, only = config.methods, config.scenario_text, config.conditions
     out = []
-    names = [n for n in templates() if not templates_ or n in templates_]
-    for k in range(first_trial, trials):
+    names = [n for n in templates() if not config.templates or n in config.templates]
+    for k in range(config.first_trial, config.trials):
         for name in names:
             for variant, overrides in variants().items():
                 if name not in ONLY_ON.get(variant, (name,)) or (only and variant not in only):
@@ -88,7 +86,10 @@ def trials_missing_for_the_choice(rows, method=REFERENCE):
     hold done (interrupted ones are still to run); the rule chooses only when there are none."""
     done = {(r["trajectory"], int(r["seed"]), r.get("condition")) for r in rows
             if r["method"] == method and r["status"] != "interrupted"}
-    expected = {(t.trajectory, t.seed, t.condition) for t in suite_trials((method,), CHOICE_TRIALS, only=VARIANTS)}
+    from ts_drake.bench.config import BenchConfig
+
+    config = BenchConfig(methods=(method,), trials=CHOICE_TRIALS, conditions=tuple(VARIANTS))
+    expected = {(t.trajectory, t.seed, t.condition) for t in suite_trials(config)}
     return sorted(expected - done)
 
 

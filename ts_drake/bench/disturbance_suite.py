@@ -8,8 +8,7 @@ import numpy as np
 
 SUITE = "disturbances"  # its name for --suite
 TEMPLATES = ("STT", "LRU")
-METHODS = ("slam", "ts", "ts_po")
-LATER_METHODS = ("ts_plus",)  # run beside them once registered (issue 17)
+METHODS = ("slam", "ts", "ts_po", "ts_plus")
 UNDISTURBED = "none"
 COMBINED = "mild_combined"
 SLIP_FACTOR = 3.0  # the slippery patch's slip std, times plant.slip_std
@@ -80,10 +79,8 @@ def conditions(template):
 
 
 def suite_methods():
-    """METHODS, then the later methods that are registered."""
-    from ts_drake.methods import METHODS as ALL_METHODS
-
-    return METHODS + tuple(m for m in LATER_METHODS if m in ALL_METHODS)
+    """The suite's default methods."""
+    return METHODS
 
 
 def condition_names():
@@ -91,16 +88,17 @@ def condition_names():
     return [UNDISTURBED, *ORDER, COMBINED]
 
 
-def suite_trials(methods=None, trials=3, first_trial=0, templates=None, scenario_text="", only=None):
-    """The suite's trials (ts_drake.bench.trials.Trial), trial index outermost; `only`: these conditions."""
+def suite_trials(config):
+    """The suite's trials (ts_drake.bench.trials.Trial) for a BenchConfig, trial index outermost."""
     from ts_drake.bench.trials import Trial
     from ts_drake.disturbances import DisturbanceConfig
     from ts_drake.methods import METHODS as ALL_METHODS
 
+    methods, templates, scenario_text, only = config.methods, config.templates, config.scenario_text, config.conditions
     out = []
     names = [n for n in TEMPLATES if not templates or n in templates]
     texts = {n: conditions(n) for n in names}
-    for k in range(first_trial, trials):
+    for k in range(config.first_trial, config.trials):
         for name in names:
             for condition, text in texts[name].items():
                 if only and condition not in only:

@@ -9,18 +9,20 @@ from ts_drake.trajectory.templates import TEMPLATES
 
 # The paper's methods per suite (Tables I and II; VS+ only on the short paths, TS+PO only on the long).
 PAPER_METHODS = {"short": ("po", "slam", "ts", "vs_plus"), "long": ("po", "slam", "ts", "ts_po")}
-# The project's protocol: the paper's, with TS+PO on the short paths too, and TS+ on both once it is
-# registered (issue 17). VS+ stays on the short paths, where the paper ran it (it fails within half a metre).
-SUITE_METHODS = {"short": ("po", "slam", "ts", "ts_po", "vs_plus"), "long": ("po", "slam", "ts", "ts_po")}
-LATER_METHODS = ("ts_plus",)  # methods beyond the paper, run on every suite once registered
+# The project's protocol: the paper's, with TS+PO on the short paths too, and TS+ (beyond the paper) on both.
+# VS+ stays on the short paths, where the paper ran it (it fails within half a metre).
+SUITE_METHODS = {"short": ("po", "slam", "ts", "ts_po", "vs_plus", "ts_plus"),
+                 "long": ("po", "slam", "ts", "ts_po", "ts_plus")}
 
 
 def suite_methods(suite):
     """The methods the protocol runs on a suite's templates ('short' or 'long')."""
-    from ts_drake.methods import METHODS
+    return SUITE_METHODS[suite]
 
-    return SUITE_METHODS[suite] + tuple(m for m in LATER_METHODS if m in METHODS)
-SUITES = ("short", "long", "all")
+
+def template_methods(template):
+    """The methods the protocol runs on a template."""
+    return SUITE_METHODS[TEMPLATES[template].suite]
 
 # The paper's Tables I and II (simulation, mean of 5 trials, cm): template -> {method: (ALE, TE)}.
 PAPER = {

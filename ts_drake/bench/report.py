@@ -280,25 +280,8 @@ def slam_error_correlation(done, methods):
             "", *_table(header, body), ""]
 
 
-def write_report(store, command_line, header=None):
-    """Writes summary.md, stats.md and the plots from DIR/results.csv; returns the files written. `header`:
-    the files' provenance lines (default: this command's)."""
-    rows = read_csv(store.dir / "results.csv")
-    header = header or provenance(command_line)
-    from ts_drake.bench import ablation_suite, disturbance_suite
-
-    # A folder's suite, from its conditions: "frame_drops" is both a disturbance and an ablation variant.
-    ablation_only = set(ablation_suite.condition_names()) - set(disturbance_suite.condition_names())
-    if any(r.get("condition") in ablation_only for r in rows):  # --suite ablation: ratios to ts
-        files = [store.dir / "ablation.md"]
-        write_atomic(files[0], ablation_suite.ablation_md(rows, header))
-        return files + ablation_suite.ablation_chart(rows, store.dir, header)
-    if any(r.get("condition") for r in rows):  # --suite disturbances: ratios to the undisturbed runs
-        from ts_drake.bench.robustness import robustness_chart, robustness_md
-
-        files = [store.dir / "robustness.md"]
-        write_atomic(files[0], robustness_md(rows, header))
-        return files + (robustness_chart(rows, store.dir, header) if rows else [])
+def protocol_report(store, rows, header):
+    """The paper's protocol's report in the store's folder: summary.md, stats.md and the plots."""
     files = [store.dir / "summary.md", store.dir / "stats.md"]
     write_atomic(files[0], summary_md(rows, header))
     write_atomic(files[1], stats_md(rows, header))
@@ -308,3 +291,12 @@ def write_report(store, command_line, header=None):
         bounds = {key: (bound, suites) for _, key, reference, bound, suites in TS_PLUS_TARGETS if reference == "ts"}
         files += paired_scatter(rows, store.dir, header, "ts", TS_PLUS, bounds)
     return files
+
+
+def write_report(store, command_line, header=None):
+    """Writes the report of the folder's suite (bench.json names it) from DIR/results.csv; returns the files
+    written. `header`: the files' provenance lines (default: this command's)."""
+    from ts_drake.bench.suites import suite_of_folder
+
+    rows = read_csv(store.dir / "results.csv")
+    return suite_of_folder(store, rows).report(store, rows, header or provenance(command_line))

@@ -9,24 +9,27 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from ts_drake.bench import ablation_suite, disturbance_suite
+from ts_drake.bench.config import RUN_OPTIONS, BenchConfig
 from ts_drake.bench.executors import connect_ray, run_local, run_ray
-from ts_drake.bench.protocol import protocol_trials
 from ts_drake.bench.store import DONE, BenchError, ResultStore
+from ts_drake.bench.suites import SUITES
 from ts_drake.ending import ENDING_SIGNALS, Ended
 
 # Fields every trial sets from its own labels; --scenario-text may not set them.
 BENCH_FIELDS = {"method": "--methods", "random_seed": "--trials and --first-trial", "trajectory.name": "--templates"}
 
 
-def _check(args):
+def _check(args: BenchConfig):
     from ts_drake import yaml_schema
     from ts_drake.methods import METHODS
     from ts_drake.scenario import Scenario
     from ts_drake.trajectory.templates import TEMPLATES
 
+    if args.suite not in SUITES:
+        raise BenchError(f"--suite: unknown suite '{args.suite}' (accepted: {', '.join(SUITES)})")
+    suite = SUITES[args.suite]
     for option, names in (("--methods", args.methods), ("--templates", args.templates),
-                          ("--conditions", getattr(args, "conditions", None))):
+                          ("--conditions", args.conditions)):
         twice = sorted({n for n in names or () if list(names).count(n) > 1})
         if twice:  # two trials of one name would share one record
             raise BenchError(f"{option}: {', '.join(twice)} given more than once")
@@ -36,15 +39,15 @@ def _check(args):
     for n in args.templates or ():
         if n not in TEMPLATES:
             raise BenchError(f"--templates: unknown template '{n}' (accepted: {', '.join(TEMPLATES)})")
-        if n not in suite_templates(args.suite):
+        if n not in suite.templates:
             raise BenchError(f"--templates: {n} is not in --suite {args.suite} (its templates: "
-                             f"{', '.join(suite_templates(args.suite))}; --suite all has every template)")
-    if getattr(args, "conditions", None):
-        suites = {disturbance_suite.SUITE: disturbance_suite, ablation_suite.SUITE: ablation_suite}
-        if args.suite not in suites:
-            raise BenchError(f"--conditions: only --suite {disturbance_suite.SUITE} or {ablation_suite.SUITE} has "
-                             f"conditions (got --suite {args.suite})")
-        names = suites[args.suite].condition_names()
+                             f"{', '.join(suite.templates)}; --suite all has every template)")
+    if args.conditions:
+        if not suite.conditions:
+            with_conditions = [s.name for s in SUITES.values() if s.conditions]
+            raise BenchError(f"--conditions: only --suite {', '.join(with_conditions)} has conditions "
+                             f"(got --suite {args.suite})")
+        names = suite.conditions
         for c in args.conditions:
             if c not in names:
                 raise BenchError(f"--conditions: unknown condition '{c}' of --suite {args.suite} "
@@ -93,23 +96,9 @@ def resolved_paths(scenario_text):
     return json.dumps(typed({**data, "world": str(Path(world).resolve())}))
 
 
-def suite_templates(suite):
-    """The templates of a --suite: the paper's suites', the disturbance suite's or the ablation's (all nine)."""
-    from ts_drake.bench.protocol import templates_of
-
-    if suite == disturbance_suite.SUITE:
-        return list(disturbance_suite.TEMPLATES)
-    return ablation_suite.templates() if suite == ablation_suite.SUITE else templates_of(suite)
-
-
-def suite_trials(args):
-    """The trials of the --suite the arguments ask for."""
-    makers = {disturbance_suite.SUITE: disturbance_suite.suite_trials,
-              ablation_suite.SUITE: ablation_suite.suite_trials}
-    if args.suite in makers:
-        return makers[args.suite](args.methods, args.trials, args.first_trial, args.templates, args.scenario_text,
-                                  getattr(args, "conditions", None))
-    return protocol_trials(args.suite, args.methods, args.trials, args.first_trial, args.templates, args.scenario_text)
+def suite_trials(config: BenchConfig):
+    """The trials of the suite the configuration asks for."""
+    return SUITES[config.suite].trials(config)
 
 
 def _durations(trials):
@@ -121,21 +110,15 @@ def _durations(trials):
     return {t.key: make_trajectory(trial_scenario(t).trajectory).duration for t in trials}
 
 
-# What a bench option is when it is not given; --report-only runs nothing, so it takes none of them.
-RUN_OPTIONS = {"suite": "short", "methods": None, "templates": None, "conditions": None, "trials": 5,
-               "first_trial": 0, "jobs": None, "executor": "local", "ray_address": None, "scenario_text": "",
-               "resume": False}
-
-
-def _check_report_only(args):
-    given = [name for name, default in RUN_OPTIONS.items() if getattr(args, name, default) != default]
+def _check_report_only(args: BenchConfig):
+    given = [name for name, default in RUN_OPTIONS.items() if getattr(args, name) != default]
     if given:
         raise BenchError(f"--report-only runs nothing and rewrites --out's report from its records: "
                          f"{', '.join('--' + n.replace('_', '-') for n in given)} would be ignored; leave "
                          f"{'it' if len(given) == 1 else 'them'} out")
 
 
-def rewrite_report(args, command_line):
+def rewrite_report(args: BenchConfig, command_line):
     """--report-only: results.csv and the report of args.out from its trial records, by this code; runs nothing."""
     from ts_drake.bench.provenance import rewritten_provenance
     from ts_drake.bench.report import write_report
@@ -163,16 +146,18 @@ def renderer_of(trials):
     return None
 
 
-def bench(args, command_line):
+def bench(args: BenchConfig, command_line):
     """Runs what is missing in args.out and writes its report; returns the number of trials not done."""
+    import dataclasses
+
     from ts_drake.bench.provenance import commit, provenance
 
-    if getattr(args, "report_only", False):
+    if args.report_only:
         _check_report_only(args)
         return rewrite_report(args, command_line)
 
     _check(args)
-    args.scenario_text = resolved_paths(args.scenario_text)
+    args = dataclasses.replace(args, scenario_text=resolved_paths(args.scenario_text))
     trials = suite_trials(args)
     durations = _durations(trials)
     if args.executor == "ray":

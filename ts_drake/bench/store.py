@@ -134,6 +134,13 @@ class ResultStore:
             raise BenchError(f"--out {self.dir} holds results of --suite {held['suite']}, not --suite {suite}: "
                              "choose another --out")
 
+    def suite(self):
+        """The suite bench.json names, or None (a folder made before it named its suite, or no bench.json)."""
+        try:
+            return json.loads((self.dir / "bench.json").read_text()).get("suite")
+        except (OSError, ValueError, AttributeError):
+            return None
+
     def open_existing(self):
         """Takes the lock of a folder that already holds bench results (to rewrite its report from them)."""
         if not (self.dir / "bench.json").is_file():

@@ -1,0 +1,102 @@
+"""The bench's suites as data, like the methods: one `Suite` record per `ts-drake bench --suite NAME`, in one
+registry. A suite says which templates, methods and conditions it runs, how its trials are made from a
+BenchConfig, and which report it writes; bench.json records the suite of a folder, so `--resume` and
+`--report-only` know it without guessing.
+"""
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from ts_drake.bench import ablation_suite, disturbance_suite, protocol, sweeps
+from ts_drake.bench.config import BenchConfig
+from ts_drake.bench.slam_report import slam_report
+from ts_drake.bench.trials import Trial
+from ts_drake.trajectory.templates import LONG, SHORT
+
+
+@dataclass(frozen=True)
+class Suite:
+    name: str
+    # One line for --suite's help.
+    summary: str
+    # The templates it runs (--templates picks some of them).
+    templates: tuple[str, ...]
+    # Its default methods on a template (--methods replaces them on every template).
+    methods: Callable[[str], tuple[str, ...]]
+    # The trials a configuration asks for, trial index outermost (a run cut short holds whole trials).
+    trials: Callable[[BenchConfig], list[Trial]]
+    # Writes its report into the folder: report(store, rows, header) -> the files written.
+    report: Callable[..., list]
+    # The named conditions its trials run under (a disturbance, a variant, a gain), which --conditions picks.
+    conditions: tuple[str, ...] = ()
+
+    def default_methods_text(self):
+        """Its default methods, for --methods' help: one list, or one per template suite where they differ."""
+        per = {}
+        for name in self.templates:
+            per.setdefault(self.methods(name), []).append(name)
+        if len(per) == 1:
+            return " ".join(next(iter(per)))
+        return "; ".join(f"{' '.join(methods)} on {' '.join(names)}" for methods, names in per.items())
+
+
+def _protocol_suite(name, summary):
+    from ts_drake.bench.report import protocol_report
+
+    def trials(c: BenchConfig):
+        return protocol.protocol_trials(name, c.methods, c.trials, c.first_trial, c.templates, c.scenario_text)
+
+    return Suite(name, summary, tuple(protocol.templates_of(name)), protocol.template_methods, trials,
+                 protocol_report)
+
+
+def _robustness_report(store, rows, header):
+    from ts_drake.bench.robustness import robustness_chart, robustness_md
+    from ts_drake.bench.store import write_atomic
+
+    files = [store.dir / "robustness.md"]
+    write_atomic(files[0], robustness_md(rows, header))
+    return files + (robustness_chart(rows, store.dir, header) if rows else [])
+
+
+def _ablation_report(store, rows, header):
+    from ts_drake.bench.store import write_atomic
+
+    files = [store.dir / "ablation.md"]
+    write_atomic(files[0], ablation_suite.ablation_md(rows, header))
+    return files + ablation_suite.ablation_chart(rows, store.dir, header)
+
+
+SUITES: dict[str, Suite] = {s.name: s for s in (
+    _protocol_suite("short", "the paper's Table I: the five short templates"),
+    _protocol_suite("long", "the paper's Table II: the four long templates"),
+    _protocol_suite("all", "the paper's protocol: all nine templates"),
+    Suite(disturbance_suite.SUITE, "STT and LRU undisturbed, under each disturbance and under the mild ones "
+          "together (docs/disturbances.md)", disturbance_suite.TEMPLATES, lambda _: disturbance_suite.METHODS,
+          disturbance_suite.suite_trials, _robustness_report, tuple(disturbance_suite.condition_names())),
+    Suite(ablation_suite.SUITE, "ts with each TS+ option alone, all nine templates, on development seeds 100 + k "
+          "(docs/ts_plus.md)", tuple(ablation_suite.templates()), lambda _: ablation_suite.METHODS,
+          ablation_suite.suite_trials, _ablation_report, tuple(ablation_suite.condition_names())),
+    Suite("gains", "a controller's feedback gain against ALE, with the wheel slip and without: po (or --methods) "
+          f"on all nine templates at k = {', '.join(f'{k:g}' for k in sweeps.GAINS)} (docs/results.md)",
+          tuple(SHORT + LONG),
+          lambda _: ("po",), sweeps.gain_trials, sweeps.gains_report, sweeps.gain_conditions()),
+    Suite("replenishment", f"the replenishment threshold tau ({', '.join(map(str, sweeps.TAUS))}), with a 2 s horizon "
+          "and without: ts on the long templates", tuple(LONG), lambda _: ("ts",), sweeps.replenishment_trials,
+          sweeps.replenishment_report, sweeps.replenishment_conditions()),
+    Suite("slam", "the SLAM in closed loop on the long templates: drift, ATE, jumps, lifetime, per-frame ms",
+          tuple(LONG), lambda _: ("slam",), sweeps.slam_trials, slam_report),
+)}
+
+
+def suite_of_folder(store, rows):
+    """The Suite whose results a folder holds: the one its bench.json names. A folder made before bench.json
+    named its suite is recognised by its conditions, as the bench then did ("frame_drops" is both a disturbance
+    and an ablation variant, so an ablation-only variant decides)."""
+    name = store.suite()
+    if name is not None:
+        return SUITES[name]
+    ablation_only = set(SUITES["ablation"].conditions) - set(SUITES["disturbances"].conditions)
+    if any(r.get("condition") in ablation_only for r in rows):
+        return SUITES["ablation"]
+    return SUITES["disturbances"] if any(r.get("condition") for r in rows) else SUITES["all"]

@@ -1,0 +1,175 @@
+"""The sweeps as bench suites: a controller's gain against the wheel slip (`--suite gains`), the replenishment
+threshold and horizon (`--suite replenishment`), and the SLAM on the long templates (`--suite slam`). Each
+condition is a named scenario layer, so a sweep has the bench's records, `--resume`, lock and report.
+"""
+
+import numpy as np
+
+from ts_drake.trajectory.templates import LONG, SHORT
+
+GAINS = (0.5, 1.0, 2.0, 4.0, 5.0, 7.0)  # k_y = k_theta of eq. (14), or lambda of eq. (13) [1/s] (5, 7: TS's)
+NO_SLIP = "_no_slip"  # a gain's condition without the wheel slip
+TAUS = (5, 10, 20)  # replenishment.threshold
+HORIZONS = (None, 2.0)  # replenishment.horizon_s; None: a pool serves until it runs out (the default)
+
+
+def gain_conditions():
+    """The gain sweep's conditions, each gain with the slip and without."""
+    return tuple(f"k{k:g}{slip}" for k in GAINS for slip in ("", NO_SLIP))
+
+
+def gain_of(condition):
+    """(gain, slip on) of a gain condition."""
+    slip = not condition.endswith(NO_SLIP)
+    return float(condition.removesuffix(NO_SLIP)[1:]), slip
+
+
+def gain_layer(method, condition):
+    """The scenario text of a gain condition for a method: eq. (14)'s gains for a pose-based method, eq. (13)'s
+    lambda for a servo method; without the slip, the plant does exactly what is commanded."""
+    from ts_drake.methods import METHODS
+
+    k, slip = gain_of(condition)
+    gain = f"pose_controller: {{k_y: {k:g}, k_theta: {k:g}}}" if METHODS[method].controller == "pose" \
+        else f"servo: {{gain: {k:g}}}"
+    return f"{{{gain}{'' if slip else ', plant: {slip_std: 0.0}'}}}"
+
+
+def replenishment_conditions():
+    return tuple(f"tau{tau}" + ("" if h is None else f"_h{h:g}") for tau in TAUS for h in HORIZONS)
+
+
+def replenishment_of(condition):
+    """(tau, horizon s or None) of a replenishment condition."""
+    tau, _, horizon = condition[3:].partition("_h")
+    return int(tau), (float(horizon) if horizon else None)
+
+
+def replenishment_layer(method, condition):
+    tau, horizon = replenishment_of(condition)
+    return f"{{replenishment: {{threshold: {tau}, horizon_s: {'null' if horizon is None else f'{horizon:g}'}}}}}"
+
+
+def condition_trials(config, templates, methods, conditions, layer):
+    """Every (trial index, template, condition, method) of a sweep, trial index outermost; trial k runs seed k."""
+    from ts_drake.bench.trials import Trial
+
+    out = []
+    names = [n for n in templates if not config.templates or n in config.templates]
+    chosen = [c for c in conditions if not config.conditions or c in config.conditions]
+    for k in range(config.first_trial, config.trials):
+        for name in names:
+            for condition in chosen:
+                for method in config.methods or methods:
+                    layers = tuple(t for t in (config.scenario_text, layer(method, condition)) if t)
+                    out.append(Trial(method, name, k, layers if len(layers) > 1 else layers[0], condition))
+    return out
+
+
+def _mean(rows, key):
+    values = [r[key] for r in rows if r.get(key) is not None]
+    return float(np.mean(values)) if values else float("nan")
+
+
+def _by(rows, method, condition):
+    return [r for r in rows if r["method"] == method and r.get("condition") == condition and r["status"] == "done"]
+
+
+def _header_lines(header, title, rows):
+    from ts_drake.bench.rows import methods_of
+
+    seeds = sorted({int(r["seed"]) for r in rows})
+    templates = list(dict.fromkeys(r["trajectory"] for r in rows))
+    return [*(f"<!-- {h} -->" for h in header), f"# {title}", "",
+            f"{', '.join(methods_of(rows))} on {', '.join(templates)}, seeds {', '.join(map(str, seeds))}; means over "
+            "the templates and seeds of the trials that ran (failed ones included, crashed ones not).", ""]
+
+
+def gains_md(rows, header):
+    from ts_drake.bench.rows import methods_of
+
+    lines = _header_lines(header, "The feedback gain against the wheel slip", rows)
+    for method in methods_of(rows):
+        lines += [f"## {method}", "", "| gain | slip | ALE cm | TE cm | ACS | failed |", "|---|---|---|---|---|---|"]
+        for condition in gain_conditions():
+            mine = _by(rows, method, condition)
+            if mine:
+                k, slip = gain_of(condition)
+                lines.append(f"| {k:g} | {'on' if slip else 'off'} | {_mean(mine, 'ale_cm'):.3f} | "
+                             f"{_mean(mine, 'te_cm'):.2f} | {_mean(mine, 'acs'):.3f} | "
+                             f"{sum(bool(r['failed']) for r in mine)} of {len(mine)} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def gains_chart(rows, folder, header):
+    from ts_drake.bench.plots import footer, plt, save_figure
+    from ts_drake.bench.rows import methods_of
+
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    for method in methods_of(rows):
+        for slip, style in ((True, "o-"), (False, "s--")):
+            points = [(gain_of(c)[0], _mean(_by(rows, method, c), "ale_cm")) for c in gain_conditions()
+                      if gain_of(c)[1] == slip and _by(rows, method, c)]
+            if points:
+                ax.plot(*zip(*points), style, label=f"{method}, slip {'on' if slip else 'off'}")
+    ax.set_xscale("log")
+    ax.set_xlabel("gain (pose-based: k_y = k_theta; servo: lambda) [1/s]")
+    ax.set_ylabel("ALE [cm], mean")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    footer(fig, header)
+    fig.tight_layout()
+    path = folder / "ale_vs_gain.png"
+    save_figure(fig, path, dpi=100)
+    return [path]
+
+
+def gains_report(store, rows, header):
+    from ts_drake.bench.store import write_atomic
+
+    path = store.dir / "gains.md"
+    write_atomic(path, gains_md(rows, header))
+    return [path, *(gains_chart(rows, store.dir, header) if rows else [])]
+
+
+def replenishment_md(rows, header):
+    from ts_drake.bench.rows import methods_of
+
+    lines = _header_lines(header, "The replenishment threshold and horizon", rows)
+    for method in methods_of(rows):
+        lines += [f"## {method}", "", "| tau | horizon s | ALE cm | TE cm | ACS | replenishments per m | nF min | "
+                  "failed |", "|---|---|---|---|---|---|---|---|"]
+        for condition in replenishment_conditions():
+            mine = _by(rows, method, condition)
+            if mine:
+                tau, horizon = replenishment_of(condition)
+                nf = [r["nf_min"] for r in mine if r.get("nf_min") is not None]
+                lines.append(f"| {tau} | {'whole' if horizon is None else f'{horizon:g}'} | "
+                             f"{_mean(mine, 'ale_cm'):.2f} | {_mean(mine, 'te_cm'):.2f} | {_mean(mine, 'acs'):.3f} | "
+                             f"{_mean(mine, 'replenishments_per_m'):.2f} | {min(nf) if nf else '—'} | "
+                             f"{sum(bool(r['failed']) for r in mine)} of {len(mine)} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def replenishment_report(store, rows, header):
+    from ts_drake.bench.store import write_atomic
+
+    path = store.dir / "replenishment.md"
+    write_atomic(path, replenishment_md(rows, header))
+    return [path]
+
+
+def gain_trials(c):
+    return condition_trials(c, SHORT + LONG, ("po",), gain_conditions(), gain_layer)
+
+
+def replenishment_trials(c):
+    return condition_trials(c, LONG, ("ts",), replenishment_conditions(), replenishment_layer)
+
+
+def slam_trials(c):
+    from ts_drake.bench.protocol import protocol_trials
+
+    return protocol_trials("long", c.methods or ("slam",), c.trials, c.first_trial, c.templates, c.scenario_text)
