@@ -3,7 +3,7 @@
     trials.py      a trial (method, template, seed) and its scenario
     protocol.py    which trials make a suite; the paper's own numbers
     worker.py      one trial in its own process: metrics row and driven path
-    executors.py   local worker processes or Ray tasks; run_trials for scripts
+    executors.py   local worker processes or Ray tasks
     store.py       the results folder: one record per trial, written atomically; results.csv
     rows.py        selecting results.csv's rows by suite, method and template
     stats.py       confidence intervals and Welch t-tests

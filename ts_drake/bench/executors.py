@@ -1,4 +1,4 @@
-"""Where the trials run: local worker processes, or Ray tasks; `run_trials` for scripts.
+"""Where the trials run: local worker processes, or Ray tasks.
 
 Both executors call `on_end(trial, status, value)` once per trial as it ends, in the
 driver's process: value is the worker's result for "done", else the reason.
@@ -14,8 +14,6 @@ import signal
 import socket
 import subprocess
 import sys
-import tempfile
-import threading
 from dataclasses import asdict
 from pathlib import Path
 
@@ -30,9 +28,9 @@ def _last_line(log: Path):
     return lines[-1].strip()[:300] if lines else "no output"
 
 
-def run_local(trials, jobs, work_dir: Path, on_end, stop, stem=lambda trial: trial.key):
+def run_local(trials, jobs, work_dir: Path, on_end, stop):
     """Runs each trial as `python -m ts_drake.bench.worker`, `jobs` at a time; its result and log go to
-    `work_dir`, named by `stem(trial)`.
+    `work_dir`, named by the trial's key.
 
     When `stop` is set the running workers are killed and recorded as interrupted, the
     others stay unrecorded, and KeyboardInterrupt is raised.
@@ -43,9 +41,9 @@ def run_local(trials, jobs, work_dir: Path, on_end, stop, stem=lambda trial: tri
         while pending or running:
             while pending and len(running) < jobs:
                 trial = pending.pop(0)
-                result = work_dir / f"{stem(trial)}.pkl"
+                result = work_dir / f"{trial.key}.pkl"
                 result.unlink(missing_ok=True)
-                log = open(work_dir / f"{stem(trial)}.log", "w")
+                log = open(work_dir / f"{trial.key}.log", "w")
                 proc = subprocess.Popen([sys.executable, "-m", "ts_drake.bench.worker", json.dumps(asdict(trial)),
                                          str(result)], stdout=log, stderr=subprocess.STDOUT, env=env,
                                         preexec_fn=die_with_parent(signal.SIGKILL, ignore_sigint=True))
@@ -164,31 +162,3 @@ def run_ray(trials, jobs, address, on_end, stop):
         if started_here:
             ray.shutdown()
 
-
-def run_trials(trials, jobs=2, progress=True):
-    """Runs the trials in local worker processes, `jobs` at a time with a progress bar; returns their
-    metrics rows in the order asked, or raises BenchError naming the trials that crashed."""
-    from tqdm import tqdm
-
-    rows, crashed = {}, []
-    bar = tqdm(total=len(trials), unit="trial", disable=not progress)
-
-    def on_end(trial, status, value):
-        if status == DONE:
-            rows[trial] = value["row"]
-        else:
-            crashed.append(f"{trial.key}: {value}")
-        bar.update()
-
-    with tempfile.TemporaryDirectory(prefix="ts-drake-trials-") as work_dir:
-        try:
-            # Scripts may run one template, method and seed under several scenario texts: name by position.
-            stems = {}
-            for i, trial in enumerate(trials):
-                stems.setdefault(trial, f"{i:05d}-{trial.key}")
-            run_local(trials, jobs, Path(work_dir), on_end, threading.Event(), stems.__getitem__)
-        finally:
-            bar.close()
-    if crashed:
-        raise BenchError(f"{len(crashed)} trial(s) crashed: " + "; ".join(crashed))
-    return [rows[t] for t in trials]

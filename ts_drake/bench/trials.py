@@ -1,7 +1,6 @@
 """A trial: one closed-loop run of a method on a template with one seed, and its scenario.
 
-Trials run in worker processes (ts_drake.bench.executors): the bench, and
-the scripts through `executors.run_trials`.
+Trials run in worker processes (ts_drake.bench.executors), one suite's at a time (ts_drake.bench.suites).
 """
 
 from dataclasses import dataclass
