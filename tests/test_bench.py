@@ -209,7 +209,9 @@ def test_bad_arguments_give_one_line_errors(tmp_path):
                           (["--templates", "XX"], "--templates: unknown template 'XX'"),
                           (["--trials", "2", "--first-trial", "2"], "--first-trial must be in 0..1"),
                           (["--scenario-text", "{camera: {widht: 3}}"], "widht"),
-                          (["--conditions", "walkers"], "--conditions: only --suite disturbances or ablation"),
+                          (["--conditions", "walkers"],
+                           "--conditions: --suite short has no conditions (the suites with conditions: disturbances, "
+                           "ablation, gains, replenishment)"),
                           (["--suite", "disturbances", "--conditions", "snow"],
                            "--conditions: unknown condition 'snow' of --suite disturbances (accepted: none, "
                            "frame_drops")):

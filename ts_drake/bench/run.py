@@ -45,8 +45,8 @@ def _check(args: BenchConfig):
     if args.conditions:
         if not suite.conditions:
             with_conditions = [s.name for s in SUITES.values() if s.conditions]
-            raise BenchError(f"--conditions: only --suite {', '.join(with_conditions)} has conditions "
-                             f"(got --suite {args.suite})")
+            raise BenchError(f"--conditions: --suite {args.suite} has no conditions (the suites with conditions: "
+                             f"{', '.join(with_conditions)})")
         names = suite.conditions
         for c in args.conditions:
             if c not in names:
