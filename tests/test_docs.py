@@ -1,5 +1,5 @@
-"""The docs against their data: every link resolves, and every number of the protocol's tables in the README
-and docs/results.md is the one its results.csv gives (through the bench's own report code)."""
+"""The docs against their data: every number of the protocol's tables in the README and docs/results.md is the
+one its results.csv gives, through the bench's own report code (test_package checks that every link resolves)."""
 
 import re
 from pathlib import Path
@@ -15,51 +15,6 @@ PROTOCOL = ROOT / "docs" / "results" / "protocol"
 RESULTS_MD = ROOT / "docs" / "results.md"
 README = ROOT / "README.md"
 MAX_RESULTS_LINES = 400
-
-
-def markdown_files():
-    return [README, ROOT / "analysis" / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
-
-
-def without_fences(text):
-    """The text without its fenced code blocks (a heading or link there is not one)."""
-    return re.sub(r"^```.*?^```", "", text, flags=re.M | re.S)
-
-
-def without_code(text):
-    """The text without its code, fenced or inline."""
-    return re.sub(r"`[^`\n]*`", "``", without_fences(text))
-
-
-def anchors(path):
-    """GitHub's heading anchors of a markdown file: lower case, punctuation dropped, spaces to hyphens, a
-    repeated heading numbered."""
-    seen, out = {}, set()
-    for heading in re.findall(r"^#+ (.+)$", without_fences(path.read_text()), flags=re.M):
-        slug = re.sub(r"[^\w\- ]", "", heading.strip().lower().replace("`", "")).replace(" ", "-")
-        n = seen.get(slug, 0)
-        seen[slug] = n + 1
-        out.add(slug if n == 0 else f"{slug}-{n}")
-    return out
-
-
-def relative_links(path):
-    for target in re.findall(r"\]\(([^)\s]+)\)", without_code(path.read_text())):
-        if not re.match(r"[a-z]+:", target):
-            yield target
-
-
-@pytest.mark.parametrize("doc", markdown_files(), ids=lambda p: str(p.relative_to(ROOT)))
-def test_every_relative_link_and_anchor_resolves(doc):
-    broken = []
-    for target in relative_links(doc):
-        file_part, _, anchor = target.partition("#")
-        linked = (doc.parent / file_part).resolve() if file_part else doc
-        if not linked.exists():
-            broken.append(target)
-        elif anchor and linked.suffix == ".md" and anchor not in anchors(linked):
-            broken.append(target)
-    assert not broken, f"{doc.relative_to(ROOT)}: links to nothing: {broken}"
 
 
 def test_results_md_says_the_current_results_in_at_most_400_lines():

@@ -11,10 +11,9 @@ import numpy as np
 
 from ts_drake.bench.plots import ci_charts, paired_scatter, path_overlays
 from ts_drake.bench.protocol import PAPER, PAPER_ACS, PAPER_POSE_QUERIES_PER_M, PAPER_VS_PLUS_DISTANCE_M, templates_of
-from ts_drake.bench.provenance import provenance
 from ts_drake.bench.rows import METRICS, completed, failed_or_crashed, methods_of, select, suites_of, values
 from ts_drake.bench.stats import mean_ci, paired_t, spearman, welch
-from ts_drake.bench.store import read_csv, write_atomic
+from ts_drake.bench.store import write_atomic
 
 PAPER_LABEL = "paper"  # column prefix of the paper's own numbers (Feng et al. 2022, simulation, 5 trials)
 # TS+'s targets on the protocol seeds (issue 17, docs/ts_plus.md): (figure, metric, reference method, the most
@@ -291,12 +290,3 @@ def protocol_report(store, rows, header):
         bounds = {key: (bound, suites) for _, key, reference, bound, suites in TS_PLUS_TARGETS if reference == "ts"}
         files += paired_scatter(rows, store.dir, header, "ts", TS_PLUS, bounds)
     return files
-
-
-def write_report(store, command_line, header=None):
-    """Writes the report of the folder's suite (bench.json names it) from DIR/results.csv; returns the files
-    written. `header`: the files' provenance lines (default: this command's)."""
-    from ts_drake.bench.suites import suite_of_folder
-
-    rows = read_csv(store.dir / "results.csv")
-    return suite_of_folder(store, rows).report(store, rows, header or provenance(command_line))

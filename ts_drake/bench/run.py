@@ -12,7 +12,7 @@ from tqdm import tqdm
 from ts_drake.bench.config import RUN_OPTIONS, BenchConfig
 from ts_drake.bench.executors import connect_ray, run_local, run_ray
 from ts_drake.bench.store import DONE, BenchError, ResultStore
-from ts_drake.bench.suites import SUITES
+from ts_drake.bench.suites import SUITES, write_report
 from ts_drake.ending import ENDING_SIGNALS, Ended
 
 # Fields every trial sets from its own labels; --scenario-text may not set them.
@@ -121,7 +121,6 @@ def _check_report_only(args: BenchConfig):
 def rewrite_report(args: BenchConfig, command_line):
     """--report-only: results.csv and the report of args.out from its trial records, by this code; runs nothing."""
     from ts_drake.bench.provenance import rewritten_provenance
-    from ts_drake.bench.report import write_report
 
     store = ResultStore(args.out)
     store.open_existing()
@@ -218,8 +217,6 @@ def bench(args: BenchConfig, command_line):
         store.log_run(command_line, started, time.time() - started, len(todo), jobs)
     for line in failures:
         print(f"bench: failed {line}", file=sys.stderr)
-    from ts_drake.bench.report import write_report  # imported late: a long run uses the report code of its end
-
     files = write_report(store, command_line)
     print(f"bench: wrote {', '.join(str(Path(f).relative_to(store.dir)) for f in files)} in {store.dir}",
           file=sys.stderr)

@@ -9,7 +9,10 @@ from dataclasses import dataclass
 
 from ts_drake.bench import ablation_suite, disturbance_suite, protocol, sweeps
 from ts_drake.bench.config import BenchConfig
+from ts_drake.bench.provenance import provenance
+from ts_drake.bench.report import protocol_report
 from ts_drake.bench.slam_report import slam_report
+from ts_drake.bench.store import read_csv, write_atomic
 from ts_drake.bench.trials import Trial
 from ts_drake.trajectory.templates import LONG, SHORT
 
@@ -41,8 +44,6 @@ class Suite:
 
 
 def _protocol_suite(name, summary):
-    from ts_drake.bench.report import protocol_report
-
     def trials(c: BenchConfig):
         return protocol.protocol_trials(name, c.methods, c.trials, c.first_trial, c.templates, c.scenario_text)
 
@@ -52,7 +53,6 @@ def _protocol_suite(name, summary):
 
 def _robustness_report(store, rows, header):
     from ts_drake.bench.robustness import robustness_chart, robustness_md
-    from ts_drake.bench.store import write_atomic
 
     files = [store.dir / "robustness.md"]
     write_atomic(files[0], robustness_md(rows, header))
@@ -60,8 +60,6 @@ def _robustness_report(store, rows, header):
 
 
 def _ablation_report(store, rows, header):
-    from ts_drake.bench.store import write_atomic
-
     files = [store.dir / "ablation.md"]
     write_atomic(files[0], ablation_suite.ablation_md(rows, header))
     return files + ablation_suite.ablation_chart(rows, store.dir, header)
@@ -100,3 +98,10 @@ def suite_of_folder(store, rows):
     if any(r.get("condition") in ablation_only for r in rows):
         return SUITES["ablation"]
     return SUITES["disturbances"] if any(r.get("condition") for r in rows) else SUITES["all"]
+
+
+def write_report(store, command_line, header=None):
+    """Writes the report of the folder's suite from DIR/results.csv; returns the files written. `header`: the
+    files' provenance lines (default: this command's)."""
+    rows = read_csv(store.dir / "results.csv")
+    return suite_of_folder(store, rows).report(store, rows, header or provenance(command_line))
