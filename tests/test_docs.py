@@ -4,6 +4,7 @@ one its results.csv gives, through the bench's own report code (test_package che
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from ts_drake.bench import report
@@ -116,3 +117,26 @@ def test_the_confidence_interval_table_has_the_figures_of_the_protocols_stats(pr
                 row[0], other, cell, welch[pair], paired[pair])
             checked += 1
     assert checked >= 15
+
+
+def test_the_gain_table_has_the_means_of_the_gain_sweeps_csv():
+    """results.md's gain sweep: each cell the mean ALE over the templates and seeds of its (gain, slip) rows."""
+    import csv
+
+    folder = ROOT / "docs" / "results" / "gain_sweep"
+    means = {}
+    for column, name in ((("po", "on"), "po_results.csv"), (("ts", "on"), "ts_exact_features_results.csv")):
+        with open(folder / name) as f:
+            for r in csv.DictReader(f):
+                means.setdefault((column[0], float(r["k"]), r["slip"]), []).append(float(r["ale_cm"]))
+    header, body = table_rows(RESULTS_MD.read_text(), "| gain | PO ALE cm, slip on")
+    columns = [("po", "on"), ("po", "off"), ("ts", "on"), ("ts", "off")]
+    checked = 0
+    for row in body:
+        k = float(row[0])
+        for (method, slip), cell in zip(columns, row[1:]):
+            if cell:
+                shown = re.search(r"\d+\.\d+", cell).group(0)
+                assert f"{np.mean(means[(method, k, slip)]):.3f}" == shown, (method, k, slip, cell)
+                checked += 1
+    assert checked == 18
