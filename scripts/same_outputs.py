@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Runs the SLAM's identical-output set and compares two such sets, file by file.
+"""Runs a set of identical-output runs (the SLAM's, or the wiring's) and compares two such sets, file by file.
 
 Usage:
   scripts/same_outputs.py run OUT [--set slam|wiring] [--only NAME ...]   # the runs, with the code of the cwd
