@@ -11,8 +11,9 @@ metrics.json, less the keys that time the run, and the same desired, actual and 
 byte. Two sets:
 - `slam` (8 runs), for the SLAM: stereo and RGB-D, the pose-based and the servo methods, the SLAM pose and
   the exact pose for replenishment, both image sizes, walkers and a blackout;
-- `wiring` (11 runs), for the diagram's wiring: every method, rendered cameras without an estimator,
-  RGB-D, both image sizes, exact features with and without a replenishment horizon.
+- `wiring` (13 runs), for the diagram's wiring: every method, rendered cameras without an estimator,
+  RGB-D, both image sizes, exact features with and without a replenishment horizon (the eleven runs of
+  the first restructuring), the commanded motion prior, motion blur and walkers.
 The runs use the ts_drake of the current folder (`python -m` puts it first on the path): to make a
 reference from another commit, `git worktree add /tmp/ref COMMIT`, then from /tmp/ref run
 `/path/to/.venv/bin/python /path/to/scripts/same_outputs.py run /path/to/out/same_outputs/ref`. Each run takes
@@ -56,6 +57,11 @@ WIRING_RUNS = {
     "ts_po_exact_LRU": ("{method: ts_po, trajectory: {name: LRU}, servo: {features: ground_truth}}", 0),
     "ts_exact_SS_horizon2_seed3": ("{method: ts, trajectory: {name: SS}, servo: {features: ground_truth}, "
                                    "replenishment: {horizon_s: 2.0}}", 3),
+    # Beyond the eleven: the commanded motion prior (the command into the SLAM), motion blur (the robot's twist
+    # into the camera consumer) and walkers (given to the SLAM for its metrics).
+    "ts_plus_SS": ("{method: ts_plus, trajectory: {name: SS}}", 0),
+    "ts_SS_motion_blur_walkers": ("{method: ts, trajectory: {name: SS}, disturbances: {motion_blur: true, "
+                                  "walkers: 2}}", 1),
 }
 SETS = {"slam": SLAM_RUNS, "wiring": WIRING_RUNS}
 TUM_FILES = ("desired.tum", "actual.tum", "estimate.tum")
