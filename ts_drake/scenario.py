@@ -340,7 +340,8 @@ def _check_mcap(s):
 
 
 def _check_between_sections(s, plan, trajectory):
-    """The rules between sections and between fields that each lie in their range."""
+    """The rules between sections (the world and the path, the method and the camera, the servo's gain and the
+    camera's rate, ...)."""
     method, c = method_of(s), s.camera
     outside = ~plan.inside(trajectory.poses[:, :2])
     if outside.any():
@@ -379,6 +380,10 @@ def _check_between_sections(s, plan, trajectory):
     most = s.servo.ground_truth_points if exact else s.slam.estimator.frontend.n_features
     _require(method.replenish_from is None or r.threshold < most, f"replenishment.threshold must be below the most "
              f"features a frame can have ({most}), got {show(r.threshold)}")
+
+
+def _check_between_fields(s):
+    """Rules between numbers that each lie in their range."""
     for name, frontend in (("slam.estimator.frontend", s.slam.estimator.frontend),
                            ("frame_tracker.frontend", s.frame_tracker.frontend)):
         _require(frontend.min_depth < frontend.max_depth, f"{name}.min_depth must be below {name}.max_depth "
@@ -407,8 +412,8 @@ def _check_between_sections(s, plan, trajectory):
 
 def validate(s: Scenario):
     """ScenarioError (one line, naming the field) for the first bad value: the seed and the method, every
-    number finite, the world, each section's own checks, every number in its range, then the rules between
-    sections."""
+    number finite, the world, each section's own checks, the rules between sections, every number in its
+    range, then the rules between numbers."""
     _require(isinstance(s.random_seed, int) and 0 <= s.random_seed <= MAX_SEED,
              f"random_seed must be an integer in [0, {MAX_SEED}] (OpenCV takes the seed as a C int), "
              f"got {show(s.random_seed)}")
@@ -420,8 +425,9 @@ def validate(s: Scenario):
         for section, check in SECTION_CHECKS:
             made = check(getattr(s, section))
             trajectory = made if section == "trajectory" else trajectory
-        check_ranges(s, checks.ConfigError)
     except checks.ConfigError as e:
         raise ScenarioError(str(e)) from None
     _check_between_sections(s, plan, trajectory)
+    check_ranges(s, ScenarioError)
+    _check_between_fields(s)
     _check_mcap(s)

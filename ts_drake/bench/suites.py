@@ -9,10 +9,6 @@ from dataclasses import dataclass
 
 from ts_drake.bench import ablation_suite, disturbance_suite, protocol, sweeps
 from ts_drake.bench.config import BenchConfig
-from ts_drake.bench.provenance import provenance
-from ts_drake.bench.report import protocol_report
-from ts_drake.bench.slam_report import slam_report
-from ts_drake.bench.store import read_csv, write_atomic
 from ts_drake.bench.trials import Trial
 from ts_drake.trajectory.templates import LONG, SHORT
 
@@ -43,16 +39,31 @@ class Suite:
         return "; ".join(f"{' '.join(methods)} on {' '.join(names)}" for methods, names in per.items())
 
 
+# The reports import matplotlib: each is imported when a report is written, so that the registry is cheap to
+# read (the command line lists it).
+def _protocol_report(store, rows, header):
+    from ts_drake.bench.report import protocol_report
+
+    return protocol_report(store, rows, header)
+
+
+def _slam_report(store, rows, header):
+    from ts_drake.bench.slam_report import slam_report
+
+    return slam_report(store, rows, header)
+
+
 def _protocol_suite(name, summary):
     def trials(c: BenchConfig):
         return protocol.protocol_trials(name, c.methods, c.trials, c.first_trial, c.templates, c.scenario_text)
 
     return Suite(name, summary, tuple(protocol.templates_of(name)), protocol.template_methods, trials,
-                 protocol_report)
+                 _protocol_report)
 
 
 def _robustness_report(store, rows, header):
     from ts_drake.bench.robustness import robustness_chart, robustness_md
+    from ts_drake.bench.store import write_atomic
 
     files = [store.dir / "robustness.md"]
     write_atomic(files[0], robustness_md(rows, header))
@@ -60,6 +71,8 @@ def _robustness_report(store, rows, header):
 
 
 def _ablation_report(store, rows, header):
+    from ts_drake.bench.store import write_atomic
+
     files = [store.dir / "ablation.md"]
     write_atomic(files[0], ablation_suite.ablation_md(rows, header))
     return files + ablation_suite.ablation_chart(rows, store.dir, header)
@@ -83,7 +96,7 @@ SUITES: dict[str, Suite] = {s.name: s for s in (
           "and without: ts on the long templates", tuple(LONG), lambda _: ("ts",), sweeps.replenishment_trials,
           sweeps.replenishment_report, sweeps.replenishment_conditions()),
     Suite("slam", "the SLAM in closed loop on the long templates: drift, ATE, jumps, lifetime, per-frame ms",
-          tuple(LONG), lambda _: ("slam",), sweeps.slam_trials, slam_report),
+          tuple(LONG), lambda _: ("slam",), sweeps.slam_trials, _slam_report),
 )}
 
 
@@ -103,5 +116,8 @@ def suite_of_folder(store, rows):
 def write_report(store, command_line, header=None):
     """Writes the report of the folder's suite from DIR/results.csv; returns the files written. `header`: the
     files' provenance lines (default: this command's)."""
+    from ts_drake.bench.provenance import provenance
+    from ts_drake.bench.store import read_csv
+
     rows = read_csv(store.dir / "results.csv")
     return suite_of_folder(store, rows).report(store, rows, header or provenance(command_line))

@@ -11,6 +11,7 @@ decoded with the schema stored in the file.
 import io
 import json
 import os
+import struct
 from pathlib import Path
 
 import cv2
@@ -135,7 +136,7 @@ def preview(mcap, time, out):
         raise NotARunLog(f"{mcap} is not a file")
     try:
         messages = read(mcap)
-    except (McapError, ValueError, OSError) as e:
+    except (McapError, ValueError, OSError, struct.error) as e:
         raise NotARunLog(f"{mcap} is not a readable MCAP file ({type(e).__name__}: {str(e)[:80]})") from None
     if "/camera/left/image" not in messages or "/pose/true" not in messages:
         raise NotARunLog(f"{mcap} holds no camera images (a method without cameras, or not a ts-drake run log)")

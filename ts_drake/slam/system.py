@@ -95,7 +95,7 @@ class SlamEstimatorSystem(ImageFeatureSource):
         self.estimates = []  # (image time, planar pose estimate) of every image
         self.lost_images = 0  # images reported lost (not state: for the failure monitor and metrics)
         self._recorded_keyframes = 0  # keyframes in the last map snapshot of `recording`
-        self.walkers = tuple(walkers)  # the scene's WalkerPaths, to judge its map points by (metrics only)
+        self.walkers = list(walkers)  # the scene's WalkerPaths, to judge its map points by (metrics only)
 
     def map_points_in_world(self):
         """Positions of the live map points in the world frame (N x 3)."""
