@@ -67,6 +67,7 @@ def test_errors_name_the_file_that_set_the_field(tmp_path):
         load_scenario(None, "", seed=2**40)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("content, message", [(b"method: po\n# \xff\n", "not UTF-8 text (byte 0xff at offset 13)"),
                                               (b"", "the scenario file sets no field"),
                                               (b"# only a comment\n", "the scenario file sets no field")])
@@ -77,6 +78,7 @@ def test_bad_scenario_files(tmp_path, content, message):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow
 def test_a_folder_is_not_a_scenario_file_and_a_file_is_not_an_output_folder(tmp_path):
     refused(cli("run", str(tmp_path)), "is a folder, not a YAML file")
     blocker = tmp_path / "file"
@@ -86,6 +88,7 @@ def test_a_folder_is_not_a_scenario_file_and_a_file_is_not_an_output_folder(tmp_
         refused(cli(*command, "--out", ""), "--out must name a folder, got an empty path")
 
 
+@pytest.mark.slow
 def test_camera_and_world_errors_in_diagram_too(tmp_path):
     refused(cli("diagram", "--scenario-text", "{method: slam, camera: {width: 1}}", "--out", str(tmp_path / "d.svg")),
             "camera.width must be an integer of at least 64 px")
@@ -98,6 +101,7 @@ def test_camera_and_world_errors_in_diagram_too(tmp_path):
     assert len(refused(done, "world must be a folder name")) < 400  # the name is not echoed whole
 
 
+@pytest.mark.slow
 def test_help_shows_the_defaults_and_the_exit_statuses():
     done = cli("run", "--help")
     text = " ".join(done.stdout.split())
@@ -137,6 +141,7 @@ def test_the_wall_clearance_test_answers_as_the_distance_does():
     assert answers.any() and not answers.all()
 
 
+@pytest.mark.slow
 def test_a_run_in_a_world_without_walls_hits_none(tmp_path):
     flat = tmp_path / "flat.sdf"
     flat.write_text(FLAT_WORLD)
@@ -147,6 +152,7 @@ def test_a_run_in_a_world_without_walls_hits_none(tmp_path):
             "samples the walls of the corridors world only")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("camera, reason", [
     ("width: 64, height: 48", "no tracked pose for 2.0 s at t = 2.00 s (it never initialised its map)"),
     # Heavy pixel noise: the map starts on the first image, then tracking fails image after image.
@@ -161,6 +167,7 @@ def test_a_slam_without_a_trusted_pose_is_a_failed_run_exit_3(tmp_path, camera, 
     assert m["failed"] and reason in m["failure_reason"] and m["sim_time_s"] < 2.5
 
 
+@pytest.mark.slow
 def test_a_folder_holds_exactly_the_files_of_the_last_run(tmp_path):
     out = tmp_path / "out"
     first = cli("run", "--quiet", "diagrams/po_short.yaml", "--out", str(out))
@@ -179,6 +186,7 @@ def test_a_folder_holds_exactly_the_files_of_the_last_run(tmp_path):
 PO_SS = ["--methods", "po", "--suite", "short", "--templates", "SS"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args, message", [
     (["--scenario-text", "{method: ts, servo: {features: ground_truth}}"], "may not set method"),
     (["--scenario-text", "{random_seed: 7}"], "may not set random_seed"),
@@ -196,6 +204,7 @@ def test_bench_refuses_before_writing_anything(tmp_path, args, message):
     assert time.time() - start < 30 and not (tmp_path / "b").exists()
 
 
+@pytest.mark.slow
 def test_a_bench_folder_is_resumed_only_with_the_engine_that_rendered_it(tmp_path):
     # A folder made before bench.json named the engine was rendered by VTK, the default then; resuming it
     # under today's default would mix two engines' trials in one table.
@@ -218,6 +227,7 @@ def test_a_bench_folder_is_resumed_only_with_the_engine_that_rendered_it(tmp_pat
     assert json.loads((tmp_path / "fresh" / "bench.json").read_text()) == {"scenario_text": "", "renderer": "moderngl"}
 
 
+@pytest.mark.slow
 def test_one_bench_driver_per_folder_and_broken_records_run_again(tmp_path):
     out = tmp_path / "b"
     args = ["bench", "--methods", "po", "--suite", "short", "--templates", "SS", "SWT", "--trials", "3", "--jobs",

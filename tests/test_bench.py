@@ -68,6 +68,7 @@ def _cell(markdown, row_name, column):
     raise KeyError((row_name, column))
 
 
+@pytest.mark.slow
 def test_tiny_suite_writes_every_report_file(tiny):
     for name in ("results.csv", "summary.md", "stats.md", "ci_short.png", "paths_SS.png", "paths_SWT.png"):
         assert (tiny / name).stat().st_size > 0, name
@@ -100,6 +101,7 @@ def test_a_processor_is_named_with_its_widest_vector_extension():
     assert cpu_model().endswith(f", {isa}")
 
 
+@pytest.mark.slow
 def test_report_numbers_equal_those_recomputed_from_results_csv(tiny):
     rows = read_csv(tiny / "results.csv")
     summary, stats_text = (tiny / "summary.md").read_text(), (tiny / "stats.md").read_text()
@@ -123,6 +125,7 @@ def test_report_numbers_equal_those_recomputed_from_results_csv(tiny):
     assert _cell(stats_text, "po vs slam", "p") == f"{p:.2g}"
 
 
+@pytest.mark.slow
 def test_identical_seeds_give_identical_rows(tiny, tmp_path):
     again = tmp_path / "again"
     bench("--suite", "short", "--templates", "SWT", "--methods", "po", "slam", "--trials", "2", "--first-trial", "1",
@@ -135,6 +138,7 @@ def test_identical_seeds_give_identical_rows(tiny, tmp_path):
                 assert value == before[key], (r["method"], key)
 
 
+@pytest.mark.slow
 def test_resume_after_a_killed_run_finishes_the_rest_and_loses_nothing(tmp_path):
     out = tmp_path / "killed"
     args = ["--suite", "short", "--methods", "po", "--trials", "2", "--jobs", "1", "--out", str(out)]
@@ -175,6 +179,7 @@ def test_a_resumed_commands_runs_are_named_once_with_their_count():
     assert rewritten_provenance("x", [], [])[:2] == ["command: unknown", "commit: unknown"]
 
 
+@pytest.mark.slow
 def test_a_run_killed_outright_is_still_logged_with_its_command(tmp_path):
     # SIGKILL (or the machine going away) gives the bench no chance to clean up: runs.json must already hold
     # the invocation, with its wall time up to its last trial, so that --report-only names what ran.
@@ -204,6 +209,7 @@ def test_a_run_killed_outright_is_still_logged_with_its_command(tmp_path):
     assert first == run and second["ended"] and second["trials"] < 10
 
 
+@pytest.mark.slow
 def test_bad_arguments_give_one_line_errors(tmp_path):
     for args, message in ((["--methods", "pose"], "--methods: unknown method 'pose' (accepted: po, ro, slam"),
                           (["--templates", "XX"], "--templates: unknown template 'XX'"),
@@ -221,6 +227,7 @@ def test_bad_arguments_give_one_line_errors(tmp_path):
     assert not (tmp_path / "bad").exists()
 
 
+@pytest.mark.slow
 def test_a_sensor_disturbance_in_the_scenario_text_is_checked_on_each_trials_method(tmp_path):
     """A frame drop is valid for `ts` (it has an estimator), not for `po`: the bench checks the text on each
     trial's scenario, so it accepts the first and names the method in a one-line error for the second."""
@@ -322,6 +329,7 @@ def test_stats_pair_the_methods_by_template_and_seed():
     assert "| po - ts | 5 | -0.25 [-0.25, -0.25] | — | — |" in stats_md(rows, ["command: test"])
 
 
+@pytest.mark.slow
 def test_ray_executor_runs_the_same_trials(tiny, tmp_path):
     out = tmp_path / "ray"
     bench("--suite", "short", "--templates", "SS", "--methods", "po", "--trials", "2", "--executor", "ray",
@@ -334,6 +342,7 @@ def test_ray_executor_runs_the_same_trials(tiny, tmp_path):
     assert re.search(r"executor ray", (out / "summary.md").read_text())
 
 
+@pytest.mark.slow
 def test_profile_accounts_for_every_frame_and_the_wall_time():
     from ts_drake.bench.perf import growth, measure, stage_medians_ms
 
@@ -383,6 +392,7 @@ def test_growth_compares_the_same_stretch_of_a_revisited_path():
     assert "cost_same_place_ratio" not in growth(straight)  # never returns: nothing to compare
 
 
+@pytest.mark.slow
 def test_bench_perf_refuses_a_scenario_without_images(tmp_path):
     done = subprocess.run([sys.executable, "-m", "ts_drake.cli", "bench-perf", "--main", "diagrams/po_short.yaml",
                            "--out", str(tmp_path / "perf")], capture_output=True, text=True, cwd=ROOT)
@@ -466,6 +476,7 @@ def two_node_cluster():
     assert not left, f"the cluster is stopped afterwards: {left[:1]}"
 
 
+@pytest.mark.slow
 def test_a_two_node_ray_cluster_runs_the_bench_with_the_code_shipped(tiny, tmp_path, two_node_cluster):
     address, env = two_node_cluster
     out = tmp_path / "cluster"
@@ -722,6 +733,7 @@ def test_the_ablation_report_gives_ratios_to_ts_on_the_same_seeds(tmp_path):
     assert chart.stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_a_bench_writes_no_mcap_log_unless_its_scenario_text_asks(tiny, tmp_path):
     assert not (tiny / "mcap").exists()
     out = tmp_path / "asked"
@@ -735,6 +747,7 @@ def test_a_bench_writes_no_mcap_log_unless_its_scenario_text_asks(tiny, tmp_path
     assert sum(counts.values()) > 3 * round(float(row["sim_time_s"]) / 0.01)  # the poses, at least
 
 
+@pytest.mark.slow
 def test_report_only_rewrites_a_disturbance_folders_report_from_its_records(tmp_path):
     # A disturbance folder's conditions include frame_drops, also an ablation variant's name: its report is
     # still the robustness one. --report-only runs nothing and needs a bench folder.
@@ -953,6 +966,7 @@ def test_every_suite_is_a_record_of_the_one_registry_and_its_trials_are_valid_sc
     assert {t.method for t in slam} == {"slam"} and len(slam) == 2 * 4
 
 
+@pytest.mark.slow
 def test_a_sweep_runs_as_a_suite_with_its_records_resume_and_report(tmp_path):
     """--suite gains: each gain a condition with its own record; bench.json names the suite, so --report-only
     writes the gain table (not the protocol's), and its figures are the trials' means."""

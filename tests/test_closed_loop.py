@@ -71,6 +71,7 @@ def cli_run(tmp_path_factory):
     return out, done
 
 
+@pytest.mark.slow
 def test_cli_writes_every_output(cli_run):
     out, done = cli_run
     assert "ALE" in done.stdout
@@ -86,6 +87,7 @@ def test_cli_writes_every_output(cli_run):
     assert np.linalg.norm(poses[-1, :2] - desired[-1, :2]) * 100 == pytest.approx(m["te_cm"], abs=0.5)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("chromium") is None, reason="chromium is installed by ./scripts/test")
 def test_replay_shows_a_scene_in_headless_chromium(cli_run, tmp_path):
     import cv2
@@ -106,6 +108,7 @@ def test_replay_shows_a_scene_in_headless_chromium(cli_run, tmp_path):
     assert len(np.unique(image.reshape(-1, 3) // 16, axis=0)) > 200
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("dot") is None, reason="graphviz is installed by ./scripts/test")
 def test_diagram_svg(tmp_path):
     out = tmp_path / "diagram.svg"
@@ -117,6 +120,7 @@ def test_diagram_svg(tmp_path):
         assert system in svg
 
 
+@pytest.mark.slow
 def test_slam_closes_the_loop_on_the_short_straight():
     m, result = metrics_of("method: slam, trajectory: {name: SS}")
     assert not m["failed"] and m["tracking_lost"] == 0

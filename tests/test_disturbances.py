@@ -336,6 +336,7 @@ def _run_loop(text, seconds):
     return scenario, loop, simulator
 
 
+@pytest.mark.slow
 def test_after_a_blackout_ts_replenishes_from_the_recovered_pose():
     # TS on SS with a 0.5 s horizon, so that segments end on their own, and both cameras black
     # from 0.6 to 1.2 s: no pool is made from the lost feature sets, and the first pool after the
@@ -364,6 +365,7 @@ def test_after_a_blackout_ts_replenishes_from_the_recovered_pose():
     np.testing.assert_array_equal(pool.pose, after.pose)
 
 
+@pytest.mark.slow
 def test_ts_po_in_the_loop_poses_its_pools_at_their_images_under_drops_and_stalls():
     # TS+PO on SS with short segments, 10 % of the frames dropped and half of them stalled 0.1 s: some
     # pools are taken from a feature set published late. Each is posed at the true pose of its own image

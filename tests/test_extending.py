@@ -17,6 +17,7 @@ def test_the_guide_has_its_three_examples():
     assert TITLES == ["A method: a new pose source", "A world: your building as an SDF", "A camera rig"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("code", EXAMPLES, ids=TITLES)
 def test_example_runs(code, tmp_path):
     done = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=600)

@@ -21,6 +21,7 @@ def _world_points(tracked, pose):
     return X_WC.multiply(tracked.p_C.T).T
 
 
+@pytest.mark.slow
 def test_kept_ids_are_the_same_points_and_a_missed_frame_breaks_every_track(camera_views, ss):
     tracker = FrameToFrameTracker(stereo_rig(Scenario().camera))
     frames, poses = [], []
@@ -55,6 +56,7 @@ def _servo_run(method, seed=0):
     return run(load_scenario(None, text, seed), progress=False).metrics
 
 
+@pytest.mark.slow
 def test_vs_plus_loses_its_features_within_a_metre():
     m = _servo_run("vs_plus")
     assert m["failed"] and "lost the features" in m["failure_reason"]
@@ -63,6 +65,7 @@ def test_vs_plus_loses_its_features_within_a_metre():
     assert m["sim_time_s"] < 5.0
 
 
+@pytest.mark.slow
 def test_ts_on_the_slam_map_servos_the_short_straight():
     m = _servo_run("ts")
     # The first pool runs out after about 3 m (seed 0); one replenishment from the SLAM pose carries on.

@@ -15,6 +15,7 @@ NO_OUTPUT = "outputs: {replay: false, plots: false, mcap: false}"
 
 # A blind run: the loss timers excuse a blackout's time so that a method may recover once the light is back;
 # a blackout to the end of the run leaves it no chance, and the run is judged by its whole loss.
+@pytest.mark.slow
 @pytest.mark.parametrize("method, blackout, reason", [
     ("vs_plus", "[0, 1e9]", "the servo never had 2 matched features in the run's 13.00 s"),
     ("slam", "[0, 1e9]", "the SLAM never initialised its map in the run's 13.00 s"),
@@ -54,6 +55,7 @@ def test_hostile_yaml_is_a_one_line_error_at_once(text, message):
     assert message in str(error.value) and "\n" not in str(error.value)
 
 
+@pytest.mark.slow
 def test_every_command_refuses_the_alias_bomb_at_once(tmp_path):
     bomb = tmp_path / "bomb.yaml"
     bomb.write_text(_alias_bomb())
@@ -62,6 +64,7 @@ def test_every_command_refuses_the_alias_bomb_at_once(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow
 def test_a_desired_trajectory_that_is_not_its_template_is_refused(tmp_path):
     # A turn rate capped near zero flattens STT into a straight line whose end lies on STT's last waypoint.
     from ts_drake.scenario import ScenarioError, load_scenario
@@ -77,6 +80,7 @@ def test_a_desired_trajectory_that_is_not_its_template_is_refused(tmp_path):
         load_scenario(None, f"{{trajectory: {{name: {name}}}}}")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args, message", [
     (["--methods", "po", "po"], "--methods: po given more than once"),
     (["--methods", "po", "--templates", "SS", "SWT", "SS"], "--templates: SS given more than once"),
@@ -92,6 +96,7 @@ def _snapshot(folder):
     return {p.relative_to(folder): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
+@pytest.mark.slow
 def test_a_relative_world_path_is_resolved_when_the_bench_starts(tmp_path):
     first, second = tmp_path / "first", tmp_path / "second"
     for folder in (first, second):
@@ -121,6 +126,7 @@ def _folder(out, manifest, records=()):
     return _snapshot(out)
 
 
+@pytest.mark.slow
 def test_resume_refuses_a_record_of_another_configuration_and_changes_nothing(tmp_path):
     out = tmp_path / "b"
     alien = {"method": "po", "trajectory": "SS", "seed": 0, "scenario_text": "{trajectory: {speed: 0.2}}"}
@@ -141,6 +147,7 @@ def test_resume_refuses_a_record_of_another_configuration_and_changes_nothing(tm
     assert json.loads((legacy / "trials" / "SS-po-0.json").read_text())["row"]["trajectory"] == "SS"
 
 
+@pytest.mark.slow
 def test_resume_refuses_another_suite_and_changes_nothing(tmp_path):
     out = tmp_path / "b"
     before = _folder(out, {"scenario_text": "", "renderer": "moderngl", "suite": "short"})
@@ -229,6 +236,7 @@ def test_a_broken_mesh_is_a_one_line_error_naming_its_line(tmp_path, obj, messag
     assert message in str(error.value) and "\n" not in str(error.value), str(error.value)
 
 
+@pytest.mark.slow
 def test_a_world_that_loops_never_reaches_drakes_parser(tmp_path):
     from ts_drake.world.floor_plan import WorldError, check_sdf_tree
 
@@ -256,6 +264,7 @@ def _limited(kilobytes):
     return lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (kilobytes * 1024, kilobytes * 1024))
 
 
+@pytest.mark.slow
 def test_a_run_that_cannot_write_its_outputs_says_which_and_keeps_the_folders_files(tmp_path):
     out = tmp_path / "out"
     first = cli("run", "--quiet", "diagrams/po_short.yaml", "--out", str(out))
@@ -268,6 +277,7 @@ def test_a_run_that_cannot_write_its_outputs_says_which_and_keeps_the_folders_fi
     assert _snapshot(out) == before and not list(out.glob(".staging-*"))
 
 
+@pytest.mark.slow
 def test_a_bench_that_cannot_write_its_report_says_which_file(tmp_path):
     out = tmp_path / "b"
     done = subprocess.run([sys.executable, "-m", "ts_drake.cli", "bench", "--methods", "po", "--templates", "SS",
@@ -279,6 +289,7 @@ def test_a_bench_that_cannot_write_its_report_says_which_file(tmp_path):
     assert (out / "trials" / "SS-po-0.json").is_file() and not list(out.glob(".*.part"))
 
 
+@pytest.mark.slow
 def test_a_cache_that_is_a_file_is_a_one_line_error(tmp_path):
     import os
 
@@ -304,6 +315,7 @@ def test_a_display_without_a_server_is_refused_for_gl(monkeypatch):
     load_scenario(None, "{method: po, camera: {renderer: gl}}")  # no camera: no display needed
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("runs, csv_text, message", [
     ("{bad", "", "runs.json is not a list of runs with their elapsed_s"),
     ('[{"command": "x"}]', "", "a run without a number elapsed_s"),
@@ -330,6 +342,7 @@ def _strict(text):
     return json.loads(text, parse_constant=refuse)
 
 
+@pytest.mark.slow
 def test_metrics_are_strict_json_with_null_for_no_value(tmp_path):
     import numpy as np
 
@@ -348,6 +361,7 @@ def test_metrics_are_strict_json_with_null_for_no_value(tmp_path):
         assert _strict(text)["slam_max_jump_time_s"] is None
 
 
+@pytest.mark.slow
 def test_a_ray_cluster_that_is_not_there_changes_nothing(tmp_path):
     pytest.importorskip("ray")
     out = tmp_path / "b"
@@ -359,6 +373,7 @@ def test_a_ray_cluster_that_is_not_there_changes_nothing(tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args, message", [
     (["--report-only", "--methods", "po"], "--report-only runs nothing and rewrites --out's report from its records: "
                                            "--methods would be ignored; leave it out"),
@@ -377,6 +392,7 @@ def test_a_path_too_short_to_mean_anything_is_refused():
         load_scenario(None, "{trajectory: {name: custom, waypoints: [[0, 0, 0], [0.002, 0, 0]]}}")
 
 
+@pytest.mark.slow
 def test_messages_say_what_is_wrong_with_the_thing_given(tmp_path):
     import os
 
@@ -404,6 +420,7 @@ def test_messages_say_what_is_wrong_with_the_thing_given(tmp_path):
         assert done.returncode == 0 and (tmp_path / "x.SVG").read_bytes().lstrip().startswith(b"<?xml")
 
 
+@pytest.mark.slow
 def test_one_writer_per_output_folder_and_stale_staging_is_cleaned(tmp_path):
     import os
     import signal
@@ -433,6 +450,7 @@ def test_one_writer_per_output_folder_and_stale_staging_is_cleaned(tmp_path):
     assert not any(p.name.startswith(".") for p in out.iterdir()), os.listdir(out)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig, status, said", [("SIGTERM", 143, "ended by SIGTERM"), ("SIGHUP", 129, "ended by SIGHUP"),
                                                ("SIGINT", 130, "interrupted")])
 def test_every_way_a_run_ends_has_a_documented_status(tmp_path, sig, status, said):
@@ -472,14 +490,14 @@ def test_an_internal_error_is_status_4_with_its_traceback(monkeypatch, capsys):
 
 
 @pytest.mark.parametrize("sig, status", [("SIGINT", 130), ("SIGTERM", 143)])
-def test_a_signal_while_the_modules_load_ends_with_its_status(sig, status):
+def test_a_signal_while_the_modules_load_ends_with_its_status(sig, status, tmp_path):
     # One that arrives while a compiled module initialises surfaces as that module's ImportError.
     import signal
     import time
 
     for delay in (0.3, 0.8):
         proc = subprocess.Popen([sys.executable, "-m", "ts_drake.cli", "run", "--quiet", "diagrams/po_short.yaml",
-                                 "--out", "/nonexistent/never"], cwd=ROOT, stdout=subprocess.PIPE,
+                                 "--out", str(tmp_path / "never")], cwd=ROOT, stdout=subprocess.PIPE,
                                 stderr=subprocess.PIPE, text=True)
         time.sleep(delay)
         proc.send_signal(getattr(signal, sig))
@@ -488,8 +506,28 @@ def test_a_signal_while_the_modules_load_ends_with_its_status(sig, status):
         # a fresh clone's CI for SIGINT at 0.3 s, after the one-line message; the cause was not isolated).
         assert proc.returncode in (status, 128 - status) and "Traceback" not in stderr, \
             (delay, proc.returncode, stderr[-2000:])
+        assert not (tmp_path / "never").exists()
 
 
+@pytest.mark.parametrize("sig, status", [("SIGINT", 130), ("SIGTERM", 143)])
+def test_a_signal_whose_exception_a_library_swallowed_still_ends_the_command(sig, status, monkeypatch, capsys):
+    """A library that imports an optional module under `except ImportError` swallows the exception a signal
+    raised inside that import; the signal is recorded all the same, and the command ends by it before it runs
+    anything (a run once went on to write its outputs and exit 0)."""
+    import signal
+
+    from ts_drake import cli as ts_cli
+    from ts_drake import ending
+
+    monkeypatch.setattr(ending, "RECEIVED", [getattr(signal, sig)])
+    monkeypatch.setattr(ts_cli, "RECEIVED", ending.RECEIVED)
+    monkeypatch.setattr(ts_cli, "cmd_diagram", lambda args: pytest.fail("the command ran"))
+    monkeypatch.setattr(ts_cli, "end_on_signals", lambda: None)  # keep pytest's own handlers
+    assert ts_cli.main(["diagram", "--out", "x.svg"]) == status
+    assert "earlier results were left as they were" in capsys.readouterr().err
+
+
+@pytest.mark.slow
 def test_usage_errors_are_one_line():
     for args, message in ((["bench", "--trials", "1e3"], "ts-drake bench: error: argument --trials: invalid int "
                                                           "value: '1e3' (see ts-drake bench --help)"),

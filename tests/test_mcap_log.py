@@ -63,6 +63,7 @@ def _seconds(stamp):
     return stamp.seconds + 1e-9 * stamp.nanos
 
 
+@pytest.mark.slow
 def test_every_channel_is_written_and_every_message_decodes_with_its_schema(logged):
     _, _, messages = logged
     assert set(messages) == {"/world", "/tf", "/pose/true", "/pose/desired", "/pose/estimate", "/camera/left/image",
@@ -72,6 +73,7 @@ def test_every_channel_is_written_and_every_message_decodes_with_its_schema(logg
     assert all(isinstance(m, dict) for _, m in messages["/status"] + messages["/control"])
 
 
+@pytest.mark.slow
 def test_message_counts_are_what_the_rates_imply(logged):
     result, _, messages = logged
     s, m = result.log.scenario, result.metrics
@@ -98,6 +100,7 @@ def test_message_counts_are_what_the_rates_imply(logged):
     assert m["frames_dropped"] >= len(dropped) > 0
 
 
+@pytest.mark.slow
 def test_log_times_are_monotonic_and_are_the_simulation_times(logged):
     result, _, messages = logged
     s = result.log.scenario
@@ -112,6 +115,7 @@ def test_log_times_are_monotonic_and_are_the_simulation_times(logged):
     assert np.allclose([t / NS for t, _ in messages["/pose/true"]], times, atol=1e-6)
 
 
+@pytest.mark.slow
 def test_the_log_is_in_file_order_of_time(logged):
     _, out, _ = logged
     with open(out / "run.mcap", "rb") as f:
@@ -119,6 +123,7 @@ def test_the_log_is_in_file_order_of_time(logged):
     assert times == sorted(times)
 
 
+@pytest.mark.slow
 def test_images_decode_to_the_camera_size_and_show_the_view_of_their_time(logged, camera_views):
     result, _, messages = logged
     camera = result.log.scenario.camera
@@ -136,6 +141,7 @@ def test_images_decode_to_the_camera_size_and_show_the_view_of_their_time(logged
     assert error[0] < 3.0 and error[1] > 2 * error[0], error
 
 
+@pytest.mark.slow
 def test_annotations_are_the_published_features_and_the_steps_of_features_png(logged):
     result, _, messages = logged
     steps, recording = result.log.loop.controller.steps, result.log.recording
@@ -169,6 +175,7 @@ def test_annotations_are_the_published_features_and_the_steps_of_features_png(lo
     assert abs(np.mean(matched) - result.metrics["nf_mean"]) < 0.2
 
 
+@pytest.mark.slow
 def test_poses_equal_the_tum_files(logged):
     _, out, messages = logged
     for topic, name in (("/pose/true", "actual.tum"), ("/pose/estimate", "estimate.tum")):
@@ -187,6 +194,7 @@ def test_poses_equal_the_tum_files(logged):
     assert np.allclose(robot, actual[:, :2], atol=1e-6)
 
 
+@pytest.mark.slow
 def test_an_mcap_run_into_an_unwritable_folder_gives_the_usual_one_line_error(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("a file where a folder should be")
@@ -269,6 +277,7 @@ def test_features_without_a_pool_are_drawn_unmatched_and_flags_must_match_the_fe
         fm.feature_annotations(1.0, uv, [True, False], np.zeros((0, 2)), none)
 
 
+@pytest.mark.slow
 def test_foxglove_layout_and_mcap_preview_are_commands_of_the_cli(logged, tmp_path):
     """`ts-drake foxglove-layout` writes the committed layout; `ts-drake mcap-preview` draws the logged run at the
     moment asked (clamped to the run), and refuses a file that is no run log with one line."""

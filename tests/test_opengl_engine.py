@@ -242,6 +242,7 @@ def _draws_the_same_after_the_last_vtk_window_is_freed():
     assert before.std() > 10 and np.array_equal(ours.color(), before)
 
 
+@pytest.mark.slow
 def test_it_keeps_drawing_after_a_vtk_render_window_is_freed():
     # VTK terminates the process's EGL display when its last render window is freed, and with it every
     # context on it: the engine sees that its context is gone and builds a new one (it drew nothing, before).

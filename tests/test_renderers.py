@@ -57,6 +57,7 @@ def test_gl_renders_a_world_point_at_its_projection(side, engine):
     in_fresh_process(_markers, side, engine)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("engine", [_needs_x(engine) for engine in OTHERS])
 def test_the_other_engines_views_are_lit_have_orb_features_and_match_the_defaults(camera_views, engine):
     other = in_fresh_process(_views, engine, ["LRU", "STT"], 5.0)

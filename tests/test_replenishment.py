@@ -138,6 +138,7 @@ def test_the_horizon_sets_the_segment_length():
     np.testing.assert_allclose(gaps, 2.0, atol=1.5 / 30)
 
 
+@pytest.mark.slow
 def test_ts_po_with_exact_features_tracks_lru_within_twice_po():
     ts_po = run(load_scenario(None, "{method: ts_po, trajectory: {name: LRU}, " + EXACT + "}"), progress=False)
     po = run(load_scenario(None, "{method: po, trajectory: {name: LRU}, "

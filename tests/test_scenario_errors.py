@@ -76,6 +76,7 @@ def test_gl_renderer_without_an_x_display_is_rejected(monkeypatch, tmp_path):
     load_scenario(None, "{method: po, camera: {renderer: gl}}")  # no cameras built: no display needed
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", ["unknown key", "negative rate", "unknown method", "waypoint row"])
 def test_cli_errors_are_one_line_exit_2_and_keep_earlier_results(tmp_path, case):
     out = tmp_path / "out"
@@ -89,12 +90,14 @@ def test_cli_errors_are_one_line_exit_2_and_keep_earlier_results(tmp_path, case)
     assert sorted(p.name for p in out.iterdir()) == ["metrics.json"]
 
 
+@pytest.mark.slow
 def test_cli_missing_scenario_file(tmp_path):
     done = cli("run", str(tmp_path / "nope.yaml"))
     assert done.returncode == 2 and "scenario file not found" in done.stderr
     assert "Traceback" not in done.stderr
 
 
+@pytest.mark.slow
 def test_cli_unwritable_output_folder(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("a file where a folder should be")

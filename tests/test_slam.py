@@ -70,6 +70,7 @@ def _run(slam, views, poses, start=0, times=None):
     return results
 
 
+@pytest.mark.slow
 def test_ids_persist_and_are_recovered_after_leaving_the_view(camera_views, rig):
     # In a room: turn 80 deg left at 0.5 rad/s (the first view leaves the image), then back.
     x, y = -7.5, 9.0
@@ -94,6 +95,7 @@ def test_ids_persist_and_are_recovered_after_leaving_the_view(camera_views, rig)
     assert np.median(np.hypot(u - results[-1].uv[recovered, 0], v - results[-1].uv[recovered, 1])) < 1.0
 
 
+@pytest.mark.slow
 def test_pose_and_points_agree_with_ground_truth_on_a_short_path(camera_views, rig):
     g = make_trajectory(load_scenario(None, "{trajectory: {name: SS}}").trajectory)
     times = np.arange(0.0, 4.0, 1 / 30)
@@ -194,6 +196,7 @@ def test_estimates_are_published_exactly_one_latency_after_their_image():
         np.testing.assert_allclose(slam.pose_output.Eval(context), slam.estimates[k][1])
 
 
+@pytest.mark.slow
 def test_rgbd_mode_tracks_with_the_depth_image(rig):
     from ts_drake.scenario import world_sdf
     from ts_drake.world.views import CameraViews
@@ -214,6 +217,7 @@ def test_rgbd_mode_tracks_with_the_depth_image(rig):
     assert np.sqrt(np.mean(np.square(errors))) < 0.02
 
 
+@pytest.mark.slow
 def test_back_end_lowers_the_error_of_front_end_only_tracking(vtk_camera_views, rig, lru):
     camera_views = vtk_camera_views  # its bound (half the error) was measured on VTK's images
     # LRU from 12 s to 25 s (the end of the 7.5 m straight, into the turn) with pixel noise:
@@ -292,6 +296,7 @@ def _truth_in_map(first_pose, poses):
     return [np.linalg.inv(X_WM) @ robot_pose_transform(pose).GetAsMatrix4() @ X_RC for pose in poses]
 
 
+@pytest.mark.slow
 def test_a_kidnapped_camera_relocalises_by_place_recognition(camera_views, rig):
     # Map a room while turning 70 deg left and back, then black frames for 1 s while the camera is
     # turned 60 deg left, where the constant-velocity prediction cannot find it. The search near the
@@ -321,6 +326,7 @@ def test_a_kidnapped_camera_relocalises_by_place_recognition(camera_views, rig):
     assert len(r.ids) > 50
 
 
+@pytest.mark.slow
 def test_after_a_blackout_during_motion_the_slam_relocalises_within_a_second(camera_views, rig):
     # SS with both cameras black from 1.5 to 2.5 s while the robot keeps moving along it (30 cm).
     g = make_trajectory(load_scenario(None, "{trajectory: {name: SS}}").trajectory)
@@ -354,6 +360,7 @@ def test_after_a_blackout_during_motion_the_slam_relocalises_within_a_second(cam
     assert travelled == pytest.approx(step * 0.5 * 30, rel=1e-3)
 
 
+@pytest.mark.slow
 def test_back_at_the_start_of_a_loop_place_recognition_finds_its_first_keyframes(vtk_camera_views, rig):
     camera_views = vtk_camera_views  # its bounds (15 and 8 cm) were measured on VTK's images
     # A 1 m radius circle in the NW room at 0.6 rad/s. Both cameras are black over the last 70 deg
@@ -397,6 +404,7 @@ def test_back_at_the_start_of_a_loop_place_recognition_finds_its_first_keyframes
     assert error(found) < 0.15 and max(error(k) for k in range(found + 1, len(times))) < 0.08
 
 
+@pytest.mark.slow
 def test_points_made_on_a_walker_leave_the_map_and_do_not_move_the_pose(rig):
     # LRU's first walker crosses the corridor ahead (ts_drake.world.walkers), seen at 15 Hz from the
     # desired poses, from 0.5 s before it sets off to 0.5 s after it stops; and the same views without it.
@@ -427,6 +435,7 @@ def test_points_made_on_a_walker_leave_the_map_and_do_not_move_the_pose(rig):
     assert error < error_without + 0.01
 
 
+@pytest.mark.slow
 def test_the_ground_motion_check_keeps_a_close_walker_from_moving_the_pose(rig):
     # LRU's third walker crosses 1.4 m ahead while every static point is beyond 5 m (45.2-49.2 s), seen
     # at 30 Hz from the desired poses, the map started 1.0 and 1.6 s after the walker sets off. A sideways

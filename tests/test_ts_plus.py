@@ -287,6 +287,7 @@ def test_the_commanded_motion_prior_predicts_a_known_arc_exactly():
     np.testing.assert_allclose(model.predict(X_WC[0], 0.0, 1 / 30, False, 0.0), X_WC[1], atol=1e-12)
 
 
+@pytest.mark.slow
 def test_the_slam_in_the_loop_predicts_from_the_commands():
     from pydrake.systems.analysis import Simulator
 

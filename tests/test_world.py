@@ -51,6 +51,7 @@ def test_every_view_is_lit_and_has_orb_features(camera_views, name):
     assert_lit_with_orb_features(camera_views, name)
 
 
+@pytest.mark.slow
 def test_a_textureless_box_is_drawn_plain_and_nothing_else_changes(tmp_path, monkeypatch):
     # The straight SS starts at (-12, 0) looking along +x; the box covers the floor, walls and ceiling
     # of its first 5 m. Its view there loses its texture; a view of a room far from the box does not.
@@ -108,6 +109,7 @@ def test_textureless_boxes_need_the_corridors_world(tmp_path):
                             "disturbances: {textureless: [[0, 0, 1, 1]]}}")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("renderer", ["vtk", "moderngl"])
 def test_walkers_cross_the_path_ahead_of_the_robot_and_are_seen(renderer):
     scenario = load_scenario(None, f"{{trajectory: {{name: LRU}}, disturbances: {{walkers: 3}}, "

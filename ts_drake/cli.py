@@ -28,6 +28,7 @@ from ts_drake.ending import (
     EXIT_USAGE,
     HELP,
     RECEIVED,
+    end_if_received,
     end_on_signals,
     ending_signal,
 )
@@ -78,11 +79,13 @@ def cmd_run(args):
     out_dir = _out_path(args.out) if args.out is not None else None
     scenario = _load(args)
     out_dir = out_dir or _default_out(scenario)
+    end_if_received()  # the modules are loaded: a signal they swallowed ends the command before it runs
     created = not out_dir.exists()
     check_writable(out_dir)
     lock, made_lock = hold_output_folder(out_dir)
     try:
         result = run(scenario, progress=not args.quiet)
+        end_if_received()
         written = write_run_outputs(out_dir, result, yaml_dump_typed(scenario), plots=scenario.outputs.plots)
     except BaseException:
         release_folder(out_dir, lock, remove=made_lock)
@@ -311,6 +314,8 @@ def _main(argv):
     from ts_drake.scenario import ScenarioError
     from ts_drake.sensors.x_display import NoXDisplay
     from ts_drake.world.build import WorldCacheError
+
+    end_if_received()
 
     try:
         return args.func(args)

@@ -42,6 +42,15 @@ def end_on_signals():
         signal.signal(sig, raise_ended)
 
 
+def end_if_received():
+    """Ends the command now (raises as the signal's handler does) if an ending signal arrived and its exception
+    was swallowed on the way: a library that imports an optional compiled module under `except ImportError`
+    takes a signal raised inside that import for a missing module, and carries on. Called where the command
+    would otherwise go on to run or write."""
+    if RECEIVED:
+        raise KeyboardInterrupt if RECEIVED[0] == signal.SIGINT else Ended(RECEIVED[0])
+
+
 def ending_signal(error):
     """The signal that ended the command with `error` (an Ended, a KeyboardInterrupt, or whatever a signal
     turned into), or None."""

@@ -14,6 +14,7 @@ from pydrake.systems.framework import EventStatus
 
 from ts_drake.diagram import Loop, build_loop
 from ts_drake.disturbances import blackout_seconds
+from ts_drake.ending import end_if_received
 from ts_drake.report.run_recording import RunRecording
 from ts_drake.scenario import Scenario, mcap_image_stride, world_sdf
 from ts_drake.world.floor_plan import floor_plan
@@ -165,6 +166,7 @@ def simulate(scenario: Scenario, meshcat=None, progress=True, on_advance=None, r
     while t < end and not reasons:
         t = min(t + ADVANCE_S, end)
         simulator.AdvanceTo(t)
+        end_if_received()  # a signal whose exception a library swallowed still ends the simulation
         if on_advance is not None:
             on_advance(loop, simulator)
         if bar is not None:

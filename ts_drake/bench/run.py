@@ -13,7 +13,7 @@ from ts_drake.bench.config import RUN_OPTIONS, BenchConfig
 from ts_drake.bench.executors import connect_ray, run_local, run_ray
 from ts_drake.bench.store import DONE, BenchError, ResultStore
 from ts_drake.bench.suites import SUITES, write_report
-from ts_drake.ending import ENDING_SIGNALS, Ended
+from ts_drake.ending import ENDING_SIGNALS, Ended, end_if_received
 
 # Fields every trial sets from its own labels; --scenario-text may not set them.
 BENCH_FIELDS = {"method": "--methods", "random_seed": "--trials and --first-trial", "trajectory.name": "--templates"}
@@ -159,6 +159,7 @@ def bench(args: BenchConfig, command_line):
     args = dataclasses.replace(args, scenario_text=resolved_paths(args.scenario_text))
     trials = suite_trials(args)
     durations = _durations(trials)
+    end_if_received()  # before anything is written
     if args.executor == "ray":
         connect_ray(args.ray_address)  # before anything is written: a cluster that does not answer changes nothing
     header, checkout = provenance(command_line), commit()
