@@ -16,13 +16,13 @@ from pydrake.geometry import (
     Sphere,
 )
 from pydrake.math import RigidTransform
-from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.sensors import RgbdSensor
 
 from ts_drake.diagram import build_loop
 from ts_drake.scenario import load_scenario
 from ts_drake.sensors import camera
+from ts_drake.simulation import simulator_for
 
 ENGINE_TYPES = {"vtk": "RenderEngineVtk", "gl": "RenderEngineGl", "moderngl": "moderngl"}
 
@@ -122,7 +122,7 @@ def test_frame_grabber_captures_once_per_frame(mode):
     scenario = load_scenario(None, f"{{camera: {{enabled: 'on', mode: {mode}, rate_hz: 10, width: 160, "
                              f"height: 120}}, trajectory: {{name: SS}}}}")
     loop = build_loop(scenario)
-    simulator = Simulator(loop.diagram)
+    simulator = simulator_for(loop, scenario)
     simulator.AdvanceTo(1.05)  # events at t are handled when the simulator steps past t
     grabber = loop.camera_consumer
     frame = grabber.frame_output.Eval(grabber.GetMyContextFromRoot(simulator.get_context()))

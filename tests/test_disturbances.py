@@ -25,6 +25,7 @@ from ts_drake.servo.feature_trajectory import desired_features
 from ts_drake.servo.generator import NO_DESIRED_FEATURES, DesiredFeatures, FeaturePool
 from ts_drake.servo.law import ServoLaw
 from ts_drake.servo.supervisor import ReplenishmentConfig, ReplenishmentSupervisor
+from ts_drake.simulation import simulator_for
 from ts_drake.slam.camera_model import stereo_rig
 from ts_drake.slam.evaluation import time_lost
 from ts_drake.trajectory.desired import make_trajectory
@@ -251,7 +252,7 @@ def test_dropped_and_stalled_frames_in_the_slam_loop():
     fates = [frame_fate(scenario.disturbances, 0, k, k * period) for k in range(12)]
     stall = next(k for k in range(2, 12) if fates[k].stall_s > 0 and not fates[k].dropped)
     loop = build_loop(scenario)
-    simulator = Simulator(loop.diagram)
+    simulator = simulator_for(loop, scenario)
     simulator.Initialize()
     slam = loop.slam
     frames = []
@@ -319,7 +320,7 @@ def test_motion_blur_in_the_loop_follows_the_robots_yaw_rate():
     scenario = load_scenario(None, "{method: slam, trajectory: {name: STT}, outputs: {replay: false}, "
                                    "disturbances: {motion_blur: true, exposure_s: 0.02}}")
     loop = build_loop(scenario)
-    simulator = Simulator(loop.diagram)
+    simulator = simulator_for(loop, scenario)
     simulator.Initialize()
     simulator.AdvanceTo(0.21)
     slam = loop.slam
@@ -331,7 +332,7 @@ def _run_loop(text, seconds):
     """(scenario, loop, simulator) of the scenario text, simulated for `seconds`."""
     scenario = load_scenario(None, text)
     loop = build_loop(scenario)
-    simulator = Simulator(loop.diagram)
+    simulator = simulator_for(loop, scenario)
     simulator.AdvanceTo(seconds)
     return scenario, loop, simulator
 

@@ -3,14 +3,13 @@ TS+PO on LRU."""
 
 import numpy as np
 import pytest
-from pydrake.systems.analysis import Simulator
 
 from ts_drake.diagram import build_loop
 from ts_drake.feature_set import FeatureSet
 from ts_drake.scenario import load_scenario
 from ts_drake.servo.generator import NO_POOL, DesiredFeatures, FeaturePool
 from ts_drake.servo.supervisor import ReplenishmentConfig, decide
-from ts_drake.simulation import run
+from ts_drake.simulation import run, simulator_for
 
 EXACT = "servo: {features: ground_truth}, outputs: {replay: false, plots: false, mcap: false}"
 
@@ -83,7 +82,7 @@ def test_rule_disabled_keeps_the_pool_without_checking():
 def _simulate(text):
     scenario = load_scenario(None, "{" + text + "}")
     loop = build_loop(scenario)
-    simulator = Simulator(loop.diagram)
+    simulator = simulator_for(loop, scenario)
     simulator.AdvanceTo(loop.trajectory.duration)
     return scenario, loop
 

@@ -3,12 +3,12 @@
 import cv2
 import numpy as np
 import pytest
-from pydrake.systems.analysis import Simulator
 from scipy.spatial import cKDTree
 
 from ts_drake.diagram import build_loop
 from ts_drake.scenario import Scenario, load_scenario, world_sdf
 from ts_drake.sensors.camera import CameraConfig, left_camera_pose, robot_pose_transform
+from ts_drake.simulation import simulator_for
 from ts_drake.slam.camera_model import stereo_rig
 from ts_drake.slam.estimator import SlamConfig, StereoSlam
 from ts_drake.slam.evaluation import walker_point_metrics
@@ -179,7 +179,7 @@ def test_estimates_are_published_exactly_one_latency_after_their_image():
     scenario = load_scenario(None, "{method: slam, trajectory: {name: SS}, slam: {latency: 0.02}, "
                                    "outputs: {replay: false}}")
     loop = build_loop(scenario)
-    simulator = Simulator(loop.diagram)
+    simulator = simulator_for(loop, scenario)
     simulator.Initialize()
     slam = loop.slam
     period = 1 / scenario.camera.rate_hz

@@ -289,14 +289,14 @@ def test_the_commanded_motion_prior_predicts_a_known_arc_exactly():
 
 @pytest.mark.slow
 def test_the_slam_in_the_loop_predicts_from_the_commands():
-    from pydrake.systems.analysis import Simulator
-
     from ts_drake.diagram import build_loop
     from ts_drake.scenario import load_scenario
+    from ts_drake.simulation import simulator_for
 
-    loop = build_loop(load_scenario(None, "{method: ts, trajectory: {name: SS}, slam: {motion_prior: commanded}, "
-                                          "outputs: {replay: false}}"))
-    Simulator(loop.diagram).AdvanceTo(1.0)
+    scenario = load_scenario(None, "{method: ts, trajectory: {name: SS}, slam: {motion_prior: commanded}, "
+                                   "outputs: {replay: false}}")
+    loop = build_loop(scenario)
+    simulator_for(loop, scenario).AdvanceTo(1.0)
     errors = loop.slam.estimator.prediction_errors
     assert len(errors) >= 25 and len(loop.slam.estimator.motion_model.commands) > 1
     assert np.median(errors) < 0.005  # the commands' motion, 1 cm per frame, is predicted to a few mm

@@ -20,6 +20,11 @@ from ts_drake.scenario import Scenario, mcap_image_stride, world_sdf
 from ts_drake.world.floor_plan import floor_plan
 
 ADVANCE_S = 0.5  # simulated seconds between progress updates (and `on_advance` calls)
+# Simulators (and so their contexts) of loops drawn by ts_drake's OpenGL engine, kept for the life of the
+# process: freeing such a context left the heap corrupt in 20-30 % of processes (the next Drake context's
+# SetTime then segfaulted, in a test worker or a script that simulates twice), never with VTK's cameras and
+# never with the context kept (0 of 20); the cause inside the freeing was not found. About 10 MB a run.
+_KEPT_SIMULATORS = []
 MIN_IMAGES = 30  # a SLAM lost in more than half of at least this many images fails the run
 
 
@@ -144,6 +149,16 @@ def _progress_bar(scenario, end):
                 bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]")
 
 
+def simulator_for(loop: Loop, scenario: Scenario) -> Simulator:
+    """A Simulator of the loop's diagram; kept for the life of the process when the loop's cameras are drawn by
+    ts_drake's OpenGL engine (see _KEPT_SIMULATORS). Every simulation of a loop with cameras makes its simulator
+    here."""
+    simulator = Simulator(loop.diagram)
+    if loop.camera_consumer is not None and scenario.camera.renderer == "moderngl":
+        _KEPT_SIMULATORS.append(simulator)
+    return simulator
+
+
 def simulate(scenario: Scenario, meshcat=None, progress=True, on_advance=None, recording=None):
     """Simulates the scenario to the end of its trajectory, or to a failure; returns its SimulationLog.
 
@@ -152,7 +167,7 @@ def simulate(scenario: Scenario, meshcat=None, progress=True, on_advance=None, r
     simulated time (the performance benchmark samples wall time and memory there).
     """
     loop = build_loop(scenario, meshcat, recording)
-    simulator = Simulator(loop.diagram)
+    simulator = simulator_for(loop, scenario)
     reasons = []
     simulator.set_monitor(_failure_monitor(loop, scenario, reasons))
     if loop.meshcat_visualizer is not None:
