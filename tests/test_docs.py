@@ -140,3 +140,33 @@ def test_the_gain_table_has_the_means_of_the_gain_sweeps_csv():
                 assert f"{np.mean(means[(method, k, slip)]):.3f}" == shown, (method, k, slip, cell)
                 checked += 1
     assert checked == 18
+
+
+def test_the_po_ro_table_has_the_means_of_its_csv():
+    """results.md's PO and RO table: each template's mean over its trials, failed ones included, and the suite
+    averages as the mean of the template means."""
+    rows = read_csv(ROOT / "docs" / "results" / "po_ro" / "results.csv")
+    header, body = table_rows(RESULTS_MD.read_text(), "| template | PO ALE cm | RO ALE cm")
+    keys = [("po", "ale_cm", 2), ("ro", "ale_cm", 2), ("po", "te_cm", 2), ("ro", "te_cm", 2), ("po", "acs", 3),
+            ("ro", "acs", 3)]
+
+    def mean(template, method, key):
+        return np.mean([r[key] for r in rows if r["trajectory"] == template and r["method"] == method])
+
+    suites = {"avg short": ("SS", "SWT", "SST", "STS", "STT"), "avg long": ("LRU", "LLU", "LST", "LZZ")}
+    for row in body:
+        for (method, key, digits), cell in zip(keys, row[1:]):
+            templates = suites.get(row[0], (row[0],))
+            made = np.mean([mean(t, method, key) for t in templates])
+            assert f"{made:.{digits}f}" == cell, (row[0], method, key, cell, made)
+    assert len(body) == 11
+
+
+def test_the_replenishment_table_is_its_folders_report():
+    """results.md's replenishment table, line for line as the suite's report makes it from its results.csv."""
+    from ts_drake.bench.sweeps import replenishment_md
+
+    rows = read_csv(ROOT / "docs" / "results" / "replenishment_exact" / "results.csv")
+    made = replenishment_md(rows, [])
+    table = made[made.index("| tau | horizon s |"):].strip()
+    assert table in RESULTS_MD.read_text()

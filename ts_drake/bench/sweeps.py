@@ -147,7 +147,7 @@ def replenishment_md(rows, header):
                 nf = [r["nf_min"] for r in mine if r.get("nf_min") is not None]
                 lines.append(f"| {tau} | {'whole' if horizon is None else f'{horizon:g}'} | "
                              f"{_mean(mine, 'ale_cm'):.2f} | {_mean(mine, 'te_cm'):.2f} | {_mean(mine, 'acs'):.3f} | "
-                             f"{_mean(mine, 'replenishments_per_m'):.2f} | {min(nf) if nf else '—'} | "
+                             f"{_mean(mine, 'replenishments_per_m'):.2f} | {f'{min(nf):.0f}' if nf else '—'} | "
                              f"{sum(bool(r['failed']) for r in mine)} of {len(mine)} |")
         lines.append("")
     return "\n".join(lines)
