@@ -5,9 +5,10 @@ of the world (ts_drake/world/build.py) and a slippery floor (the plant). Every f
 off; every draw is seeded from the scenario.
 """
 
-import math
 from dataclasses import dataclass, field
 
+from ts_drake.checks import is_finite_number as finite
+from ts_drake.checks import require
 from ts_drake.ranges import Range, closed, positive, probability
 from ts_drake.yaml_schema import show
 
@@ -70,44 +71,36 @@ MAX_EXPOSURE_S = 0.1  # longer exposures are no video camera's
 MAX_CALIBRATION_ERROR_PCT = 50.0  # beyond this the "camera model" describes another camera
 
 
-def check(config: DisturbanceConfig, error):
-    """Raises error(message) (a one-line ScenarioError) for a bad value, naming the field."""
-
-    def require(ok, message):
-        if not ok:
-            raise error(message)
-
-    def number(value):
-        return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-
+def check(config: DisturbanceConfig):
+    """ConfigError naming the field (`disturbances.`) for a bad value."""
     for name in ("frame_drop_prob", "latency_spike_prob"):
         value = getattr(config, name)
-        require(number(value) and 0.0 <= value <= 1.0,
+        require(finite(value) and 0.0 <= value <= 1.0,
                 f"disturbances.{name} must be a probability in [0, 1], got {show(value)}")
-    require(number(config.latency_spike_s) and config.latency_spike_s > 0,
+    require(finite(config.latency_spike_s) and config.latency_spike_s > 0,
             f"disturbances.latency_spike_s must be a positive number [s], got {show(config.latency_spike_s)}")
-    require(number(config.exposure_gain_std) and config.exposure_gain_std >= 0,
+    require(finite(config.exposure_gain_std) and config.exposure_gain_std >= 0,
             f"disturbances.exposure_gain_std must be >= 0, got {show(config.exposure_gain_std)}")
     require(isinstance(config.motion_blur, bool), f"disturbances.motion_blur must be true or false, "
             f"got {show(config.motion_blur)}")
-    require(number(config.exposure_s) and 0 < config.exposure_s <= MAX_EXPOSURE_S,
+    require(finite(config.exposure_s) and 0 < config.exposure_s <= MAX_EXPOSURE_S,
             f"disturbances.exposure_s must be in (0, {MAX_EXPOSURE_S:g}] s, got {show(config.exposure_s)}")
-    require(number(config.calibration_error_pct) and 0 <= config.calibration_error_pct < MAX_CALIBRATION_ERROR_PCT,
+    require(finite(config.calibration_error_pct) and 0 <= config.calibration_error_pct < MAX_CALIBRATION_ERROR_PCT,
             f"disturbances.calibration_error_pct must be in [0, {MAX_CALIBRATION_ERROR_PCT:g}) %, "
             f"got {show(config.calibration_error_pct)}")
     for i, interval in enumerate(config.blackouts):
-        require(isinstance(interval, list) and len(interval) == 2 and all(number(t) for t in interval)
+        require(isinstance(interval, list) and len(interval) == 2 and all(finite(t) for t in interval)
                 and 0 <= interval[0] < interval[1],
                 f"disturbances.blackouts[{i}] must be [t0, t1] with 0 <= t0 < t1 [s], got {show(interval)}")
     require(isinstance(config.walkers, int) and not isinstance(config.walkers, bool)
             and 0 <= config.walkers <= MAX_WALKERS,
             f"disturbances.walkers must be an integer in [0, {MAX_WALKERS}], got {show(config.walkers)}")
     for i, box in enumerate(config.textureless):
-        require(isinstance(box, list) and len(box) == 4 and all(number(v) for v in box)
+        require(isinstance(box, list) and len(box) == 4 and all(finite(v) for v in box)
                 and box[0] < box[2] and box[1] < box[3],
                 f"disturbances.textureless[{i}] must be [x0, y0, x1, y1] with x0 < x1, y0 < y1 [m], got {show(box)}")
     for i, patch in enumerate(config.slip_patches):
-        require(isinstance(patch, list) and len(patch) == 5 and all(number(v) for v in patch)
+        require(isinstance(patch, list) and len(patch) == 5 and all(finite(v) for v in patch)
                 and patch[0] < patch[2] and patch[1] < patch[3] and patch[4] >= 0,
                 f"disturbances.slip_patches[{i}] must be [x0, y0, x1, y1, slip_std] with x0 < x1, y0 < y1 [m] "
                 f"and slip_std >= 0, got {show(patch)}")

@@ -317,7 +317,7 @@ def check_outputs(o: OutputConfig):
 # Each section's checks, beside its config; `validate` runs them in this order.
 SECTION_CHECKS = (
     ("plant", check_plant), ("trajectory", check_trajectory), ("camera", check_camera), ("slam", check_slam),
-    ("disturbances", lambda d: check_disturbances(d, checks.ConfigError)), ("ground_truth", check_ground_truth),
+    ("disturbances", check_disturbances), ("ground_truth", check_ground_truth),
     ("odometry", check_odometry), ("servo", check_servo), ("replenishment", check_replenishment),
     ("frame_tracker", check_frame_tracker), ("failure", check_failure), ("outputs", check_outputs),
 )

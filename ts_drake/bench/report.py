@@ -11,7 +11,7 @@ import numpy as np
 
 from ts_drake.bench.plots import ci_charts, paired_scatter, path_overlays
 from ts_drake.bench.protocol import PAPER, PAPER_ACS, PAPER_POSE_QUERIES_PER_M, PAPER_VS_PLUS_DISTANCE_M, templates_of
-from ts_drake.bench.rows import METRICS, completed, failed_or_crashed, methods_of, select, suites_of, values
+from ts_drake.bench.rows import METRICS, completed, failed_or_crashed, mean_of, methods_of, select, suites_of, values
 from ts_drake.bench.stats import mean_ci, paired_t, spearman, welch
 from ts_drake.bench.store import write_atomic
 
@@ -24,11 +24,6 @@ TS_PLUS_TARGETS = (("ALE", "ale_cm", "ts", 0.8, ("short", "long")),
                    ("ACS", "acs", "po", 1.5, ("short", "long")))
 
 
-def _mean(rows, key):
-    v = values(rows, key)
-    return float(np.mean(v)) if v else np.nan
-
-
 def _fmt(x, digits=2):
     return "—" if x is None or not np.isfinite(x) else f"{x:.{digits}f}"
 
@@ -39,7 +34,7 @@ def template_mean(rows, method, template, key):
     mine = select(rows, method, [template])
     ran = [r for r in mine if r["status"] != "interrupted"]
     failed = sum(failed_or_crashed(r) for r in ran)
-    return _mean(completed(mine), key), (f" ({failed}/{len(ran)} failed)" if failed else "")
+    return mean_of(completed(mine), key), (f" ({failed}/{len(ran)} failed)" if failed else "")
 
 
 def suite_average(rows, method, templates, key):
@@ -91,13 +86,13 @@ def methods_table(rows, suite, templates):
         trials = select(mine, m)
         done = completed(trials)
         paper_queries = PAPER_POSE_QUERIES_PER_M.get(m, np.nan)
-        body.append([m, str(len(trials)), str(sum(failed_or_crashed(r) for r in trials)), _fmt(_mean(done, "acs"), 3),
-                     _fmt(PAPER_ACS.get(suite, {}).get(m, np.nan), 3), _fmt(_mean(trials, "servo_distance_m")),
-                     _fmt(_mean(trials, "length_m")), _fmt(_mean(done, "replenishments_per_m")),
-                     _fmt(_mean(done, "pose_queries_per_m"), 1), _fmt(paper_queries, 1),
-                     _fmt(_mean(done, "nf_mean"), 1),
-                     _fmt(_mean(done, "feature_lifetime_frames"), 1), _fmt(_mean(done, "control_ms_median"), 3),
-                     _fmt(_mean(trials, "wall_time_s"), 0)])
+        body.append([m, str(len(trials)), str(sum(failed_or_crashed(r) for r in trials)), _fmt(mean_of(done, "acs"), 3),
+                     _fmt(PAPER_ACS.get(suite, {}).get(m, np.nan), 3), _fmt(mean_of(trials, "servo_distance_m")),
+                     _fmt(mean_of(trials, "length_m")), _fmt(mean_of(done, "replenishments_per_m")),
+                     _fmt(mean_of(done, "pose_queries_per_m"), 1), _fmt(paper_queries, 1),
+                     _fmt(mean_of(done, "nf_mean"), 1),
+                     _fmt(mean_of(done, "feature_lifetime_frames"), 1), _fmt(mean_of(done, "control_ms_median"), 3),
+                     _fmt(mean_of(trials, "wall_time_s"), 0)])
     return _table(header, body)
 
 
@@ -138,7 +133,7 @@ def _headline_cell(rows, method, suite, templates, key, index):
     a method got when every one of its trials failed."""
     trials = [r for r in select(rows, method, templates) if r["status"] != "interrupted"]
     if trials and all(failed_or_crashed(r) for r in trials):
-        return f"failed {len(trials)} of {len(trials)}, after {_fmt(_mean(trials, 'servo_distance_m'))} m"
+        return f"failed {len(trials)} of {len(trials)}, after {_fmt(mean_of(trials, 'servo_distance_m'))} m"
     ours = suite_average(rows, method, templates, key)
     if index is None:
         paper = PAPER_ACS.get(suite, {}).get(method, np.nan)
@@ -264,7 +259,7 @@ def slam_error_correlation(done, methods):
         with_ate = sum(a is not None for a in ate)
         if with_ate < 3:
             continue
-        cells = [m, str(with_ate), _fmt(_mean(mine, "slam_ate_cm"))]
+        cells = [m, str(with_ate), _fmt(mean_of(mine, "slam_ate_cm"))]
         for key, _ in METRICS:
             rho, p = spearman([r.get(key) for r in mine], ate)
             cells += [_fmt(rho), "—" if not np.isfinite(p) else f"{p:.2g}"]

@@ -1,5 +1,7 @@
 """The bench's rows (results.csv, typed): selecting them by suite, method and template."""
 
+import numpy as np
+
 from ts_drake.bench.protocol import templates_of
 from ts_drake.methods import METHODS
 
@@ -41,3 +43,9 @@ def select(rows, method=None, templates=None):
 
 def values(rows, key):
     return [r[key] for r in rows if r.get(key) is not None]
+
+
+def mean_of(rows, key):
+    """The mean of a metric over the rows that have it; NaN for none."""
+    v = values(rows, key)
+    return float(np.mean(v)) if v else float("nan")

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ts_drake import atomic_file
 from ts_drake.bench.trials import Trial
 from ts_drake.folder_lock import FolderInUse, lock_folder
 
@@ -47,18 +48,11 @@ class BenchError(Exception):
 
 
 def write_atomic(path: Path, data: bytes | str):
-    """Writes `path` through a temporary file renamed over it; BenchError naming it if it cannot be written (a
-    full disk, a file-size limit), with the file as it was."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.part")
+    """Writes `path` whole or not at all (atomic_file.write_atomic); BenchError naming it if it cannot be written
+    (a full disk, a file-size limit), with the file as it was."""
     try:
-        with open(tmp, "wb") as f:
-            f.write(data.encode() if isinstance(data, str) else data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
+        atomic_file.write_atomic(path, data)
     except OSError as e:
-        tmp.unlink(missing_ok=True)
         raise BenchError(f"cannot write {path} ({e.strerror or e}): it is left as it was") from None
 
 

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 from ts_drake.bench import ablation_suite, disturbance_suite, protocol, sweeps
 from ts_drake.bench.config import BenchConfig
+from ts_drake.bench.robustness import robustness_chart, robustness_md
 from ts_drake.bench.trials import Trial
 from ts_drake.trajectory.templates import LONG, SHORT
 
@@ -61,42 +62,44 @@ def _protocol_suite(name, summary):
                  _protocol_report)
 
 
-def _robustness_report(store, rows, header):
-    from ts_drake.bench.robustness import robustness_chart, robustness_md
-    from ts_drake.bench.store import write_atomic
+def markdown_report(name, markdown, chart=None):
+    """A suite's report: the file `name`, markdown(rows, header), and when there are rows the pictures that
+    chart(rows, folder, header) writes."""
+    def report(store, rows, header):
+        from ts_drake.bench.store import write_atomic
 
-    files = [store.dir / "robustness.md"]
-    write_atomic(files[0], robustness_md(rows, header))
-    return files + (robustness_chart(rows, store.dir, header) if rows else [])
+        path = store.dir / name
+        write_atomic(path, markdown(rows, header))
+        return [path, *(chart(rows, store.dir, header) if chart is not None and rows else [])]
 
-
-def _ablation_report(store, rows, header):
-    from ts_drake.bench.store import write_atomic
-
-    files = [store.dir / "ablation.md"]
-    write_atomic(files[0], ablation_suite.ablation_md(rows, header))
-    return files + ablation_suite.ablation_chart(rows, store.dir, header)
+    return report
 
 
 SUITES: dict[str, Suite] = {s.name: s for s in (
     _protocol_suite("short", "the paper's Table I: the five short templates"),
     _protocol_suite("long", "the paper's Table II: the four long templates"),
     _protocol_suite("all", "the paper's protocol: all nine templates"),
-    Suite(disturbance_suite.SUITE, "STT and LRU undisturbed, under each disturbance and under the mild ones "
-          "together (docs/disturbances.md)", disturbance_suite.TEMPLATES, lambda _: disturbance_suite.METHODS,
-          disturbance_suite.suite_trials, _robustness_report, tuple(disturbance_suite.condition_names())),
-    Suite(ablation_suite.SUITE, "ts with each TS+ option alone, all nine templates, on development seeds 100 + k "
-          "(docs/ts_plus.md)", tuple(ablation_suite.templates()), lambda _: ablation_suite.METHODS,
-          ablation_suite.suite_trials, _ablation_report, tuple(ablation_suite.condition_names())),
+    Suite(disturbance_suite.SUITE,
+          "STT and LRU undisturbed, under each disturbance and under the mild ones together (docs/disturbances.md)",
+          disturbance_suite.TEMPLATES, lambda _: disturbance_suite.METHODS, disturbance_suite.suite_trials,
+          report=markdown_report("robustness.md", robustness_md, robustness_chart),
+          conditions=tuple(disturbance_suite.condition_names())),
+    Suite(ablation_suite.SUITE,
+          "ts with each TS+ option alone, all nine templates, on development seeds 100 + k (docs/ts_plus.md)",
+          tuple(ablation_suite.templates()), lambda _: ablation_suite.METHODS, ablation_suite.suite_trials,
+          report=markdown_report("ablation.md", ablation_suite.ablation_md, ablation_suite.ablation_chart),
+          conditions=tuple(ablation_suite.condition_names())),
     Suite("gains", "a controller's feedback gain against ALE, with the wheel slip and without: po (or --methods) "
           f"on all nine templates at k = {', '.join(f'{k:g}' for k in sweeps.GAINS)} (docs/results.md)",
-          tuple(SHORT + LONG),
-          lambda _: ("po",), sweeps.gain_trials, sweeps.gains_report, sweeps.gain_conditions()),
+          tuple(SHORT + LONG), lambda _: ("po",), sweeps.gain_trials,
+          report=markdown_report("gains.md", sweeps.gains_md, sweeps.gains_chart),
+          conditions=sweeps.gain_conditions()),
     Suite("replenishment", f"the replenishment threshold tau ({', '.join(map(str, sweeps.TAUS))}), with a 2 s horizon "
           "and without: ts on the long templates", tuple(LONG), lambda _: ("ts",), sweeps.replenishment_trials,
-          sweeps.replenishment_report, sweeps.replenishment_conditions()),
+          report=markdown_report("replenishment.md", sweeps.replenishment_md),
+          conditions=sweeps.replenishment_conditions()),
     Suite("slam", "the SLAM in closed loop on the long templates: drift, ATE, jumps, lifetime, per-frame ms",
-          tuple(LONG), lambda _: ("slam",), sweeps.slam_trials, _slam_report),
+          tuple(LONG), lambda _: ("slam",), sweeps.slam_trials, report=_slam_report),
 )}
 
 

@@ -3,8 +3,8 @@ threshold and horizon (`--suite replenishment`), and the SLAM on the long templa
 condition is a named scenario layer, so a sweep has the bench's records, `--resume`, lock and report.
 """
 
-import numpy as np
 
+from ts_drake.bench.rows import mean_of, values
 from ts_drake.trajectory.templates import LONG, SHORT
 
 GAINS = (0.5, 1.0, 2.0, 4.0, 5.0, 7.0)  # k_y = k_theta of eq. (14), or lambda of eq. (13) [1/s] (5, 7: TS's)
@@ -66,11 +66,6 @@ def condition_trials(config, templates, methods, conditions, layer):
     return out
 
 
-def _mean(rows, key):
-    values = [r[key] for r in rows if r.get(key) is not None]
-    return float(np.mean(values)) if values else float("nan")
-
-
 def _by(rows, method, condition):
     return [r for r in rows if r["method"] == method and r.get("condition") == condition and r["status"] == "done"]
 
@@ -95,8 +90,8 @@ def gains_md(rows, header):
             mine = _by(rows, method, condition)
             if mine:
                 k, slip = gain_of(condition)
-                lines.append(f"| {k:g} | {'on' if slip else 'off'} | {_mean(mine, 'ale_cm'):.3f} | "
-                             f"{_mean(mine, 'te_cm'):.2f} | {_mean(mine, 'acs'):.3f} | "
+                lines.append(f"| {k:g} | {'on' if slip else 'off'} | {mean_of(mine, 'ale_cm'):.3f} | "
+                             f"{mean_of(mine, 'te_cm'):.2f} | {mean_of(mine, 'acs'):.3f} | "
                              f"{sum(bool(r['failed']) for r in mine)} of {len(mine)} |")
         lines.append("")
     return "\n".join(lines)
@@ -109,7 +104,7 @@ def gains_chart(rows, folder, header):
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     for method in methods_of(rows):
         for slip, style in ((True, "o-"), (False, "s--")):
-            points = [(gain_of(c)[0], _mean(_by(rows, method, c), "ale_cm")) for c in gain_conditions()
+            points = [(gain_of(c)[0], mean_of(_by(rows, method, c), "ale_cm")) for c in gain_conditions()
                       if gain_of(c)[1] == slip and _by(rows, method, c)]
             if points:
                 ax.plot(*zip(*points), style, label=f"{method}, slip {'on' if slip else 'off'}")
@@ -125,14 +120,6 @@ def gains_chart(rows, folder, header):
     return [path]
 
 
-def gains_report(store, rows, header):
-    from ts_drake.bench.store import write_atomic
-
-    path = store.dir / "gains.md"
-    write_atomic(path, gains_md(rows, header))
-    return [path, *(gains_chart(rows, store.dir, header) if rows else [])]
-
-
 def replenishment_md(rows, header):
     from ts_drake.bench.rows import methods_of
 
@@ -144,21 +131,14 @@ def replenishment_md(rows, header):
             mine = _by(rows, method, condition)
             if mine:
                 tau, horizon = replenishment_of(condition)
-                nf = [r["nf_min"] for r in mine if r.get("nf_min") is not None]
+                nf = values(mine, "nf_min")
                 lines.append(f"| {tau} | {'whole' if horizon is None else f'{horizon:g}'} | "
-                             f"{_mean(mine, 'ale_cm'):.2f} | {_mean(mine, 'te_cm'):.2f} | {_mean(mine, 'acs'):.3f} | "
-                             f"{_mean(mine, 'replenishments_per_m'):.2f} | {f'{min(nf):.0f}' if nf else '—'} | "
+                             f"{mean_of(mine, 'ale_cm'):.2f} | {mean_of(mine, 'te_cm'):.2f} | "
+                             f"{mean_of(mine, 'acs'):.3f} | "
+                             f"{mean_of(mine, 'replenishments_per_m'):.2f} | {f'{min(nf):.0f}' if nf else '—'} | "
                              f"{sum(bool(r['failed']) for r in mine)} of {len(mine)} |")
         lines.append("")
     return "\n".join(lines)
-
-
-def replenishment_report(store, rows, header):
-    from ts_drake.bench.store import write_atomic
-
-    path = store.dir / "replenishment.md"
-    write_atomic(path, replenishment_md(rows, header))
-    return [path]
 
 
 def gain_trials(c):

@@ -10,7 +10,6 @@ decoded with the schema stored in the file.
 
 import io
 import json
-import os
 import struct
 from pathlib import Path
 
@@ -24,6 +23,8 @@ from mcap.decoder import DecoderFactory  # noqa: E402
 from mcap.exceptions import McapError  # noqa: E402
 from mcap.reader import make_reader  # noqa: E402
 from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoders  # noqa: E402
+
+from ts_drake.atomic_file import write_atomic  # noqa: E402
 
 NS = 1e9
 
@@ -152,12 +153,8 @@ def preview(mcap, time, out):
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=100)
     plt.close(fig)
-    out = Path(out)
-    tmp = out.with_name(f".{out.name}.part")  # the picture is written whole or not at all
     try:
-        tmp.write_bytes(buffer.getvalue())
-        os.replace(tmp, out)
+        write_atomic(out, buffer.getvalue())
     except OSError as e:
-        tmp.unlink(missing_ok=True)
         raise NotARunLog(f"cannot write {out} ({e.strerror or e})") from None
     return t
