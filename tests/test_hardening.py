@@ -6,6 +6,7 @@ import json
 import shutil
 import subprocess
 import sys
+import textwrap
 
 import pytest
 from cli_helpers import FLAT_WORLD, ROOT, cli, refused  # tests/cli_helpers.py
@@ -507,6 +508,33 @@ def test_a_signal_while_the_modules_load_ends_with_its_status(sig, status, tmp_p
         assert proc.returncode in (status, 128 - status) and "Traceback" not in stderr, \
             (delay, proc.returncode, stderr[-2000:])
         assert not (tmp_path / "never").exists()
+
+
+def test_a_signal_raised_where_python_cannot_propagate_it_prints_no_traceback():
+    """A signal that lands in a weakref callback (importlib's module-lock cleanup, seen in a fresh clone's CI)
+    or a __del__ is "unraisable": Python prints it with a traceback and goes on. The ending signal's own
+    exception is left to the next checkpoint, silently; any other unraisable exception is still reported."""
+    script = textwrap.dedent("""
+        import signal
+        from ts_drake import ending
+        ending.end_on_signals()
+
+        class Raises:
+            def __init__(self, error):
+                self.error = error
+
+            def __del__(self):
+                raise self.error
+
+        Raises(ValueError("still reported"))
+        ending.RECEIVED.append(signal.SIGINT)
+        Raises(KeyboardInterrupt())
+        ending.end_if_received()
+    """)
+    proc = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert proc.stderr.count("Traceback") == 2, proc.stderr  # the ValueError's, and end_if_received's own
+    assert "ValueError: still reported" in proc.stderr and "Exception ignored" in proc.stderr
+    assert proc.stderr.count("Exception ignored") == 1 and proc.returncode != 0
 
 
 @pytest.mark.parametrize("sig, status", [("SIGINT", 130), ("SIGTERM", 143)])

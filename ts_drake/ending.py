@@ -11,6 +11,7 @@
 """
 
 import signal
+import sys
 
 EXIT_DONE, EXIT_TRIALS_CRASHED, EXIT_USAGE, EXIT_RUN_FAILED, EXIT_INTERNAL = 0, 1, 2, 3, 4
 ENDING_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
@@ -40,6 +41,20 @@ def end_on_signals():
 
     for sig in ENDING_SIGNALS:
         signal.signal(sig, raise_ended)
+    sys.unraisablehook = _quiet_about_ending(sys.unraisablehook)
+
+
+def _quiet_about_ending(default_hook):
+    """An unraisable-exception hook that says nothing of the ending signal's own exception: raised where Python
+    cannot propagate it (a weakref callback such as importlib's module-lock cleanup, a __del__), it would print
+    "Exception ignored in ..." with a traceback after the one-line message. end_if_received ends the command at
+    the next checkpoint instead."""
+    def hook(unraisable):
+        if RECEIVED and isinstance(unraisable.exc_value, KeyboardInterrupt):
+            return
+        default_hook(unraisable)
+
+    return hook
 
 
 def end_if_received():
