@@ -1,6 +1,7 @@
 """The rendered world: every view along every template is lit and rich in ORB features."""
 
 import shutil
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -184,3 +185,91 @@ def test_make_world_writes_the_committed_world_byte_for_byte(tmp_path):
     assert len(names) > 40
     for name in names:
         assert (committed / name).read_bytes() == (tmp_path / "corridors" / name).read_bytes(), name
+
+
+def _face_orientations(obj_path):
+    """(material, (dP/du x dP/dv) . n) of every face of an OBJ: positive where its texture reads the right way
+    round seen from the front (n: the face's normal, by its counter-clockwise winding), negative where mirrored."""
+    vertices, uvs, out, material = [], [], [], None
+    for line in Path(obj_path).read_text().splitlines():
+        kind, *values = line.split()
+        if kind == "v":
+            vertices.append([float(v) for v in values])
+        elif kind == "vt":
+            uvs.append([float(v) for v in values[:2]])
+        elif kind == "usemtl":
+            material = values[0]
+        elif kind == "f":
+            corners = [tuple(int(i) - 1 for i in v.split("/")[:2]) for v in values]
+            P = np.array([vertices[v] for v, _ in corners[:3]])
+            T = np.array([uvs[t] for _, t in corners[:3]])
+            dP_duv = np.linalg.solve((T[1:] - T[0]), (P[1:] - P[0]))  # rows: dP/du, dP/dv
+            n = np.cross(P[1] - P[0], P[2] - P[0])
+            out.append((material, float(np.dot(np.cross(*dP_duv), n / np.linalg.norm(n)))))
+    return out
+
+
+@pytest.mark.parametrize("obj", ["world/corridors/building.obj", "world/corridors/ceiling.obj", "walker/walker.obj"])
+def test_every_textured_face_reads_the_right_way_round_from_the_front(obj):
+    """Walls (both sides and end caps), floor and ceiling: a texture's text and posters read as drawn, never
+    mirrored (a wall panel once showed the mirror image of its texture one time in two)."""
+    from cli_helpers import ROOT
+
+    faces = [(m, o) for m, o in _face_orientations(ROOT / "models" / obj) if m != "plain"]
+    assert len(faces) >= 5
+    mirrored = [m for m, o in faces if o <= 0]
+    assert not mirrored, f"{len(mirrored)} of {len(faces)} faces mirrored, e.g. {mirrored[:5]}"
+
+
+class _Draws:
+    """A stand-in for the world's generator that returns given values: to build one branch of _wall_face."""
+
+    def __init__(self, random):
+        self._random = random
+
+    def random(self):
+        return self._random
+
+    def integers(self, *_):
+        return 0
+
+
+STRIPES = {"red": (0, 0, 255), "green": (0, 255, 0), "blue": (255, 0, 0), "yellow": (0, 255, 255)}  # BGR
+
+
+@pytest.mark.parametrize("engine", ["moderngl", "vtk"])
+@pytest.mark.parametrize("draw, length", [(0.2, 2.5), (0.8, 2.5), (0.2, 1.25), (0.8, 1.25)])
+def test_a_wall_face_shows_its_texture_the_right_way_round_in_the_image(tmp_path, engine, draw, length):
+    """A wall as the world's generator builds it (both of its random branches, a whole panel and half of one),
+    textured with red, green, blue and yellow stripes left to right over black: in the image the stripes it
+    shows run in that order left to right, above the black. This ties the face orientation above to what each
+    engine draws."""
+    from ts_drake.sensors.camera import CameraConfig
+    from ts_drake.world.build import _SDF, ObjWriter, _wall_face
+
+    texture = np.zeros((64, 64, 3), np.uint8)
+    for k, colour in enumerate(STRIPES.values()):
+        texture[:32, 16 * k:16 * (k + 1)] = colour
+    cv2.imwrite(str(tmp_path / "marker.png"), texture)
+    wall, far = ObjWriter(), ObjWriter()
+    _wall_face(wall, _Draws(draw), (3.0, 0.5 * length), (3.0, -0.5 * length), 2.5)  # its front faces the robot
+    far.quad("wall0", [(30, 0, 30), (30.1, 0, 30), (30.1, 0, 30.1), (30, 0, 30.1)], [(0, 0), (1, 0), (1, 1), (0, 1)])
+    (tmp_path / "building.mtl").write_text("newmtl wall0\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nmap_Kd marker.png\n")
+    for name, obj in (("building", wall), ("ceiling", far)):
+        (tmp_path / f"{name}.obj").write_text("\n".join(["mtllib building.mtl", *obj.lines]) + "\n")
+    (tmp_path / "world.sdf").write_text(_SDF)
+    views = CameraViews(tmp_path / "world.sdf", CameraConfig(renderer=engine))
+    views.set_pose((0.0, 0.0, 0.0))
+    image = views.color("left")[..., ::-1].astype(int)  # BGR, as the texture
+    seen = {}
+    for name, colour in STRIPES.items():
+        rows, cols = np.nonzero(np.abs(image - colour).max(axis=2) < 60)
+        if len(rows) > 300:
+            seen[name] = (cols.mean(), rows.mean())
+    rows, _ = np.nonzero(image.max(axis=2) < 30)
+    expected = list(STRIPES)[:2] if length < 2.5 and draw < 0.5 else list(STRIPES)[2:] if length < 2.5 else \
+        list(STRIPES)
+    assert list(seen) == expected, (engine, draw, length, list(seen))
+    columns = [seen[name][0] for name in expected]
+    assert columns == sorted(columns), f"the stripes run {sorted(expected, key=lambda n: seen[n][0])}: mirrored"
+    assert all(row < rows.mean() - 20 for _, row in seen.values()), "the stripes are under the black: upside down"

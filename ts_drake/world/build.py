@@ -106,7 +106,10 @@ def _wall_face(obj, rng, start, end, height, z0=0.0):
         w = min(PANEL_SIZE, length - s)
         p0, p1 = start + s * direction, start + (s + w) * direction
         u_span = w / PANEL_SIZE
-        u0, u1 = (0.0, u_span) if rng.random() < 0.5 else (1.0, 1.0 - u_span)
+        # A panel shorter than the texture shows its left or its right part (u grows along the face, so that
+        # the texture reads the right way round from the front; its mirror image would read backwards).
+        u0 = 0.0 if rng.random() < 0.5 else 1.0 - u_span
+        u1 = u0 + u_span
         v1 = height / PANEL_SIZE
         obj.cut_quad(f"wall{rng.integers(WALL_TEXTURES)}",
                  [(*p0, z0), (*p1, z0), (*p1, z0 + height), (*p0, z0 + height)],
