@@ -140,12 +140,14 @@ def test_stereo_matches_next_to_depth_edges_are_good_or_rejected(ss_views):
     assert np.mean(errors[known] > OFF_PX) <= 0.03
     assert np.mean(errors[known & ~near_edge] > OFF_PX) <= 0.01
     # The small-window check rejects matches (the keypoints are the same without it), and those it
-    # rejects are far more often wrong than those it keeps.
+    # rejects are worse than those it keeps: their median disparity error is 3.5 times as large (0.056 against
+    # 0.016 px; 2.7 times before the wall textures were turned the right way round). The share off by more
+    # than OFF_PX rests on too few matches to test (4 of 90 rejected then, 1 of 94 now).
     unchecked, _ = _stereo_errors(ss_views, FrontEndConfig(refine_check_half_window=0))
     assert np.all(np.isfinite(unchecked[known]))
     rejected = np.isfinite(unchecked) & ~known
     assert rejected.sum() > 50
-    assert np.mean(unchecked[rejected] > OFF_PX) > 5 * np.mean(errors[known] > OFF_PX)
+    assert np.median(unchecked[rejected]) > 2 * np.median(errors[known])
 
 
 def test_features_along_a_template_have_no_duplicates(ss_views):
