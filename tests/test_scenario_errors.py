@@ -53,6 +53,13 @@ BAD = {
     "tracker latency": ("{method: vs_plus, frame_tracker: {latency: 0.05}}",
                         "frame_tracker.latency must be in [0, 0.0333)"),
     "camera off for images": ("{method: vs_plus, camera: {enabled: 'off'}}", "needs the camera images"),
+    "mcap epoch": ("{outputs: {mcap_epoch: yesterday}}", "outputs.mcap_epoch must be \"\" (the clock starts at 0) "
+                   "or an ISO 8601 date and time with its zone, e.g. 2026-12-25T09:00:00Z, got 'yesterday'"),
+    "mcap epoch without a zone": ("{outputs: {mcap_epoch: '2026-12-25T09:00:00'}}", "outputs.mcap_epoch must be"),
+    "unquoted mcap epoch": ("{outputs: {mcap_epoch: 2026-12-25T09:00:00Z}}",
+                            "outputs.mcap_epoch: a date or time must be quoted, e.g. '2026-12-25T09:00:00Z'"),
+    "mcap jpeg quality": ("{outputs: {mcap_jpeg_quality: 0}}", "outputs.mcap_jpeg_quality"),
+    "mcap jpeg quality type": ("{outputs: {mcap_jpeg_quality: 7.5}}", "mcap_jpeg_quality"),
     "unknown method": ("{method: gps}", "unknown method 'gps' (accepted: po, ro, slam, ts, ts_po, vs_plus, ts_plus)"),
     "malformed yaml": ("{method: [po", "malformed YAML"),
     "not a mapping": ("[1, 2]", "expected a mapping"),

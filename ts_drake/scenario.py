@@ -20,6 +20,7 @@ from ts_drake.control.pose_controller import PoseControllerConfig
 from ts_drake.disturbances import DisturbanceConfig
 from ts_drake.disturbances import check as check_disturbances
 from ts_drake.features.frame_to_frame import FrameTrackerConfig, check_frame_tracker
+from ts_drake.log_clock import epoch_nanoseconds
 from ts_drake.methods import METHODS, method_of
 from ts_drake.plant.unicycle import PlantConfig, check_plant
 from ts_drake.ranges import check_ranges, closed
@@ -67,11 +68,20 @@ class OutputConfig:
     # Write run.mcap: the run as an MCAP log for Foxglove (camera images with S and S*, poses, map,
     # commands, status), stamped in simulation time (docs/logging.md). Bench trials write none unless asked.
     mcap: bool = True
-    # Rate of the logged camera images [Hz]; null: every frame (camera.rate_hz). Must divide camera.rate_hz.
+    # Rate of the logged camera images [Hz]; must divide camera.rate_hz (camera.rate_hz: every frame). null: at
+    # most MCAP_DEFAULT_IMAGE_RATE_HZ, every ceil(camera.rate_hz / 15)-th frame (15 Hz of the default 30 Hz).
     mcap_image_rate_hz: typing.Optional[float] = None
+    # JPEG quality of the logged images (OpenCV's scale, 1-100; the images are most of the file).
+    mcap_jpeg_quality: int = 75
+    # Where the log's clock starts: "" for 0 (simulation time; apps show 1970-01-01), or an ISO 8601 date and
+    # time with its zone, e.g. "2026-12-25T09:00:00Z", that simulation time 0 is shown as.
+    mcap_epoch: str = ""
     # The range of each number (ts_drake/ranges.py).
     RANGES = {"replay_rate_hz": closed(0.1, 1000, " Hz"), "log_period": closed(0.001, 0.1, " s"),
-              "mcap_image_rate_hz": closed(0.1, 1000, " Hz")}
+              "mcap_image_rate_hz": closed(0.1, 1000, " Hz"), "mcap_jpeg_quality": closed(1, 100)}
+
+
+MCAP_DEFAULT_IMAGE_RATE_HZ = 15.0  # the log's image rate when outputs.mcap_image_rate_hz is null
 
 
 @dataclass
@@ -312,6 +322,13 @@ def check_outputs(o: OutputConfig):
     checks.positive(o.log_period, "outputs.log_period", " [s]")
     if o.mcap_image_rate_hz is not None:
         checks.rate(o.mcap_image_rate_hz, "outputs.mcap_image_rate_hz")
+    checks.require(isinstance(o.mcap_jpeg_quality, int) and not isinstance(o.mcap_jpeg_quality, bool),
+                   f"outputs.mcap_jpeg_quality must be an integer from 1 to 100, got {show(o.mcap_jpeg_quality)}")
+    try:
+        epoch_nanoseconds(o.mcap_epoch)
+    except (ValueError, TypeError):
+        raise checks.ConfigError(f"outputs.mcap_epoch must be \"\" (the clock starts at 0) or an ISO 8601 date and "
+                                 f"time with its zone, e.g. 2026-12-25T09:00:00Z, got {show(o.mcap_epoch)}") from None
 
 
 # Each section's checks, beside its config; `validate` runs them in this order.
@@ -326,7 +343,9 @@ SECTION_CHECKS = (
 def mcap_image_stride(s: Scenario):
     """Every how many camera frames the MCAP log keeps an image."""
     rate = s.outputs.mcap_image_rate_hz
-    return 1 if rate is None else max(1, round(s.camera.rate_hz / rate))
+    if rate is None:
+        return max(1, math.ceil(s.camera.rate_hz / MCAP_DEFAULT_IMAGE_RATE_HZ - 1e-9))
+    return max(1, round(s.camera.rate_hz / rate))
 
 
 def _check_mcap(s):

@@ -226,7 +226,8 @@ def run(scenario: Scenario, replay=None, progress=True, on_advance=None):
 
     replay = scenario.outputs.replay if replay is None else replay
     meshcat = Meshcat(MeshcatParams(host="localhost", show_stats_plot=False)) if replay else None
-    recording = RunRecording(mcap_image_stride(scenario)) if scenario.outputs.mcap else None
+    recording = (RunRecording(mcap_image_stride(scenario), scenario.outputs.mcap_jpeg_quality)
+                 if scenario.outputs.mcap else None)
     log = simulate(scenario, meshcat, progress, on_advance, recording)
     html = None
     if meshcat is not None:

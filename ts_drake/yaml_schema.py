@@ -9,6 +9,7 @@ set it.
 """
 
 import dataclasses
+import datetime
 import reprlib
 import typing
 
@@ -118,6 +119,8 @@ def _check_value(value, kind, name):
     elif kind is bool:
         ok, expected = isinstance(value, bool), "true or false"
     elif kind is str:
+        if isinstance(value, datetime.date):  # YAML reads an unquoted date as a timestamp, which Drake refuses
+            raise SchemaError(f"{name}: a date or time must be quoted, e.g. '2026-12-25T09:00:00Z', got {show(value)}")
         ok, expected = isinstance(value, (str, int, float)) and not isinstance(value, bool), "a name"
     elif origin is list:
         if not isinstance(value, list):

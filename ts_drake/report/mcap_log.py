@@ -3,7 +3,8 @@
 Written after the simulation, from the diagram's logs and diagnostics and the
 RunRecording (images, every feature set, map snapshots, sensor events). Every
 message's log time is the simulation time at which its content existed in the
-diagram; messages are written in log-time order. The channels (docs/logging.md):
+diagram, plus the log's epoch (outputs.mcap_epoch; none: the clock starts at 0);
+messages are written in log-time order. The channels (docs/logging.md):
 
 | topic | message | when |
 |---|---|---|
@@ -12,24 +13,27 @@ diagram; messages are written in log-time order. The channels (docs/logging.md):
 | /pose/true, /pose/desired, /pose/estimate | PoseInFrame | every logged pose |
 | /camera/left/image | CompressedImage (JPEG) | every recorded image, when it is taken |
 | /camera/left/calibration | CameraCalibration | with every image |
-| /camera/left/features | ImageAnnotations: S, S*, S -> S* | when the image's features are published |
+| /camera/left/features | ImageAnnotations: S, S*, S -> S* | with every image; published one latency later |
 | /map | PointCloud of the SLAM map | at every keyframe |
 | /control | JSON: v, w, v*, w*, the law's fallback and time | every logged command (plant.time_step) |
 | /status | JSON: nF, tracking, replenishments, y~, events | every camera frame, when its features are due |
 
-A message's header timestamp is its content's time: the image's capture time for
-the image, its calibration and its annotations (so Foxglove draws them on that
-image), the log time otherwise.
+A message's header timestamp is its log time. An image's annotations are logged
+at the image's time, so that a player that seeks back-fills the image and its own
+annotations together; MCAP's publish_time holds when the SLAM published them
+(the image's time plus the latency, and any stall), as the status does. Every
+other message is published when it is logged.
 """
 
 import bisect
 import io
 import json
 
-import foxglove
-import foxglove.channels as fc
+import foxglove.messages as fm
 import numpy as np
+from mcap.writer import Writer
 
+from ts_drake.log_clock import CLOCK_METADATA, epoch_nanoseconds
 from ts_drake.report import foxglove_messages as msg
 from ts_drake.scenario import world_sdf
 from ts_drake.se2 import lateral_offsets
@@ -68,17 +72,21 @@ STATUS_SCHEMA = {
         "events": {"type": "array", "items": {"type": "string"}, "description": "sensor disturbances of this "
                    "frame: frames_dropped, frames_skipped, dark_frames, latency_spikes"},
         "failure": {"type": "string", "description": "why the run stopped, on its last status; else empty"},
+        "features_published_s": {"type": ["number", "null"], "description": "simulation time at which the "
+                                 "source published this frame's features (its annotations' publish_time); null "
+                                 "when it published none"},
     },
     "required": ["frame", "nF", "matched", "tracking", "replenishments", "replenished", "lateral_error_m",
-                 "events", "failure"],
+                 "events", "failure", "features_published_s"],
 }
-TOPICS = ("/world", "/tf", "/pose/true", "/pose/desired", "/pose/estimate", "/camera/left/image",
-          "/camera/left/calibration", "/camera/left/features", "/map", "/control", "/status")
-
-
-def _json_channel(topic, schema, context):
-    encoded = foxglove.Schema(name=schema["title"], encoding="jsonschema", data=json.dumps(schema).encode())
-    return foxglove.Channel(topic, message_encoding="json", schema=encoded, context=context)
+# Each topic's message: a Foxglove message type (protobuf) or a JSON schema.
+TOPIC_MESSAGES = {
+    "/world": fm.SceneUpdate, "/tf": fm.FrameTransforms, "/pose/true": fm.PoseInFrame,
+    "/pose/desired": fm.PoseInFrame, "/pose/estimate": fm.PoseInFrame, "/camera/left/image": fm.CompressedImage,
+    "/camera/left/calibration": fm.CameraCalibration, "/camera/left/features": fm.ImageAnnotations,
+    "/map": fm.PointCloud, "/control": CONTROL_SCHEMA, "/status": STATUS_SCHEMA,
+}
+TOPICS = tuple(TOPIC_MESSAGES)
 
 
 def _last_at_or_before(times, t):
@@ -87,13 +95,20 @@ def _last_at_or_before(times, t):
 
 
 class _Messages:
-    """(log time ns, order, topic, message) of every message, sorted when written."""
+    """(log time ns, order, topic, message, publish time ns) of every message on the log's clock (simulation
+    time + epoch), sorted when written."""
 
-    def __init__(self):
+    def __init__(self, epoch_ns):
+        self.epoch_ns = epoch_ns
         self.items = []
 
-    def add(self, t, topic, message):
-        self.items.append((msg.nanoseconds(t), len(self.items), topic, message))
+    def ns(self, t):
+        """Simulation time t [s] on the log's clock [ns]."""
+        return self.epoch_ns + msg.nanoseconds(t)
+
+    def add(self, t, topic, message, publish_t=None):
+        """`message`, logged at t and published at publish_t (default: t), both in simulation time."""
+        self.items.append((self.ns(t), len(self.items), topic, message, self.ns(t if publish_t is None else publish_t)))
 
     def sorted(self):
         return sorted(self.items, key=lambda item: item[:2])
@@ -102,11 +117,12 @@ class _Messages:
 def _pose_messages(out, log, X_RC):
     for i, t in enumerate(log.times):
         estimate = None if log.estimate is None else log.estimate[i]
-        out.add(t, "/tf", msg.frame_transforms(t, log.actual[i], estimate, X_RC))
-        out.add(t, "/pose/true", msg.pose_in_frame(t, log.actual[i]))
-        out.add(t, "/pose/desired", msg.pose_in_frame(t, log.desired[i]))
+        ns = out.ns(t)
+        out.add(t, "/tf", msg.frame_transforms(ns, log.actual[i], estimate, X_RC))
+        out.add(t, "/pose/true", msg.pose_in_frame(ns, log.actual[i]))
+        out.add(t, "/pose/desired", msg.pose_in_frame(ns, log.desired[i]))
         if estimate is not None:
-            out.add(t, "/pose/estimate", msg.pose_in_frame(t, estimate))
+            out.add(t, "/pose/estimate", msg.pose_in_frame(ns, estimate))
 
 
 def _control_messages(out, log, steps):
@@ -127,20 +143,30 @@ def _step_at(steps, step_times, t):
     return steps[i] if i < len(steps) else None
 
 
+NO_FEATURES = np.zeros((0, 2))
+
+
 def _image_messages(out, log, recording, steps, pools, replenishment_times):
+    """Each image, its calibration and its annotations, all at the image's time; the annotations are published
+    when the source published its features (an image whose features came after the run ended, or never, has
+    an empty set that says so)."""
     camera = log.scenario.camera
     info, X_RC = camera_info(camera), left_camera_pose(camera)
     K = servo_intrinsics(log.scenario)  # S* as the law saw it (the estimator's calibration)
     published = {f.frame: f for f in recording.features}
     step_times = [s.time for s in steps]
     for image in recording.images:
-        out.add(image.time, "/camera/left/image", msg.compressed_image(image.time, image.jpeg))
-        out.add(image.time, "/camera/left/calibration", msg.camera_calibration(image.time, info))
+        ns = out.ns(image.time)
+        out.add(image.time, "/camera/left/image", msg.compressed_image(ns, image.jpeg))
+        out.add(image.time, "/camera/left/calibration", msg.camera_calibration(ns, info))
         features = published.get(image.frame)
         if features is None or features.publish_time > log.sim_time_s + 1e-9:
-            continue  # published after the run ended
+            text = "no features published" if features is None else "features published after the run ended"
+            out.add(image.time, "/camera/left/features",
+                    msg.feature_annotations(ns, NO_FEATURES, None, NO_FEATURES, (NO_FEATURES, NO_FEATURES), text))
+            continue
         step = _step_at(steps, step_times, features.publish_time) if steps else None
-        desired_uv, pairs, matched = np.zeros((0, 2)), (np.zeros((0, 2)), np.zeros((0, 2))), None
+        desired_uv, pairs, matched = NO_FEATURES, (NO_FEATURES, NO_FEATURES), None
         text = "" if features.tracking else "lost"
         if step is not None and step.pool >= 0:
             desired = desired_feature_set(pools[step.pool], log.trajectory, step.time, X_RC, camera, K)
@@ -148,10 +174,8 @@ def _image_messages(out, log, recording, steps, pools, replenishment_times):
             matched = np.isin(features.ids, step.ids)
             if any(abs(t - step.time) < 1e-9 for t in replenishment_times):
                 text = f"replenished: pool {step.pool}"
-        out.add(features.publish_time, "/camera/left/features",
-                msg.feature_annotations(image.time, features.uv, matched, desired_uv, pairs, text))
-
-
+        out.add(image.time, "/camera/left/features",
+                msg.feature_annotations(ns, features.uv, matched, desired_uv, pairs, text), features.publish_time)
 def _status_messages(out, log, recording, steps, supervisor, slam):
     """One status per camera frame, at the time its features are due (the frame time plus the latency)."""
     camera = log.scenario.camera
@@ -179,7 +203,8 @@ def _status_messages(out, log, recording, steps, supervisor, slam):
         status = {"frame": k, "nF": checks.get(round(t, 6)), "matched": None if step is None else int(step.matched),
                   "tracking": tracking, "replenishments": count,
                   "replenished": any(abs(r - t) < 1e-9 for r in replenishments),
-                  "lateral_error_m": lateral, "events": events.get(k, []), "failure": ""}
+                  "lateral_error_m": lateral, "events": events.get(k, []), "failure": "",
+                  "features_published_s": None if features is None else float(features.publish_time)}
         out.add(t, "/status", status)
     if log.failure_reason and status is not None:
         status["failure"] = log.failure_reason  # the last one
@@ -194,6 +219,24 @@ def mcap_bytes(log):
     return buffer.getvalue()
 
 
+def _register_channels(writer):
+    """{topic: channel id}, each channel with its schema stored in the file."""
+    channels = {}
+    for topic, message in TOPIC_MESSAGES.items():
+        if isinstance(message, dict):
+            schema = writer.register_schema(message["title"], "jsonschema", json.dumps(message).encode())
+            channels[topic] = writer.register_channel(topic, "json", schema)
+        else:
+            stored = message.get_schema()
+            schema = writer.register_schema(stored.name, stored.encoding, stored.data)
+            channels[topic] = writer.register_channel(topic, stored.encoding, schema)
+    return channels
+
+
+def _encoded(message):
+    return json.dumps(message).encode() if isinstance(message, dict) else message.encode()
+
+
 def write_mcap(log, recording, path):
     """Writes the run (a SimulationLog and its RunRecording) to `path` (or a binary file object); returns the
     message count per topic."""
@@ -202,8 +245,8 @@ def write_mcap(log, recording, path):
     X_RC = left_camera_pose(scenario.camera)
     steps = list(getattr(loop.controller, "steps", []))
     supervisor, slam = loop.supervisor, loop.slam
-    out = _Messages()
-    out.add(0.0, "/world", msg.wall_scene(0.0, floor_plan(world_sdf(scenario)).segments, WALL_HEIGHT))
+    out = _Messages(epoch_nanoseconds(scenario.outputs.mcap_epoch))
+    out.add(0.0, "/world", msg.wall_scene(out.ns(0.0), floor_plan(world_sdf(scenario)).segments, WALL_HEIGHT))
     _pose_messages(out, log, X_RC)
     _control_messages(out, log, steps)
     if recording is not None and loop.camera_consumer is not None:
@@ -212,29 +255,23 @@ def write_mcap(log, recording, path):
         _image_messages(out, log, recording, steps, pools, replenishment_times)
         for snapshot in recording.maps:
             if snapshot.time <= log.sim_time_s + 1e-9:
-                out.add(snapshot.time, "/map", msg.point_cloud(snapshot.time, snapshot.points_W))
+                out.add(snapshot.time, "/map", msg.point_cloud(out.ns(snapshot.time), snapshot.points_W))
     _status_messages(out, log, recording, steps, supervisor, slam)
 
-    context = foxglove.Context()
-    channels = {
-        "/world": fc.SceneUpdateChannel("/world", context=context),
-        "/tf": fc.FrameTransformsChannel("/tf", context=context),
-        "/pose/true": fc.PoseInFrameChannel("/pose/true", context=context),
-        "/pose/desired": fc.PoseInFrameChannel("/pose/desired", context=context),
-        "/pose/estimate": fc.PoseInFrameChannel("/pose/estimate", context=context),
-        "/camera/left/image": fc.CompressedImageChannel("/camera/left/image", context=context),
-        "/camera/left/calibration": fc.CameraCalibrationChannel("/camera/left/calibration", context=context),
-        "/camera/left/features": fc.ImageAnnotationsChannel("/camera/left/features", context=context),
-        "/map": fc.PointCloudChannel("/map", context=context),
-        "/control": _json_channel("/control", CONTROL_SCHEMA, context),
-        "/status": _json_channel("/status", STATUS_SCHEMA, context),
-    }
     counts = dict.fromkeys(TOPICS, 0)
-    writer = foxglove.open_mcap(path, allow_overwrite=True, context=context)
+    stream = open(path, "wb") if not hasattr(path, "write") else path
     try:
-        for ns, _, topic, message in out.sorted():
-            channels[topic].log(message, log_time=ns)
+        writer = Writer(stream)
+        writer.start(profile="", library="ts_drake")
+        writer.add_metadata(CLOCK_METADATA, {"epoch_ns": str(out.epoch_ns), "epoch": scenario.outputs.mcap_epoch,
+                                             "clock": "simulation time + epoch_ns"})
+        channels = _register_channels(writer)
+        for ns, _, topic, message, publish_ns in out.sorted():
+            writer.add_message(channels[topic], log_time=ns, data=_encoded(message), publish_time=publish_ns,
+                               sequence=counts[topic])
             counts[topic] += 1
+        writer.finish()
     finally:
-        writer.close()
+        if stream is not path:
+            stream.close()
     return {topic: n for topic, n in counts.items() if n}

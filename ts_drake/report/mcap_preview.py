@@ -2,7 +2,8 @@
 `ts-drake mcap-preview RUN_MCAP [--time 37.0] [--out preview.png]`.
 
 Draws what docs/foxglove_layout.json shows at --time: the left image with S (green: matched by the
-TS law, orange: not) and S* (blue rings) and the line from each matched S to its S*; the true,
+TS law, orange: not) and S* (blue rings) and a magenta line from each matched S towards its S*, ten
+times the error (as the log draws it); the true,
 estimated and desired paths over the walls and the SLAM map; and y~, nF, v and w over the whole
 run with a cursor at --time. It is also an example of reading the log in Python: every message is
 decoded with the schema stored in the file.
@@ -25,6 +26,7 @@ from mcap.reader import make_reader  # noqa: E402
 from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoders  # noqa: E402
 
 from ts_drake.atomic_file import write_atomic  # noqa: E402
+from ts_drake.log_clock import CLOCK_METADATA  # noqa: E402
 
 NS = 1e9
 
@@ -39,12 +41,14 @@ class JsonDecoders(DecoderFactory):
 
 
 def read(path):
-    """{topic: [(log time s, decoded message)]}."""
+    """{topic: [(simulation time s, decoded message)]}: the log times less the log's epoch."""
     messages = {}
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[ProtobufDecoders(), JsonDecoders()])
+        clock = {m.name: m.metadata for m in reader.iter_metadata()}.get(CLOCK_METADATA, {})
+        epoch_ns = int(clock.get("epoch_ns", 0))
         for _, channel, message, decoded in reader.iter_decoded_messages():
-            messages.setdefault(channel.topic, []).append((message.log_time / NS, decoded))
+            messages.setdefault(channel.topic, []).append(((message.log_time - epoch_ns) / NS, decoded))
     return messages
 
 
@@ -68,7 +72,7 @@ def draw_image(ax, messages, t):
             uv = np.array([[q.x, q.y] for q in p.points])
             if p.type == 4:  # LINE_LIST
                 for a, b in zip(uv[0::2], uv[1::2]):
-                    ax.plot([a[0], b[0]], [a[1], b[1]], "-", color="yellow", lw=0.8)
+                    ax.plot([a[0], b[0]], [a[1], b[1]], "-", color="magenta", lw=1.0)
             else:
                 colours = [(c.r, c.g, c.b) for c in p.outline_colors]
                 ax.scatter(uv[:, 0], uv[:, 1], s=9, c=colours)

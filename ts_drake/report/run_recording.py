@@ -17,8 +17,6 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-JPEG_QUALITY = 85  # OpenCV's quality scale, 0-100
-
 
 @dataclass(frozen=True)
 class RecordedImage:
@@ -46,8 +44,8 @@ class RecordedMap:
     points_W: np.ndarray  # (N, 3) float32 live map points in the world frame [m]
 
 
-def jpeg(rgb, quality=JPEG_QUALITY):
-    """JPEG bytes of an H x W x 3 RGB image."""
+def jpeg(rgb, quality):
+    """JPEG bytes of an H x W x 3 RGB image at `quality` (OpenCV's scale, 1-100)."""
     ok, data = cv2.imencode(".jpg", cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, quality])
     if not ok:
         raise RuntimeError("OpenCV could not JPEG-encode an image")
@@ -60,6 +58,7 @@ class RunRecording:
     the wall time spent compressing the images (for the performance benchmark)."""
 
     image_stride: int = 1
+    jpeg_quality: int = 75  # outputs.mcap_jpeg_quality
     images: list = field(default_factory=list)
     features: list = field(default_factory=list)
     maps: list = field(default_factory=list)
@@ -77,7 +76,7 @@ class RunRecording:
         if index % self.image_stride:
             return
         start = time.perf_counter()
-        self.images.append(RecordedImage(index, t, jpeg(rgb)))
+        self.images.append(RecordedImage(index, t, jpeg(rgb, self.jpeg_quality)))
         self.image_seconds.append(time.perf_counter() - start)
 
     def add_features(self, publish_time, features):
