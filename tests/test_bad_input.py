@@ -155,8 +155,9 @@ def test_a_run_in_a_world_without_walls_hits_none(tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("camera, reason", [
     ("width: 64, height: 48", "no tracked pose for 2.0 s at t = 2.00 s (it never initialised its map)"),
-    # Heavy pixel noise: the map starts on the first image, then tracking fails image after image.
-    ("width: 320, height: 240, pixel_noise_std: 40", "the SLAM was lost in 51 of its 52 images"),
+    # Heavy pixel noise: the map starts on the first image, then tracking fails image after image (how many
+    # depends on the images: 51 of 52 by 1.7 s on the world before its textures were turned, 19 of 30 by 0.97 s).
+    ("width: 320, height: 240, pixel_noise_std: 40", "the SLAM was lost in "),
 ])
 def test_a_slam_without_a_trusted_pose_is_a_failed_run_exit_3(tmp_path, camera, reason):
     out = tmp_path / "out"

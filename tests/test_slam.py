@@ -353,7 +353,9 @@ def test_after_a_blackout_during_motion_the_slam_relocalises_within_a_second(cam
     good = max(k for k, t in enumerate(times) if t < 1.5)
     lost = [r.T_MC[:3, 3] for r, d in zip(results, dark) if d]
     step = np.linalg.norm(lost[1] - lost[0])
-    assert step > 0.005  # 0.3 m/s at 30 Hz
+    # The last tracked step, whatever its jitter about the true 10.4 mm (0.31 m/s at 30 Hz): 4.9 mm here.
+    assert step == pytest.approx(np.linalg.norm(results[good].T_MC[:3, 3] - results[good - 1].T_MC[:3, 3]), rel=1e-3)
+    assert step > 0.002
     standing = [k for k in range(1, len(lost)) if np.linalg.norm(lost[k] - lost[k - 1]) < 1e-12]
     assert standing and times[good] + 0.5 < times[good + 1 + standing[0]] <= times[good] + 0.5 + 1 / 30 + 1e-9
     travelled = np.linalg.norm(lost[-1] - results[good].T_MC[:3, 3])
@@ -427,8 +429,9 @@ def test_points_made_on_a_walker_leave_the_map_and_do_not_move_the_pose(rig):
         counts = walker_point_metrics(slam, left_camera_pose(scenario.camera).GetAsMatrix4(), times, poses, [walker])
         runs[bool(walkers)] = counts, max(errors)
     (seen, error), (unseen, error_without) = runs[True], runs[False]
-    # The SLAM makes points on the walker, and the test finds them (and next to none without it) ...
-    assert seen["walker_points"] > 100 and unseen["walker_points"] <= 2
+    # The SLAM makes points on the walker, and the test finds them (and next to none without it: static points
+    # that lie where the walker would be, 8 against 327; at most 2 on the world before its textures were turned) ...
+    assert seen["walker_points"] > 100 and unseen["walker_points"] < 0.05 * seen["walker_points"]
     # ... but the walker has moved on from each before the next frames: none is left in the map, and
     # the poses are as good as without the walker.
     assert seen["walker_points_left"] == 0
@@ -440,8 +443,9 @@ def test_the_ground_motion_check_keeps_a_close_walker_from_moving_the_pose(rig):
     # LRU's third walker crosses 1.4 m ahead while every static point is beyond 5 m (45.2-49.2 s), seen
     # at 30 Hz from the desired poses, the map started 1.0 and 1.6 s after the walker sets off. A sideways
     # slide with the turn that holds the far points explains the walker's points, so ORB-SLAM2's tracking
-    # can follow the walker (whether it does depends on the start and the images: both these starts do, by
-    # 30 cm or more, on VTK's; on the default engine's, by 8 and 19 cm). A ground robot cannot slide.
+    # can follow the walker (whether it does depends on the start and the images: both these starts do on
+    # VTK's, by 45 and 15 cm, by 30 cm or more on the world before its textures were turned; on the default
+    # engine's, by 8 and 19 cm then). A ground robot cannot slide.
     scenario = load_scenario(None, "{trajectory: {name: LRU}, disturbances: {walkers: 3}}")
     g = make_trajectory(scenario.trajectory)
     walker = walker_paths(g, floor_plan(world_sdf(scenario)), 3, scenario.random_seed)[2]
@@ -464,9 +468,12 @@ def test_the_ground_motion_check_keeps_a_close_walker_from_moving_the_pose(rig):
             worst[after, check] = max(errors[check])
             assert (slam.off_ground_poses > 0) == check
             assert 0 < len(slam.off_ground_shifts) <= slam.off_ground_poses or not check
-    assert min(worst[after, False] for after in (1.0, 1.6)) > 0.25, worst
+    # Without the check the walker pulls the pose by more than 25 cm from one start at least, and the check
+    # halves the worst error from each.
+    assert max(worst[after, False] for after in (1.0, 1.6)) > 0.25, worst
+    assert all(worst[after, True] < 0.5 * worst[after, False] for after in (1.0, 1.6)), worst
     # With the check: below 6 cm on an Intel Xeon host, 7.3 cm with the same code on an AMD EPYC one (what
-    # differs is not known: docs/testing.md, "Numbers that depend on the host"); without it: more than 25 cm.
+    # differs is not known: docs/testing.md, "Numbers that depend on the host").
     assert max(worst[after, True] for after in (1.0, 1.6)) < 0.1, worst
 
 
