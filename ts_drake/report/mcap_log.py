@@ -161,7 +161,7 @@ def _image_messages(out, log, recording, steps, pools, replenishment_times):
         out.add(image.time, "/camera/left/calibration", msg.camera_calibration(ns, info))
         features = published.get(image.frame)
         if features is None or features.publish_time > log.sim_time_s + 1e-9:
-            text = "no features published" if features is None else "features published after the run ended"
+            text = "no features published" if features is None else "features not published before the run ended"
             out.add(image.time, "/camera/left/features",
                     msg.feature_annotations(ns, NO_FEATURES, None, NO_FEATURES, (NO_FEATURES, NO_FEATURES), text))
             continue
