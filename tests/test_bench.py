@@ -217,7 +217,7 @@ def test_bad_arguments_give_one_line_errors(tmp_path):
                           (["--scenario-text", "{camera: {widht: 3}}"], "widht"),
                           (["--conditions", "walkers"],
                            "--conditions: --suite short has no conditions (the suites with conditions: disturbances, "
-                           "ablation, gains, replenishment)"),
+                           "ablation, gains, gain_choice, replenishment)"),
                           (["--suite", "disturbances", "--conditions", "snow"],
                            "--conditions: unknown condition 'snow' of --suite disturbances (accepted: none, "
                            "frame_drops")):
@@ -945,7 +945,8 @@ def test_every_suite_is_a_record_of_the_one_registry_and_its_trials_are_valid_sc
     from ts_drake.bench.suites import SUITES
     from ts_drake.bench.sweeps import gain_of, replenishment_of
 
-    assert set(SUITES) == {"short", "long", "all", "disturbances", "ablation", "gains", "replenishment", "slam"}
+    assert set(SUITES) == {"short", "long", "all", "disturbances", "ablation", "gains", "gain_choice", "replenishment",
+                           "slam"}
     for name, suite in SUITES.items():
         trials = suite.trials(BenchConfig(suite=name, trials=1))
         assert trials and len({t.key for t in trials}) == len(trials), name
@@ -964,6 +965,39 @@ def test_every_suite_is_a_record_of_the_one_registry_and_its_trials_are_valid_sc
     assert replenishment_of("tau10_h2") == (10, 2.0)
     slam = SUITES["slam"].trials(BenchConfig(suite="slam", trials=2))
     assert {t.method for t in slam} == {"slam"} and len(slam) == 2 * 4
+    # The gain choice: each method over its own controller's grid, on the seeds asked for.
+    choice = SUITES["gain_choice"].trials(BenchConfig(suite="gain_choice", first_trial=100, trials=101))
+    grids = {m: sorted(float(t.condition[1:]) for t in choice if t.method == m and t.trajectory == "SS")
+             for m in ("po", "slam", "ts", "ts_po")}
+    assert grids["po"] == grids["slam"] == [0.5, 1, 2, 4, 7] and grids["ts"] == grids["ts_po"] == [1, 2, 4, 7, 10]
+    assert {t.seed for t in choice} == {100} and len(choice) == 9 * 4 * 5
+    by = {(t.method, t.trajectory, t.condition): trial_scenario(t) for t in choice}
+    assert by[("slam", "LRU", "k0.5")].pose_controller.k_y == 0.5 and by[("ts_po", "SS", "k10")].servo.gain == 10.0
+    assert by[("ts", "SS", "k10")].plant.slip_std == 0.015  # with the slip
+
+
+def test_the_gain_rule_takes_the_lowest_ale_without_failures_within_the_acs_limit():
+    from ts_drake.bench.gain_choice import choose
+
+    # {gain: (ALE, TE, ACS, failed, trials)}; the paper's gain is 1 (its ACS 0.1: the limit is 0.2).
+    figures = {0.5: (0.90, 1, 0.05, 0, 27), 1.0: (0.80, 1, 0.10, 0, 27), 2.0: (0.60, 1, 0.15, 0, 27),
+               4.0: (0.40, 1, 0.25, 0, 27), 7.0: (0.30, 1, 0.12, 2, 27)}
+    assert choose(figures, 1.0)[0] == 2.0  # 4: ACS over the limit; 7: a failure
+    tie = {**figures, 0.5: (0.605, 1, 0.05, 0, 27)}
+    assert choose(tie, 1.0)[0] == 0.5 and "tied" in choose(tie, 1.0)[1]  # within 0.01 cm: nearer the paper's
+    nothing = {g: (a, t, c, 1, n) for g, (a, t, c, _, n) in figures.items()}
+    assert choose(nothing, 1.0) == (1.0, "no gain without failures and within the ACS limit: the paper's kept")
+    assert choose({2.0: figures[2.0]}, 1.0)[0] == 1.0  # no trials at the paper's gain: kept
+    # The report reads the figures from the rows and marks the choice.
+    from ts_drake.bench.gain_choice import chosen_gains, gain_choice_md
+
+    rows = [{"method": "po", "condition": f"k{g:g}", "status": "done", "failed": f[3] > 0 and seed < f[3],
+             "ale_cm": f[0], "te_cm": f[1], "acs": f[2], "seed": 100 + seed, "trajectory": "SS"}
+            for g, f in figures.items() for seed in range(3)]
+    assert chosen_gains(rows) == {"po": 2.0}
+    text = gain_choice_md(rows, ["command: test"])
+    assert "## po: 2 (paper: 1)" in text and "| 2 **chosen** | 0.600 |" in text
+    assert "| 7 | 0.300 | 1.00 | 0.120 | 2 of 3 |" in text
 
 
 @pytest.mark.slow

@@ -275,10 +275,14 @@ def slam_error_correlation(done, methods):
 
 
 def protocol_report(store, rows, header):
-    """The paper's protocol's report in the store's folder: summary.md, stats.md and the plots."""
-    files = [store.dir / "summary.md", store.dir / "stats.md"]
+    """The paper's protocol's report in the store's folder: summary.md, stats.md, claims.md (the analysis plan's
+    claims table) and the plots."""
+    from ts_drake.bench.claims import claims_md
+
+    files = [store.dir / "summary.md", store.dir / "stats.md", store.dir / "claims.md"]
     write_atomic(files[0], summary_md(rows, header))
     write_atomic(files[1], stats_md(rows, header))
+    write_atomic(files[2], claims_md(rows, header))
     if rows:
         files += ci_charts(rows, store.dir, header)
         files += path_overlays(rows, store, header)

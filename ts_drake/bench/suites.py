@@ -7,7 +7,7 @@ BenchConfig, and which report it writes; bench.json records the suite of a folde
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from ts_drake.bench import ablation_suite, disturbance_suite, protocol, sweeps
+from ts_drake.bench import ablation_suite, disturbance_suite, gain_choice, protocol, sweeps
 from ts_drake.bench.config import BenchConfig
 from ts_drake.bench.robustness import robustness_chart, robustness_md
 from ts_drake.bench.trials import Trial
@@ -94,6 +94,12 @@ SUITES: dict[str, Suite] = {s.name: s for s in (
           tuple(SHORT + LONG), lambda _: ("po",), sweeps.gain_trials,
           report=markdown_report("gains.md", sweeps.gains_md, sweeps.gains_chart),
           conditions=sweeps.gain_conditions()),
+    Suite(gain_choice.SUITE, "each controller's gain by docs/analysis_plan.md's rule: po, slam (k = "
+          f"{', '.join(f'{k:g}' for k in gain_choice.GRIDS['pose'])}), ts, ts_po (lambda = "
+          f"{', '.join(f'{k:g}' for k in gain_choice.GRIDS['servo'])}) on all nine templates; run it on "
+          "development seeds (--first-trial 100 --trials 103)", tuple(SHORT + LONG), lambda _: gain_choice.METHODS,
+          gain_choice.suite_trials, report=markdown_report("gain_choice.md", gain_choice.gain_choice_md),
+          conditions=gain_choice.condition_names()),
     Suite("replenishment", f"the replenishment threshold tau ({', '.join(map(str, sweeps.TAUS))}), with a 2 s horizon "
           "and without: ts on the long templates", tuple(LONG), lambda _: ("ts",), sweeps.replenishment_trials,
           report=markdown_report("replenishment.md", sweeps.replenishment_md),
