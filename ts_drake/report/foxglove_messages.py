@@ -105,9 +105,9 @@ def _points(uv):
 def feature_annotations(ns, uv, matched, desired_uv, pairs, text=""):
     """S as filled points (MATCHED or UNMATCHED), S* as hollow circles, a line from each matched S towards its
     S* (ERROR_LINE_SCALE times the error), and `text` (the replenishment, the tracking status) in the top-left
-    corner. The lines are always there, if none, as an empty line list: the Image panel synchronises an image
-    with annotations that have a circle or a points annotation, so the set of an image with no features is
-    this empty list, not nothing.
+    corner. The line list is always there, empty when nothing is matched: the Image panel synchronises an image
+    only with annotations that hold a circle or a points annotation, so an image without features still gets
+    a set it can draw (nothing), not one it drops and then waits for.
 
     uv: S (N x 2); matched: (N,) bool, or None when nothing is matched (no pool, or no servo law);
     desired_uv: S* (M x 2); pairs: (matched S, its S*), each K x 2.
