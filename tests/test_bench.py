@@ -996,7 +996,7 @@ def test_the_gain_rule_takes_the_lowest_ale_without_failures_within_the_acs_limi
             for g, f in figures.items() for seed in range(3)]
     assert chosen_gains(rows) == {"po": 2.0}
     text = gain_choice_md(rows, ["command: test"])
-    assert "## po: 2 (paper: 1)" in text and "| 2 **chosen** | 0.600 |" in text
+    assert "## po: 2 (paper: 1), provisional: 3 of 27 trials a gain" in text and "| 2 **chosen** | 0.600 |" in text
     assert "| 7 | 0.300 | 1.00 | 0.120 | 2 of 3 |" in text
 
 

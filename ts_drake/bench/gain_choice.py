@@ -101,7 +101,12 @@ def gain_choice_md(rows, header):
         figures = gain_figures(rows, method)
         paper = PAPER_GAINS[controller_of(method)]
         gain, why = choose(figures, paper)
-        lines += [f"## {method}: {gain:g} (paper: {paper:g})", "", why, "",
+        expected = len(SHORT + LONG) * len(seeds)  # every template on every seed of the folder
+        counts = sorted({f[4] for f in figures.values()})
+        provisional = "" if counts == [expected] and len(figures) == len(GRIDS[controller_of(method)]) else \
+            (f", provisional: {'-'.join(map(str, sorted({counts[0], counts[-1]})))} of {expected} trials a gain"
+             f"{'' if len(figures) == len(GRIDS[controller_of(method)]) else ', not every gain run'}")
+        lines += [f"## {method}: {gain:g} (paper: {paper:g}){provisional}", "", why, "",
                   "| gain | ALE cm | TE cm | ACS | failed |", "|---|---|---|---|---|"]
         for g, (ale, te, acs, failed, n) in figures.items():
             mark = " **chosen**" if g == gain else ""
