@@ -971,9 +971,10 @@ def test_every_suite_is_a_record_of_the_one_registry_and_its_trials_are_valid_sc
              for m in ("po", "slam", "ts", "ts_po")}
     assert grids["po"] == grids["slam"] == [0.5, 1, 2, 4, 7] and grids["ts"] == grids["ts_po"] == [1, 2, 4, 7, 10]
     assert {t.seed for t in choice} == {100} and len(choice) == 9 * 4 * 5
-    by = {(t.method, t.trajectory, t.condition): trial_scenario(t) for t in choice}
-    assert by[("slam", "LRU", "k0.5")].pose_controller.k_y == 0.5 and by[("ts_po", "SS", "k10")].servo.gain == 10.0
-    assert by[("ts", "SS", "k10")].plant.slip_std == 0.015  # with the slip
+    by = {(t.method, t.trajectory, t.condition): t for t in choice}
+    assert trial_scenario(by[("slam", "LRU", "k0.5")]).pose_controller.k_y == 0.5
+    ts_po, ts = (trial_scenario(by[(m, "SS", "k10")]) for m in ("ts_po", "ts"))
+    assert ts_po.servo.gain == 10.0 and ts.plant.slip_std == 0.015  # with the slip
 
 
 def test_the_gain_rule_takes_the_lowest_ale_without_failures_within_the_acs_limit():
