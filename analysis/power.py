@@ -11,23 +11,23 @@ deviation is taken within templates (each template's mean difference removed), a
 """
 
 import argparse
-import csv
 from pathlib import Path
 
 import numpy as np
 from scipy import optimize, stats
 
+from ts_drake.bench.protocol import templates_of
+from ts_drake.bench.rows import completed
+from ts_drake.bench.store import read_csv
+
 ROOT = Path(__file__).resolve().parents[1]
-SUITES = {"short": ("SS", "SWT", "SST", "STS", "STT"), "long": ("LRU", "LLU", "LST", "LZZ")}
 CLAIMS = (("ts", "slam"), ("ts_po", "ts"), ("ts", "po"), ("ts_po", "po"), ("ts_plus", "ts"))
 SMALLEST = {"short": 0.1, "long": 0.5}  # cm of ALE: the smallest difference worth reporting (the plan says why)
 
 
 def read_ale(path):
     """{(template, method, seed): ALE cm} of the completed trials."""
-    lines = [line for line in open(path) if not line.startswith("#")]
-    return {(r["trajectory"], r["method"], int(r["seed"])): float(r["ale_cm"])
-            for r in csv.DictReader(lines) if r["failed"] == "False"}
+    return {(r["trajectory"], r["method"], int(r["seed"])): r["ale_cm"] for r in completed(read_csv(Path(path)))}
 
 
 def within_template_sd(ale, templates, a, b):
@@ -73,7 +73,8 @@ def main():
     print(f"| suite | claim | pairs now | mean difference cm | sd within templates cm | smallest worth reporting cm "
           f"| seeds per template for it | detectable with {args.seeds} seeds cm |")
     print("|---|---|---|---|---|---|---|---|")
-    for suite, templates in SUITES.items():
+    for suite in ("short", "long"):
+        templates = templates_of(suite)
         for a, b in CLAIMS:
             n, mean, sd = within_template_sd(ale, templates, a, b)
             delta = SMALLEST[suite]

@@ -8,7 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-from ts_drake.trajectory.templates import LONG, SHORT
+from ts_drake.bench.protocol import templates_of
+from ts_drake.bench.rows import select
+from ts_drake.bench.stats import paired_t
 
 FAMILY_LEVEL = 0.05  # Holm's family-wise level
 
@@ -37,7 +39,6 @@ CLAIMS = (
     Claim("C9", "short", "ts_plus", "ts", None, 0),
     Claim("C10", "long", "ts_plus", "ts", None, 0),
 )
-TEMPLATES = {"short": SHORT, "long": LONG}
 
 
 @dataclass
@@ -57,14 +58,13 @@ class Result:
 
 def _trials(rows, method, templates):
     """{(template, seed): row} of a method's finished trials (failed ones included)."""
-    return {(r["trajectory"], int(r["seed"])): r for r in rows
-            if r["method"] == method and r["trajectory"] in templates and r["status"] == "done"
-            and not r.get("condition")}
+    return {(r["trajectory"], int(r["seed"])): r for r in select(rows, method, templates)
+            if r["status"] == "done" and not r.get("condition")}
 
 
 def evaluate_claim(claim, rows):
     """The claim's figures before the correction."""
-    first, second = (_trials(rows, m, TEMPLATES[claim.suite]) for m in (claim.first, claim.second))
+    first, second = (_trials(rows, m, templates_of(claim.suite)) for m in (claim.first, claim.second))
     keys = sorted(set(first) & set(second))
     failed = {k: (bool(first[k]["failed"]), bool(second[k]["failed"])) for k in keys}
     done = [k for k in keys if not any(failed[k])]
@@ -72,15 +72,13 @@ def evaluate_claim(claim, rows):
                     (sum(a for a, _ in failed.values()), sum(b for _, b in failed.values())))
     if len(done) < 2:
         return result
-    d = np.array([first[k]["ale_cm"] - second[k]["ale_cm"] for k in done], float)
-    result.mean = float(d.mean())
-    half = stats.t.ppf(0.975, len(d) - 1) * d.std(ddof=1) / np.sqrt(len(d))
-    result.low, result.high = result.mean - half, result.mean + half
-    result.p = float(stats.ttest_rel([first[k]["ale_cm"] for k in done],
-                                     [second[k]["ale_cm"] for k in done]).pvalue) if np.any(d) else 1.0
+    a, b = ([trials[k]["ale_cm"] for k in done] for trials in (first, second))
+    d = np.subtract(a, b)
+    result.mean, result.low, result.high, _, p = paired_t(a, b)
+    result.p = 1.0 if not np.any(d) else p  # no difference at all: nothing to find
     # The Wilcoxon test: a pair where one failed ranks as the largest difference against the one that failed.
     worst = float(np.max(np.abs(d))) + 1.0
-    ranked = list(d) + [worst if a else -worst for k in keys for a, b in [failed[k]] if a != b]
+    ranked = [*d, *(worst if failed[k][0] else -worst for k in keys if failed[k][0] != failed[k][1])]
     result.wilcoxon_p = float(stats.wilcoxon(ranked).pvalue) if np.any(ranked) else 1.0
     return result
 
@@ -123,7 +121,7 @@ def evaluate_family(rows):
 
 def vs_plus_line(rows):
     """V1: VS+'s failures and the distance it servoed on the short templates, or None without its rows."""
-    trials = list(_trials(rows, "vs_plus", SHORT).values())
+    trials = list(_trials(rows, "vs_plus", templates_of("short")).values())
     if not trials:
         return None
     distance = [r["servo_distance_m"] for r in trials if r.get("servo_distance_m") is not None]

@@ -8,7 +8,7 @@ a tie (within TIE_CM) goes to the gain nearer the paper's; if none qualifies, th
 """
 
 from ts_drake.bench.rows import mean_of
-from ts_drake.bench.sweeps import gain_layer
+from ts_drake.bench.sweeps import condition_trials, controller_of, gain_layer, gain_of, rows_of
 from ts_drake.trajectory.templates import LONG, SHORT
 
 SUITE = "gain_choice"
@@ -19,18 +19,8 @@ ACS_LIMIT = 2.0  # a gain's mean ACS may be at most this many times the paper ga
 TIE_CM = 0.01  # mean ALEs closer than this are a tie
 
 
-def controller_of(method):
-    from ts_drake.methods import METHODS as REGISTRY
-
-    return "pose" if REGISTRY[method].controller == "pose" else "servo"
-
-
 def condition_of(gain):
-    return f"k{gain:g}"
-
-
-def gain_of(condition):
-    return float(condition[1:])
+    return f"k{gain:g}"  # the gains sweep's name of a gain with the slip (sweeps.gain_of reads it)
 
 
 def condition_names():
@@ -38,31 +28,20 @@ def condition_names():
     return tuple(condition_of(k) for k in sorted(set(GRIDS["pose"]) | set(GRIDS["servo"])))
 
 
+def _in_grid(method, condition):
+    return gain_of(condition)[0] in GRIDS[controller_of(method)]
+
+
 def suite_trials(c):
     """Trial index outermost, then template, gain and method; a method runs only its controller's grid."""
-    from ts_drake.bench.trials import Trial
-
-    out = []
-    templates = [n for n in SHORT + LONG if not c.templates or n in c.templates]
-    for k in range(c.first_trial, c.trials):
-        for name in templates:
-            for condition in condition_names():
-                if c.conditions and condition not in c.conditions:
-                    continue
-                for method in c.methods or METHODS:
-                    if gain_of(condition) not in GRIDS[controller_of(method)]:
-                        continue
-                    layers = tuple(t for t in (c.scenario_text, gain_layer(method, condition)) if t)
-                    out.append(Trial(method, name, k, layers if len(layers) > 1 else layers[0], condition))
-    return out
+    return condition_trials(c, SHORT + LONG, METHODS, condition_names(), gain_layer, runs=_in_grid)
 
 
 def gain_figures(rows, method):
     """{gain: (mean ALE cm, mean TE cm, mean ACS, failed, trials)} of a method's finished trials."""
     out = {}
     for gain in GRIDS[controller_of(method)]:
-        mine = [r for r in rows if r["method"] == method and r.get("condition") == condition_of(gain)
-                and r["status"] == "done"]
+        mine = rows_of(rows, method, condition_of(gain))
         if mine:
             out[gain] = (mean_of(mine, "ale_cm"), mean_of(mine, "te_cm"), mean_of(mine, "acs"),
                          sum(bool(r["failed"]) for r in mine), len(mine))

@@ -24,13 +24,18 @@ def gain_of(condition):
     return float(condition.removesuffix(NO_SLIP)[1:]), slip
 
 
+def controller_of(method):
+    """Which gain a method's controller takes: "pose" (eq. (14)'s k) or "servo" (eq. (13)'s lambda)."""
+    from ts_drake.methods import METHODS
+
+    return "pose" if METHODS[method].controller == "pose" else "servo"
+
+
 def gain_layer(method, condition):
     """The scenario text of a gain condition for a method: eq. (14)'s gains for a pose-based method, eq. (13)'s
     lambda for a servo method; without the slip, the plant does exactly what is commanded."""
-    from ts_drake.methods import METHODS
-
     k, slip = gain_of(condition)
-    gain = f"pose_controller: {{k_y: {k:g}, k_theta: {k:g}}}" if METHODS[method].controller == "pose" \
+    gain = f"pose_controller: {{k_y: {k:g}, k_theta: {k:g}}}" if controller_of(method) == "pose" \
         else f"servo: {{gain: {k:g}}}"
     return f"{{{gain}{'' if slip else ', plant: {slip_std: 0.0}'}}}"
 
@@ -50,8 +55,9 @@ def replenishment_layer(method, condition):
     return f"{{replenishment: {{threshold: {tau}, horizon_s: {'null' if horizon is None else f'{horizon:g}'}}}}}"
 
 
-def condition_trials(config, templates, methods, conditions, layer):
-    """Every (trial index, template, condition, method) of a sweep, trial index outermost; trial k runs seed k."""
+def condition_trials(config, templates, methods, conditions, layer, runs=lambda method, condition: True):
+    """Every (trial index, template, condition, method) of a sweep for which runs(method, condition), trial index
+    outermost; trial k runs seed k."""
     from ts_drake.bench.trials import Trial
 
     out = []
@@ -61,12 +67,15 @@ def condition_trials(config, templates, methods, conditions, layer):
         for name in names:
             for condition in chosen:
                 for method in config.methods or methods:
+                    if not runs(method, condition):
+                        continue
                     layers = tuple(t for t in (config.scenario_text, layer(method, condition)) if t)
                     out.append(Trial(method, name, k, layers if len(layers) > 1 else layers[0], condition))
     return out
 
 
-def _by(rows, method, condition):
+def rows_of(rows, method, condition):
+    """The finished trials of a method under a condition."""
     return [r for r in rows if r["method"] == method and r.get("condition") == condition and r["status"] == "done"]
 
 
@@ -87,7 +96,7 @@ def gains_md(rows, header):
     for method in methods_of(rows):
         lines += [f"## {method}", "", "| gain | slip | ALE cm | TE cm | ACS | failed |", "|---|---|---|---|---|---|"]
         for condition in gain_conditions():
-            mine = _by(rows, method, condition)
+            mine = rows_of(rows, method, condition)
             if mine:
                 k, slip = gain_of(condition)
                 lines.append(f"| {k:g} | {'on' if slip else 'off'} | {mean_of(mine, 'ale_cm'):.3f} | "
@@ -104,8 +113,8 @@ def gains_chart(rows, folder, header):
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     for method in methods_of(rows):
         for slip, style in ((True, "o-"), (False, "s--")):
-            points = [(gain_of(c)[0], mean_of(_by(rows, method, c), "ale_cm")) for c in gain_conditions()
-                      if gain_of(c)[1] == slip and _by(rows, method, c)]
+            points = [(gain_of(c)[0], mean_of(rows_of(rows, method, c), "ale_cm")) for c in gain_conditions()
+                      if gain_of(c)[1] == slip and rows_of(rows, method, c)]
             if points:
                 ax.plot(*zip(*points), style, label=f"{method}, slip {'on' if slip else 'off'}")
     ax.set_xscale("log")
@@ -128,7 +137,7 @@ def replenishment_md(rows, header):
         lines += [f"## {method}", "", "| tau | horizon s | ALE cm | TE cm | ACS | replenishments per m | nF min | "
                   "failed |", "|---|---|---|---|---|---|---|---|"]
         for condition in replenishment_conditions():
-            mine = _by(rows, method, condition)
+            mine = rows_of(rows, method, condition)
             if mine:
                 tau, horizon = replenishment_of(condition)
                 nf = values(mine, "nf_min")

@@ -18,11 +18,13 @@ import foxglove.messages as fm
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
+from ts_drake.sensors.camera_config import R_RC_LEVEL
+
 WORLD, ROBOT, ROBOT_ESTIMATE = "world", "robot", "robot_estimate"
 CAMERA_BODY, CAMERA = "camera_left", "camera_left_optical"
-# The optical frame in the camera's body frame: its x (right) is the body's -y, its y (down) the body's -z, its z
-# (forward) the body's x.
-X_BC = RigidTransform(RotationMatrix(np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])), np.zeros(3))
+# The optical frame in the camera's body frame (x forward, y left, z up): a level camera's optical frame in the
+# robot's, whose axes are the body's.
+X_BC = RigidTransform(RotationMatrix(R_RC_LEVEL), np.zeros(3))
 ERROR_LINE_SCALE = 10.0  # the S -> S* lines are drawn this many times their length: the error is 1-3 px
 
 MATCHED = fm.Color(r=0.1, g=0.9, b=0.2, a=1.0)  # S matched to S* (servoed on)
