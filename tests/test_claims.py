@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from ts_drake.bench.claims import CLAIMS, claims_md, evaluate_claim, evaluate_family, holm
+from ts_drake.bench.claims import (CLAIMS, DISTURBANCE_CLAIMS, claims_md, disturbance_claims_lines, evaluate_claim,
+                                   evaluate_family, holm)
+from ts_drake.bench.disturbance_suite import COMBINED, ORDER, TEMPLATES, UNDISTURBED
 from ts_drake.trajectory.templates import LONG, SHORT
 
 
@@ -70,6 +72,64 @@ def test_the_table_prints_every_claim_and_vs_plus():
     rows += [{"method": "vs_plus", "trajectory": t, "seed": 0, "status": "done", "condition": "", "failed": True,
               "ale_cm": 3.0, "servo_distance_m": d} for t, d in zip(SHORT, (0.2, 0.3, 0.4, 0.5, 1.6))]
     text = claims_md(rows, ["command: test"])
-    assert all(f"| {c.name} | {c.suite} | {c.first} - {c.second} |" for c in CLAIMS)
+    assert all(f"| {c.name} | {c.suite} | {c.first} - {c.second} |" in text for c in CLAIMS)
     assert sum(line.startswith("| C") for line in text.splitlines()) == len(CLAIMS)
     assert "failed 5 of 5 trials; servoed median 0.40 m (range 0.20-1.60)" in text
+
+
+def test_a_pair_on_two_processor_classes_is_dropped_and_counted_and_the_classes_are_named():
+    rows = _rows(lambda m, t, s: 1.0 + (0.5 if m == "slam" else 0.0) + noise(m, t, s))
+    for r in rows:
+        r["cpu"] = "Intel Xeon, AVX2" if (r["method"], r["seed"]) == ("slam", 4) else "AMD EPYC, AVX-512"
+    c1 = evaluate_claim(CLAIMS[0], rows)
+    assert (c1.pairs, c1.dropped, c1.mixed, c1.processors) == (20, 5, 5, ("AMD EPYC, AVX-512",))
+    assert "| 20 (5) | AMD EPYC, AVX-512; 5 on two, dropped |" in claims_md(rows, [])
+
+
+def _disturbance_rows(ale, failed=()):
+    """Rows of ts and slam on the suite's templates, seeds 0-2, under every condition:
+    ale(method, template, seed, condition) -> ALE cm."""
+    return [{"method": m, "trajectory": t, "seed": s, "status": "done", "condition": c, "cpu": "AMD EPYC, AVX-512",
+             "failed": (m, t, s, c) in failed, "ale_cm": ale(m, t, s, c)}
+            for m in ("ts", "slam") for t in TEMPLATES for s in range(3)
+            for c in (UNDISTURBED, *ORDER, COMBINED)]
+
+
+def test_a_disturbance_claim_tests_the_difference_of_log_ale_ratios_and_says_which_degrades_less():
+    # Undisturbed ALE differs by seed; a blackout doubles slam's ALE and multiplies ts's by 1.2 (with noise).
+    def ale(m, t, s, c):
+        factor = {"ts": 1.2, "slam": 2.0}[m] if c == "blackout" else 1.0
+        return (1.0 + s) * factor * np.exp(noise(m, t, f"{s}{c}"))
+
+    rows = _disturbance_rows(ale)
+    results = {r.claim.condition: r for r in evaluate_family(rows, DISTURBANCE_CLAIMS)}
+    assert len(results) == 11 and set(results) == {*ORDER, COMBINED}
+    blackout = results["blackout"]
+    d = [np.log(ale("ts", t, s, "blackout") / ale("ts", t, s, UNDISTURBED))
+         - np.log(ale("slam", t, s, "blackout") / ale("slam", t, s, UNDISTURBED)) for t in TEMPLATES for s in range(3)]
+    assert blackout.pairs == 6 and blackout.mean == pytest.approx(np.mean(d))
+    assert np.exp(blackout.mean) == pytest.approx(0.6, rel=0.1) and blackout.verdict == "ts degrades less"
+    assert results["walkers"].verdict == "not resolved"
+    assert blackout.holm_p == pytest.approx(min(1.0, 11 * blackout.p))  # the smallest p of the eleven
+    assert f"| D9 | blackout | {np.exp(blackout.mean):.2f} [" in "\n".join(disturbance_claims_lines(rows))
+
+
+def test_a_failed_disturbed_trial_is_its_methods_failure_and_a_failed_undisturbed_one_drops_its_pair():
+    def ale(m, t, s, c):
+        return 1.0 + noise(m, t, f"{s}{c}")
+
+    rows = _disturbance_rows(ale,
+                             failed={("slam", "STT", 0, "textureless"), ("slam", "STT", 1, "textureless"),
+                                     ("ts", "LRU", 2, UNDISTURBED)})
+    textureless = next(r for r in evaluate_family(rows, DISTURBANCE_CLAIMS) if r.claim.condition == "textureless")
+    assert (textureless.pairs, textureless.dropped, textureless.failures) == (3, 3, (0, 2))
+    # The Wilcoxon test ranks slam's two failures as ts's largest wins.
+    frame_drops = next(r for r in evaluate_family(rows, DISTURBANCE_CLAIMS) if r.claim.condition == "frame_drops")
+    assert (frame_drops.pairs, frame_drops.dropped, frame_drops.failures) == (5, 1, (0, 0))
+    d = [np.log(ale(m, "LRU", s, "textureless") / ale(m, "LRU", s, UNDISTURBED)) * (1 if m == "ts" else -1)
+         for s in range(2) for m in ("ts", "slam")]  # LRU seed 2 dropped (ts undisturbed failed)
+    d = [d[0] + d[1], d[2] + d[3], np.log(ale("ts", "STT", 2, "textureless") / ale("ts", "STT", 2, UNDISTURBED))
+         - np.log(ale("slam", "STT", 2, "textureless") / ale("slam", "STT", 2, UNDISTURBED))]
+    worst = max(abs(x) for x in d) + 1.0
+    assert textureless.wilcoxon_p == pytest.approx(stats.wilcoxon([*d, -worst, -worst]).pvalue)
+    assert textureless.mean == pytest.approx(np.mean(d))

@@ -1,13 +1,18 @@
-"""The claims table of docs/analysis_plan.md, from a protocol's rows: each claim's paired ALE difference by
-(template, seed) with its 95 % interval, the paired t-test (primary) and the Wilcoxon signed-rank test
-(failures as the worst outcome), Holm's correction within the family, and the verdict against the paper.
-Also V1: VS+'s failures and the distance it servoed. `claims.md` of a protocol folder."""
+"""The claims tables of docs/analysis_plan.md. The protocol's family (C1-C10): each claim's paired ALE
+difference by (template, seed) with its 95 % interval, the paired t-test (primary) and the Wilcoxon
+signed-rank test (failures as the worst outcome), Holm's correction within the family, and the verdict against
+the paper; also V1, VS+'s failures and the distance it servoed (`claims.md` of a protocol folder). The
+disturbance family (D1-D11): the same test of log(ALE disturbed / ALE undisturbed), ts against slam, one claim
+a disturbance (a section of the disturbance suite's robustness.md). A pair counts only when its trials ran
+on one processor class (results.csv's `cpu`); the others are counted apart, to be rerun on one."""
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from scipy import stats
 
+from ts_drake.bench import disturbance_suite
 from ts_drake.bench.protocol import templates_of
 from ts_drake.bench.rows import select
 from ts_drake.bench.stats import paired_t
@@ -18,11 +23,13 @@ FAMILY_LEVEL = 0.05  # Holm's family-wise level
 @dataclass(frozen=True)
 class Claim:
     name: str
-    suite: str  # "short" or "long"
+    suite: str  # "short", "long" or "disturbances"
     first: str  # the difference is first - second
     second: str
     paper: float | None  # the paper's difference of its table averages [cm]; None where it did not run both
     direction: int  # the paper's sign of the difference (-1: the first lower), 0 where it gives none
+    condition: str = ""  # a disturbance claim's disturbance (its difference is of log ALE ratios)
+    words: tuple[str, str] = ("lower", "higher")  # the verdict without a paper's direction, by the sign
 
 
 # The paper's averages (Tables I and II, ALE cm): short PO 0.71, SLAM 1.34, TS 0.96; long PO 0.90,
@@ -39,14 +46,29 @@ CLAIMS = (
     Claim("C9", "short", "ts_plus", "ts", None, 0),
     Claim("C10", "long", "ts_plus", "ts", None, 0),
 )
+# One a disturbance of the suite, in its report's order (the paper ran none).
+DISTURBANCE_CLAIMS = tuple(
+    Claim(f"D{i}", disturbance_suite.SUITE, "ts", "slam", None, 0, condition,
+          ("ts degrades less", "ts degrades more"))
+    for i, condition in enumerate((*disturbance_suite.ORDER, disturbance_suite.COMBINED), start=1))
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What one method gave on one (template, seed): the value the claim compares, or a failure."""
+    value: float  # NaN when failed
+    failed: bool
+    cpu: str | None  # the processor class its trials ran on; None: on two
 
 
 @dataclass
 class Result:
     claim: Claim
-    pairs: int  # both completed
-    dropped: int  # pairs with a failure (or a trial missing)
-    failures: tuple[int, int]  # failed trials of the first and the second method, over the pairs run
+    pairs: int  # both completed, on one processor class
+    dropped: int  # pairs with a failure, a trial missing, or trials on two processor classes
+    failures: tuple[int, int]  # failed trials of the first and the second method, over the pairs on one class
+    mixed: int = 0  # of the dropped, pairs whose trials ran on two processor classes (to be rerun on one)
+    processors: tuple[str, ...] = ()  # the classes of the pairs tested
     mean: float = float("nan")
     low: float = float("nan")
     high: float = float("nan")
@@ -56,29 +78,56 @@ class Result:
     verdict: str = "not tested"
 
 
-def _trials(rows, method, templates):
-    """{(template, seed): row} of a method's finished trials (failed ones included)."""
+def _trials(rows, method, templates, condition=""):
+    """{(template, seed): row} of a method's finished trials (failed ones included) under one condition."""
     return {(r["trajectory"], int(r["seed"])): r for r in select(rows, method, templates)
-            if r["status"] == "done" and not r.get("condition")}
+            if r["status"] == "done" and (r.get("condition") or "") == condition}
+
+
+def _cpu(row):
+    """The row's processor class; "" where the record names none (before records named it)."""
+    return row.get("cpu") or ""
+
+
+def _outcomes(rows, claim, method):
+    """{(template, seed): Outcome} of a method for a claim: its ALE [cm]; for a disturbance claim
+    log(ALE disturbed / ALE undisturbed), failed when the disturbed trial failed, and absent when the undisturbed
+    one did (no ratio to take, and no failure of the disturbance's)."""
+    if not claim.condition:
+        return {k: Outcome(np.nan if r["failed"] else float(r["ale_cm"]), bool(r["failed"]), _cpu(r))
+                for k, r in _trials(rows, method, templates_of(claim.suite)).items()}
+    disturbed = _trials(rows, method, disturbance_suite.TEMPLATES, claim.condition)
+    base = _trials(rows, method, disturbance_suite.TEMPLATES, disturbance_suite.UNDISTURBED)
+    out = {}
+    for k in sorted(set(disturbed) & set(base)):
+        d, b = disturbed[k], base[k]
+        if b["failed"]:
+            continue
+        cpu = _cpu(d) if _cpu(d) == _cpu(b) else None
+        value = np.nan if d["failed"] else math.log(float(d["ale_cm"]) / float(b["ale_cm"]))
+        out[k] = Outcome(value, bool(d["failed"]), cpu)
+    return out
 
 
 def evaluate_claim(claim, rows):
     """The claim's figures before the correction."""
-    first, second = (_trials(rows, m, templates_of(claim.suite)) for m in (claim.first, claim.second))
+    first, second = (_outcomes(rows, claim, m) for m in (claim.first, claim.second))
     keys = sorted(set(first) & set(second))
-    failed = {k: (bool(first[k]["failed"]), bool(second[k]["failed"])) for k in keys}
-    done = [k for k in keys if not any(failed[k])]
+    one_class = [k for k in keys if first[k].cpu is not None and first[k].cpu == second[k].cpu]
+    failed = {k: (first[k].failed, second[k].failed) for k in one_class}
+    done = [k for k in one_class if not any(failed[k])]
     result = Result(claim, len(done), len(set(first) | set(second)) - len(done),
-                    (sum(a for a, _ in failed.values()), sum(b for _, b in failed.values())))
+                    (sum(a for a, _ in failed.values()), sum(b for _, b in failed.values())),
+                    len(keys) - len(one_class), tuple(sorted({first[k].cpu for k in done})))
     if len(done) < 2:
         return result
-    a, b = ([trials[k]["ale_cm"] for k in done] for trials in (first, second))
+    a, b = ([outcomes[k].value for k in done] for outcomes in (first, second))
     d = np.subtract(a, b)
     result.mean, result.low, result.high, _, p = paired_t(a, b)
     result.p = 1.0 if not np.any(d) else p  # no difference at all: nothing to find
     # The Wilcoxon test: a pair where one failed ranks as the largest difference against the one that failed.
     worst = float(np.max(np.abs(d))) + 1.0
-    ranked = [*d, *(worst if failed[k][0] else -worst for k in keys if failed[k][0] != failed[k][1])]
+    ranked = [*d, *(worst if failed[k][0] else -worst for k in one_class if failed[k][0] != failed[k][1])]
     result.wilcoxon_p = float(stats.wilcoxon(ranked).pvalue) if np.any(ranked) else 1.0
     return result
 
@@ -106,13 +155,13 @@ def verdict(result):
         return "not resolved"
     sign = 1 if result.mean > 0 else -1
     if result.claim.direction == 0:
-        return "higher" if sign > 0 else "lower"
+        return result.claim.words[sign > 0]
     return "as in the paper" if sign == result.claim.direction else "unlike the paper"
 
 
-def evaluate_family(rows):
+def evaluate_family(rows, claims=CLAIMS):
     """Every claim's Result, corrected within the family."""
-    results = [evaluate_claim(c, rows) for c in CLAIMS]
+    results = [evaluate_claim(c, rows) for c in claims]
     for result, adjusted in zip(results, holm([r.p for r in results])):
         result.holm_p = float(adjusted)
         result.verdict = verdict(result)
@@ -136,19 +185,47 @@ def _number(value, fmt):
     return "—" if value is None or np.isnan(value) else format(value, fmt)
 
 
+def _pairs_cell(r):
+    """Pairs tested (dropped), with the processor classes they ran on and those on two."""
+    on = ", ".join(p or "unnamed" for p in r.processors) or "—"
+    return f"{r.pairs} ({r.dropped}) | {on}" + (f"; {r.mixed} on two, dropped" if r.mixed else "")
+
+
 def claims_md(rows, header):
     lines = [*(f"<!-- {h} -->" for h in header), "# The claims", "",
              "As docs/analysis_plan.md fixes them: ALE (cm), first minus second, paired by (template, seed) over the "
-             "pairs both completed; the paired t-test decides, Holm-corrected within the family of ten at "
-             f"{FAMILY_LEVEL:g}; the Wilcoxon test counts a failure as its pair's worst outcome.", "",
-             "| claim | suite | difference | the paper's | ours [95 % CI] | pairs (dropped) | failures | Wilcoxon p | "
-             "p | Holm p | verdict |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "pairs both completed on one processor class; the paired t-test decides, Holm-corrected within the "
+             f"family of ten at {FAMILY_LEVEL:g}; the Wilcoxon test counts a failure as its pair's worst outcome.", "",
+             "| claim | suite | difference | the paper's | ours [95 % CI] | pairs (dropped) | processor | failures | "
+             "Wilcoxon p | p | Holm p | verdict |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in evaluate_family(rows):
         c = r.claim
         ours = "—" if np.isnan(r.mean) else f"{r.mean:+.2f} [{r.low:+.2f}, {r.high:+.2f}]"
         lines.append(f"| {c.name} | {c.suite} | {c.first} - {c.second} | "
-                     f"{'not run' if c.paper is None else f'{c.paper:+.2f}'} | {ours} | {r.pairs} ({r.dropped}) | "
+                     f"{'not run' if c.paper is None else f'{c.paper:+.2f}'} | {ours} | {_pairs_cell(r)} | "
                      f"{r.failures[0]}, {r.failures[1]} | {_number(r.wilcoxon_p, '.2g')} | {_number(r.p, '.2g')} | "
                      f"{_number(r.holm_p, '.2g')} | {r.verdict} |")
     v1 = vs_plus_line(rows)
     return "\n".join(lines + ([""] if v1 is None else ["", v1, ""]))
+
+
+def disturbance_claims_lines(rows):
+    """The disturbance family's table (markdown lines): per disturbance, ts's ALE ratio over slam's as a ratio
+    of the two (below 1: ts degrades less), its 95 % interval, the tests and the verdict."""
+    lines = ["## Does TS degrade less than the SLAM-based controller?", "",
+             "As docs/analysis_plan.md fixes them: per (template, seed), log(ALE disturbed / ALE undisturbed) of ts "
+             "minus that of slam, over the pairs where all four trials completed on one processor class (an "
+             "undisturbed trial that failed drops its pair; a disturbed one that failed is its method's failure, "
+             "the worst outcome of its pair in the Wilcoxon test). Shown as the ratio of the two ALE ratios "
+             "(exp of the mean difference); the paired t-test decides, Holm-corrected within the family of "
+             f"{len(DISTURBANCE_CLAIMS)} at {FAMILY_LEVEL:g}.", "",
+             "| claim | disturbance | ts ratio / slam ratio [95 % CI] | pairs (dropped) | processor | failures | "
+             "Wilcoxon p | p | Holm p | verdict |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in evaluate_family(rows, DISTURBANCE_CLAIMS):
+        ours = "—" if np.isnan(r.mean) else \
+            f"{math.exp(r.mean):.2f} [{_number(math.exp(r.low) if np.isfinite(r.low) else np.nan, '.2f')}, " \
+            f"{_number(math.exp(r.high) if np.isfinite(r.high) else np.nan, '.2f')}]"
+        lines.append(f"| {r.claim.name} | {r.claim.condition} | {ours} | {_pairs_cell(r)} | "
+                     f"{r.failures[0]}, {r.failures[1]} | {_number(r.wilcoxon_p, '.2g')} | {_number(r.p, '.2g')} | "
+                     f"{_number(r.holm_p, '.2g')} | {r.verdict} |")
+    return lines + [""]

@@ -1,8 +1,9 @@
-"""The disturbance suite's report: ALE and TE as ratios to the same method and seeds undisturbed, the failures,
+"""The disturbance suite's report: the analysis plan's disturbance claims, ALE and TE as ratios to the same method and seeds undisturbed, the failures,
 the time lost and the relocalisations (robustness.md), the targets, and the heat map (robustness.png)."""
 
 import numpy as np
 
+from ts_drake.bench.claims import disturbance_claims_lines
 from ts_drake.bench.disturbance_suite import COMBINED, HARD, MILD, ORDER, TEMPLATES, UNDISTURBED, suite_methods
 from ts_drake.bench.rows import completed, failed_or_crashed, select
 from ts_drake.bench.store import CRASHED, INTERRUPTED
@@ -111,6 +112,7 @@ def robustness_md(rows, header):
            "Ratios are the mean over the seeds where both runs completed, of the disturbed run, to the mean of "
            "the same method and seeds undisturbed (`none`). Mild disturbances: frame drops, latency spikes, "
            "pixel noise, exposure, motion blur, calibration, slippery floor; `mild_combined` has them all.", ""]
+    out += disturbance_claims_lines(rows)
     out += table("ALE ratio", lambda m, t, c: fmt(ratio(rows, m, t, c, "ale_cm")))
     out += ["The closed loop is chaotic (a rounding difference can change a trial as much as another seed does), "
             "so the spread over the seeds matters: per seed, the lowest and the highest ALE ratio.", ""]
