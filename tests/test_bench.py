@@ -220,7 +220,12 @@ def test_bad_arguments_give_one_line_errors(tmp_path):
                            "ablation, gains, gain_choice, replenishment)"),
                           (["--suite", "disturbances", "--conditions", "snow"],
                            "--conditions: unknown condition 'snow' of --suite disturbances (accepted: none, "
-                           "frame_drops")):
+                           "frame_drops"),
+                          (["--suite", "fair"], "--suite fair needs --gains-from"),
+                          (["--suite", "fair", "--gains-from", str(tmp_path)],
+                           f"--gains-from {tmp_path} holds no results of --suite gain_choice"),
+                          (["--gains-from", str(tmp_path)], "--gains-from is for --suite fair"),
+                          (["--reuse-from", str(tmp_path)], f"--reuse-from {tmp_path} holds no bench results")):
         done = bench(*args, "--out", str(tmp_path / "bad"), check=False)
         assert done.returncode == 2 and message in done.stderr, done.stderr
         assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
@@ -938,17 +943,20 @@ def test_the_summary_checks_ts_plus_targets_against_ts_and_po():
     assert "TS+'s targets" not in summary_md([r for r in short if r["method"] != "ts_plus"], ["command: test"])
 
 
-def test_every_suite_is_a_record_of_the_one_registry_and_its_trials_are_valid_scenarios():
+def test_every_suite_is_a_record_of_the_one_registry_and_its_trials_are_valid_scenarios(tmp_path):
     """Suites are data: each names its templates and conditions, makes its trials from a BenchConfig, and every
     trial's scenario loads (a condition's layer is a valid scenario on its template, for each method)."""
+    from test_fair_suite import write_gain_choice
+
     from ts_drake.bench.config import BenchConfig
     from ts_drake.bench.suites import SUITES
     from ts_drake.bench.sweeps import gain_of, replenishment_of
 
-    assert set(SUITES) == {"short", "long", "all", "disturbances", "ablation", "gains", "gain_choice", "replenishment",
-                           "slam"}
+    assert set(SUITES) == {"short", "long", "all", "fair", "disturbances", "ablation", "gains", "gain_choice",
+                           "replenishment", "slam"}
+    choice = write_gain_choice(tmp_path / "gain_choice")
     for name, suite in SUITES.items():
-        trials = suite.trials(BenchConfig(suite=name, trials=1))
+        trials = suite.trials(BenchConfig(suite=name, trials=1, gains_from=choice if name == "fair" else None))
         assert trials and len({t.key for t in trials}) == len(trials), name
         assert {t.trajectory for t in trials} <= set(suite.templates), name
         assert {t.condition for t in trials} == (set(suite.conditions) or {""}), name

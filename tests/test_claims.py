@@ -7,8 +7,15 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from ts_drake.bench.claims import (CLAIMS, DISTURBANCE_CLAIMS, claims_md, disturbance_claims_lines, evaluate_claim,
-                                   evaluate_family, holm)
+from ts_drake.bench.claims import (
+    CLAIMS,
+    DISTURBANCE_CLAIMS,
+    claims_md,
+    disturbance_claims_lines,
+    evaluate_claim,
+    evaluate_family,
+    holm,
+)
 from ts_drake.bench.disturbance_suite import COMBINED, ORDER, TEMPLATES, UNDISTURBED
 from ts_drake.trajectory.templates import LONG, SHORT
 

@@ -2,10 +2,11 @@
 
     ts-drake run [SCENARIO_FILE] [--scenario-text YAML] [--seed N] [--out DIR]
     ts-drake diagram [SCENARIO_FILE] [--scenario-text YAML] --out FILE.svg
-    ts-drake bench [--suite short|long|all|disturbances|ablation|gains|replenishment|slam] [--methods ...]
-                   [--templates ...]
+    ts-drake bench [--suite short|long|all|fair|disturbances|ablation|gains|gain_choice|replenishment|slam]
+                   [--methods ...] [--templates ...]
                    [--conditions ...] [--trials N] [--jobs N] [--executor local|ray] [--ray-address ADDR]
-                   [--scenario-text YAML] [--out DIR] [--resume | --report-only]
+                   [--scenario-text YAML] [--gains-from DIR] [--reuse-from DIR] [--out DIR]
+                   [--resume | --report-only]
     ts-drake bench-perf [--main SCENARIO] [--long SCENARIO] [--bench-dir DIR ...] [--out DIR]
     ts-drake make-world [--seed N] [--out DIR]
     ts-drake foxglove-layout [--out FILE]
@@ -257,6 +258,10 @@ def _parser():
                        help="local worker processes, or Ray tasks")
     bench.add_argument("--ray-address", help="Ray cluster address (default: start a local Ray instance)")
     bench.add_argument("--scenario-text", default="", help="YAML layered over every trial's scenario")
+    bench.add_argument("--gains-from", type=Path, help="--suite fair: the folder of the gain choice (--suite "
+                                                        "gain_choice) whose chosen gains it runs")
+    bench.add_argument("--reuse-from", type=Path, help="take from this bench folder the done records of this run's "
+                                                        "very trials run at this commit, instead of running them")
     bench.add_argument("--out", default=str(Path("out") / "bench"), help="results folder")
     bench.add_argument("--resume", action="store_true", help="keep the folder's finished trials and run the rest")
     bench.add_argument("--report-only", action="store_true",

@@ -191,11 +191,13 @@ def _pairs_cell(r):
     return f"{r.pairs} ({r.dropped}) | {on}" + (f"; {r.mixed} on two, dropped" if r.mixed else "")
 
 
-def claims_md(rows, header):
+def claims_md(rows, header, notes=()):
+    """claims.md: the family's table, after the plan's summary and `notes` (lines: the gains run, say)."""
     lines = [*(f"<!-- {h} -->" for h in header), "# The claims", "",
              "As docs/analysis_plan.md fixes them: ALE (cm), first minus second, paired by (template, seed) over the "
              "pairs both completed on one processor class; the paired t-test decides, Holm-corrected within the "
              f"family of ten at {FAMILY_LEVEL:g}; the Wilcoxon test counts a failure as its pair's worst outcome.", "",
+             *(line for note in notes for line in (note, "")),
              "| claim | suite | difference | the paper's | ours [95 % CI] | pairs (dropped) | processor | failures | "
              "Wilcoxon p | p | Holm p | verdict |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in evaluate_family(rows):

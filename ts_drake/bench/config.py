@@ -26,6 +26,11 @@ class BenchConfig:
     ray_address: str | None = None
     # YAML layered over every trial's scenario.
     scenario_text: str = ""
+    # --suite fair: the folder of the gain choice (--suite gain_choice) whose chosen gains it runs.
+    gains_from: Path | None = None
+    # Take from this folder the done records of this run's very trials (the same trial, run at this commit)
+    # instead of running them again: the reproduction's trials that the fair comparison shares.
+    reuse_from: Path | None = None
     # The results folder.
     out: Path = Path("out") / "bench"
     # Keep the folder's finished trials and run the rest.

@@ -70,6 +70,20 @@ def chosen_gains(rows):
     return {m: choose(gain_figures(rows, m), PAPER_GAINS[controller_of(m)])[0] for m in methods}
 
 
+def provisional(rows, method):
+    """What the method's choice still lacks ("" when every gain of its grid has every template on every seed of
+    the rows), e.g. "14-27 of 27 trials a gain, not every gain run"."""
+    figures = gain_figures(rows, method)
+    expected = len(SHORT + LONG) * len({int(r["seed"]) for r in rows})  # every template on every seed
+    counts = sorted({f[4] for f in figures.values()})
+    every_gain = len(figures) == len(GRIDS[controller_of(method)])
+    if counts == [expected] and every_gain:
+        return ""
+    run = f"{'-'.join(map(str, sorted({counts[0], counts[-1]})))} of {expected} trials a gain" if counts else \
+        "no trials"
+    return run + ("" if every_gain else ", not every gain run")
+
+
 def gain_choice_md(rows, header):
     seeds = sorted({int(r["seed"]) for r in rows})
     lines = [*(f"<!-- {h} -->" for h in header), "# Each controller's gain, chosen by the analysis plan's rule", "",
@@ -80,12 +94,9 @@ def gain_choice_md(rows, header):
         figures = gain_figures(rows, method)
         paper = PAPER_GAINS[controller_of(method)]
         gain, why = choose(figures, paper)
-        expected = len(SHORT + LONG) * len(seeds)  # every template on every seed of the folder
-        counts = sorted({f[4] for f in figures.values()})
-        provisional = "" if counts == [expected] and len(figures) == len(GRIDS[controller_of(method)]) else \
-            (f", provisional: {'-'.join(map(str, sorted({counts[0], counts[-1]})))} of {expected} trials a gain"
-             f"{'' if len(figures) == len(GRIDS[controller_of(method)]) else ', not every gain run'}")
-        lines += [f"## {method}: {gain:g} (paper: {paper:g}){provisional}", "", why, "",
+        missing = provisional(rows, method)
+        lines += [f"## {method}: {gain:g} (paper: {paper:g}){f', provisional: {missing}' if missing else ''}", "",
+                  why, "",
                   "| gain | ALE cm | TE cm | ACS | failed |", "|---|---|---|---|---|"]
         for g, (ale, te, acs, failed, n) in figures.items():
             mark = " **chosen**" if g == gain else ""

@@ -278,11 +278,13 @@ def protocol_report(store, rows, header):
     """The paper's protocol's report in the store's folder: summary.md, stats.md, claims.md (the analysis plan's
     claims table) and the plots."""
     from ts_drake.bench.claims import claims_md
+    from ts_drake.bench.fair_suite import gains_line, gains_run
 
     files = [store.dir / "summary.md", store.dir / "stats.md", store.dir / "claims.md"]
     write_atomic(files[0], summary_md(rows, header))
     write_atomic(files[1], stats_md(rows, header))
-    write_atomic(files[2], claims_md(rows, header))
+    gains = gains_run(store)
+    write_atomic(files[2], claims_md(rows, header, [gains_line(gains)] if gains else []))
     if rows:
         files += ci_charts(rows, store.dir, header)
         files += path_overlays(rows, store, header)

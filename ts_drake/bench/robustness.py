@@ -1,5 +1,6 @@
-"""The disturbance suite's report: the analysis plan's disturbance claims, ALE and TE as ratios to the same method and seeds undisturbed, the failures,
-the time lost and the relocalisations (robustness.md), the targets, and the heat map (robustness.png)."""
+"""The disturbance suite's report: the analysis plan's disturbance claims; ALE and TE as ratios to the same
+method and seeds undisturbed, the failures, the time lost and the relocalisations (robustness.md), the
+targets, and the heat map (robustness.png)."""
 
 import numpy as np
 

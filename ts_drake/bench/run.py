@@ -52,6 +52,14 @@ def _check(args: BenchConfig):
             if c not in names:
                 raise BenchError(f"--conditions: unknown condition '{c}' of --suite {args.suite} "
                                  f"(accepted: {', '.join(names)})")
+    if args.gains_from is not None and args.suite != "fair":
+        raise BenchError(f"--gains-from is for --suite fair (the gains it runs); --suite {args.suite} would "
+                         "ignore it")
+    if args.reuse_from is not None:
+        if not (Path(args.reuse_from) / "bench.json").is_file():
+            raise BenchError(f"--reuse-from {args.reuse_from} holds no bench results (no bench.json)")
+        if Path(args.reuse_from).resolve() == Path(args.out).resolve():
+            raise BenchError("--reuse-from is --out itself: name the folder to take trials from")
     if args.executor == "local" and args.ray_address is not None:
         raise BenchError("--ray-address is for --executor ray; the local executor would ignore it")
     if args.trials < 1:
@@ -165,6 +173,12 @@ def bench(args: BenchConfig, command_line):
     header, checkout = provenance(command_line), commit()
     store = ResultStore(args.out)
     store.open(args.scenario_text, args.resume, renderer_of(trials), args.suite, trials)
+    if args.reuse_from is not None:
+        from ts_drake.bench.provenance import cpu_model
+
+        taken = store.take_from(ResultStore(args.reuse_from), trials, checkout, cpu_model())
+        print(f"bench: took {taken} trials from {args.reuse_from} (the same trials, run at {checkout} on this "
+              "processor class)", file=sys.stderr)
     done = store.finished()
     for path, reason in store.broken:
         print(f"bench: {path.relative_to(store.dir)} is unreadable ({reason}): its trial runs again", file=sys.stderr)

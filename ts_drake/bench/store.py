@@ -183,6 +183,29 @@ class ResultStore:
                                  f"this run's {trial.key} is {json.dumps(expected)}: the folder mixes "
                                  "configurations; move the record away, or choose another --out")
 
+    def take_from(self, other: "ResultStore", trials, commit: str, cpu: str):
+        """Copies from `other` the done records (and driven paths) of those `trials` not done here whose record
+        holds that very trial, run at `commit` on the processor class `cpu`: the records this run would write
+        (a run is the same bits on one processor class and commit). Nothing is taken for a checkout with
+        uncommitted changes. Returns how many were taken."""
+        if commit.endswith("-dirty") or commit == "unknown" or not other.trials_dir.is_dir():
+            return 0
+        held, done, taken = other.records(), self.finished(), 0
+        for trial in trials:
+            record = held.get(trial.key)
+            if trial.key in done or record is None or record["status"] != DONE or "trial" not in record:
+                continue
+            same_trial = {**TRIAL_DEFAULTS, **record["trial"]} == json.loads(json.dumps(asdict(trial)))
+            worker = record.get("worker") if isinstance(record.get("worker"), dict) else {}
+            if not (same_trial and record["row"].get("commit") == commit and worker.get("cpu") == cpu):
+                continue
+            path = other.paths_dir / f"{trial.key}.npz"
+            if path.is_file():
+                write_atomic(self.paths_dir / path.name, path.read_bytes())
+            write_atomic(self.trials_dir / f"{trial.key}.json", json.dumps(record, indent=1) + "\n")
+            taken += 1
+        return taken
+
     def finished(self):
         return {k for k, r in self.records().items() if r["status"] == DONE}
 

@@ -7,7 +7,7 @@ BenchConfig, and which report it writes; bench.json records the suite of a folde
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from ts_drake.bench import ablation_suite, disturbance_suite, gain_choice, protocol, sweeps
+from ts_drake.bench import ablation_suite, disturbance_suite, fair_suite, gain_choice, protocol, sweeps
 from ts_drake.bench.config import BenchConfig
 from ts_drake.bench.robustness import robustness_chart, robustness_md
 from ts_drake.bench.trials import Trial
@@ -79,6 +79,9 @@ SUITES: dict[str, Suite] = {s.name: s for s in (
     _protocol_suite("short", "the paper's Table I: the five short templates"),
     _protocol_suite("long", "the paper's Table II: the four long templates"),
     _protocol_suite("all", "the paper's protocol: all nine templates"),
+    Suite(fair_suite.SUITE, "the protocol on all nine templates with each controller at the gain the gain choice "
+          "chose (--gains-from its folder)", tuple(SHORT + LONG), protocol.template_methods, fair_suite.suite_trials,
+          _protocol_report),
     Suite(disturbance_suite.SUITE,
           "STT and LRU undisturbed, under each disturbance and under the mild ones together (docs/disturbances.md)",
           disturbance_suite.TEMPLATES, lambda _: disturbance_suite.METHODS, disturbance_suite.suite_trials,

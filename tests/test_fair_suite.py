@@ -1,0 +1,105 @@
+"""--suite fair: the protocol at the gains a finished gain choice chose (the protocol's own trial where a gain
+is the one it runs anyway), and --reuse-from, which takes the records of those very trials from another folder
+instead of running them again."""
+
+import csv
+import json
+
+import pytest
+
+from ts_drake.bench.config import BenchConfig
+from ts_drake.bench.fair_suite import chosen_gains, gain_text, gains_line, gains_run, suite_trials
+from ts_drake.bench.gain_choice import GRIDS, METHODS
+from ts_drake.bench.protocol import protocol_trials
+from ts_drake.bench.store import LEADING, BenchError, ResultStore
+from ts_drake.bench.sweeps import controller_of
+from ts_drake.bench.trials import Trial, trial_scenario
+from ts_drake.trajectory.templates import LONG, SHORT
+
+CHOSEN = {"po": 2.0, "slam": 1.0, "ts": 7.0, "ts_po": 4.0}
+
+
+def write_gain_choice(folder, seeds=(100,), skip=None):
+    """A gain choice folder whose rule picks CHOSEN (the lowest ALE at the chosen gain, ACS the same everywhere);
+    `skip`: a (method, gain) left out."""
+    folder.mkdir()
+    (folder / "bench.json").write_text(json.dumps({"scenario_text": "", "renderer": "moderngl",
+                                                   "suite": "gain_choice"}))
+    rows = [{"trajectory": t, "method": m, "trial": s, "seed": s, "status": "done", "failed": False,
+             "ale_cm": 1.0 if g == CHOSEN[m] else 2.0 + g / 10, "te_cm": 1.0, "acs": 0.1, "condition": f"k{g:g}"}
+            for m in METHODS for g in GRIDS[controller_of(m)] for t in SHORT + LONG for s in seeds
+            if (m, g) != skip]
+    with open(folder / "results.csv", "w", newline="") as f:
+        f.write("# command: a test\n")
+        writer = csv.DictWriter(f, [*LEADING, "condition"], extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    return folder
+
+
+def test_the_fair_suite_runs_each_method_at_its_chosen_gain_and_else_the_protocols_very_trial(tmp_path):
+    folder = write_gain_choice(tmp_path / "choice")
+    assert chosen_gains(folder) == CHOSEN
+    trials = suite_trials(BenchConfig(suite="fair", trials=2, gains_from=folder))
+    protocol = protocol_trials("all", trials=2)
+    assert [(t.method, t.trajectory, t.seed) for t in trials] == [(t.method, t.trajectory, t.seed) for t in protocol]
+    by = {(t.method, t.trajectory, t.seed): t for t in trials}
+    same = {t for t in protocol}
+    for (method, template, _), trial in by.items():
+        s = trial_scenario(trial)
+        if method in ("po", "slam"):
+            assert s.pose_controller.k_y == s.pose_controller.k_theta == CHOSEN[method]
+        elif method in ("ts", "ts_po", "ts_plus"):
+            assert s.servo.gain in (None, CHOSEN["ts" if method == "ts_plus" else method])
+        # The gain the protocol runs anyway: no layer, the protocol's own trial.
+        unchanged = method in ("slam", "vs_plus") or (method in ("ts", "ts_plus") and template in SHORT)
+        assert (trial in same) == unchanged, (method, template)
+    assert trial_scenario(by[("ts", "LRU", 0)]).servo.gain == 7.0  # the protocol's 5 there
+    assert trial_scenario(by[("ts_po", "SS", 1)]).servo.gain == 4.0
+    assert gain_text("po", "SS", CHOSEN) == "{pose_controller: {k_y: 2, k_theta: 2}}"
+    assert gain_text("ts", "LZZ", {**CHOSEN, "ts": 5.0}) == ""  # the authors' long-path lambda
+
+
+def test_the_fair_suite_refuses_a_gain_choice_that_is_not_complete(tmp_path):
+    with pytest.raises(BenchError, match="needs --gains-from"):
+        suite_trials(BenchConfig(suite="fair", trials=1))
+    folder = write_gain_choice(tmp_path / "choice", skip=("ts_po", 10.0))
+    with pytest.raises(BenchError, match=r"the gain choice of ts_po is not complete \(9 of 9 trials a gain, not "
+                                         r"every gain run\)"):
+        suite_trials(BenchConfig(suite="fair", trials=1, gains_from=folder))
+    (tmp_path / "other").mkdir()
+    with pytest.raises(BenchError, match="holds no results of --suite gain_choice"):
+        chosen_gains(tmp_path / "other")
+
+
+def _record(store, trial, commit, cpu):
+    store.record(trial, "done", {"failed": False, "ale_cm": 1.0, "commit": commit},
+                 worker={"node": "test", "cpu": cpu, "code": "/x"})
+
+
+def test_reuse_takes_only_the_very_trial_run_at_this_commit_on_this_processor_class(tmp_path):
+    source, out = ResultStore(tmp_path / "reproduction"), ResultStore(tmp_path / "fair")
+    for store in (source, out):
+        for d in (store.trials_dir, store.paths_dir):
+            d.mkdir(parents=True)
+    same, other_commit, other_cpu, other_text = (Trial("ts", "SS", k) for k in range(4))
+    for trial, commit, cpu in ((same, "abc1234", "AMD"), (other_commit, "fff0000", "AMD"),
+                               (other_cpu, "abc1234", "Intel"), (other_text, "abc1234", "AMD")):
+        _record(source, trial, commit, cpu)
+    wanted = [same, other_commit, other_cpu, Trial("ts", "SS", 3, "{servo: {gain: 4}}")]
+    assert out.take_from(source, wanted, "abc1234-dirty", "AMD") == 0  # a dirty checkout is not that commit
+    assert out.take_from(source, wanted, "abc1234", "AMD") == 1
+    assert out.finished() == {same.key}
+    assert json.loads((out.trials_dir / f"{same.key}.json").read_text()) == \
+        json.loads((source.trials_dir / f"{same.key}.json").read_text())
+    assert out.take_from(source, wanted, "abc1234", "AMD") == 0  # done here already
+
+
+def test_the_claims_name_the_gains_each_method_ran_at(tmp_path):
+    folder = write_gain_choice(tmp_path / "choice")
+    store = ResultStore(tmp_path / "fair")
+    store.trials_dir.mkdir(parents=True)
+    for trial in suite_trials(BenchConfig(suite="fair", trials=1, gains_from=folder, templates=("SS", "LRU"),
+                                          methods=("po", "ts"))):
+        _record(store, trial, "abc1234", "AMD")
+    assert gains_line(gains_run(store)) == "Gains run: po k 2 on short, 2 on long; ts lambda 7 on short, 7 on long."
