@@ -292,6 +292,20 @@ def test_spearman_against_hand_computed_values():
     assert np.isnan(stats.spearman([1.0, 2.0], [1.0, 2.0])[0])
 
 
+def test_the_within_template_correlation_against_an_exact_permutation_count():
+    # Centred ranks: A's x -1 0 1 against y -1 1 0, B's x -1 0 1 against y -1 0 1: rho = (1 + 2) / 4 = 0.75.
+    # Each group's 6 orders give x . y in {2, 1, 1, -2, -1, -1}; |sum| >= 3 in 10 of the 36 pairs of them.
+    rho, p = stats.within_group_spearman([1, 2, 3, 100, 200, 300], [10, 30, 20, 5, 6, 7], "AAABBB")
+    assert rho == pytest.approx(0.75) and p == pytest.approx(10 / 36, abs=0.015)
+    assert stats.within_group_spearman([1, 2, 3, 100, 200, 300], [10, 30, 20, 5, 6, 7], "AAABBB") == (rho, p)  # seeded
+    # Two templates' levels make a pooled correlation that is not there within either of them.
+    rng = np.random.default_rng(3)
+    level = np.repeat([0.0, 10.0, 20.0], 10)
+    x, y = level + rng.normal(size=30), level + rng.normal(size=30)
+    assert stats.spearman(x, y)[0] > 0.8 and stats.within_group_spearman(x, y, level)[1] > 0.05
+    assert np.isnan(stats.within_group_spearman([1, 2], [1, 1], "AA")[0])  # one side constant
+
+
 def test_stats_correlate_each_methods_tracking_error_with_its_slam_error():
     from ts_drake.bench.report import stats_md
 
@@ -310,6 +324,7 @@ def test_stats_correlate_each_methods_tracking_error_with_its_slam_error():
     p = 2 * scipy_stats.t.sf(0.3 * np.sqrt(3 / (1 - 0.09)), 3)  # d^2 sums to 14: rho = 1 - 84 / 120
     assert f"| ts_po | 5 | 3.00 | 0.30 | {p:.2g} | 0.30 | {p:.2g} |" in section
     assert "| po |" not in section
+    assert "| ts | 5 | 1 | 0.90 |" in section  # one template: the same rho within it
 
 
 def test_stats_pair_the_methods_by_template_and_seed():

@@ -12,7 +12,7 @@ import numpy as np
 from ts_drake.bench.plots import ci_charts, paired_scatter, path_overlays
 from ts_drake.bench.protocol import PAPER, PAPER_ACS, PAPER_POSE_QUERIES_PER_M, PAPER_VS_PLUS_DISTANCE_M, templates_of
 from ts_drake.bench.rows import METRICS, completed, failed_or_crashed, mean_of, methods_of, select, suites_of, values
-from ts_drake.bench.stats import mean_ci, paired_t, spearman, welch
+from ts_drake.bench.stats import mean_ci, paired_t, spearman, welch, within_group_spearman
 from ts_drake.bench.store import write_atomic
 
 PAPER_LABEL = "paper"  # column prefix of the paper's own numbers (Feng et al. 2022, simulation, 5 trials)
@@ -248,11 +248,14 @@ def stats_md(rows, header):
     return "\n".join(lines)
 
 
+PERMUTATIONS = 10_000  # draws of the within-template permutation test (docs/analysis_plan.md)
+
+
 def slam_error_correlation(done, methods):
     """Markdown lines: per method that ran a SLAM, Spearman's rho of each tracking metric with the trial's SLAM
     ATE over the completed trials (a servo replenished from the SLAM pose inherits its error; one replenished
     from the exact pose should not, although its SLAM runs alongside)."""
-    body = []
+    body, within = [], []
     for m in methods:
         mine = select(done, m)
         ate = [r.get("slam_ate_cm") for r in mine]
@@ -260,18 +263,29 @@ def slam_error_correlation(done, methods):
         if with_ate < 3:
             continue
         cells = [m, str(with_ate), _fmt(mean_of(mine, "slam_ate_cm"))]
+        inside = [m, str(with_ate), str(len({r["trajectory"] for r in mine if r.get("slam_ate_cm") is not None}))]
         for key, _ in METRICS:
             rho, p = spearman([r.get(key) for r in mine], ate)
             cells += [_fmt(rho), "—" if not np.isfinite(p) else f"{p:.2g}"]
+            rho, p = within_group_spearman([r.get(key) for r in mine], ate, [r["trajectory"] for r in mine],
+                                           PERMUTATIONS)
+            inside += [_fmt(rho), "—" if not np.isfinite(p) else f"{p:.2g}"]
         body.append(cells)
+        within.append(inside)
     if not body:
         return []
     header = ["method", "trials", "SLAM ATE cm (mean)"]
+    header_within = ["method", "trials", "templates"]
     for _, label in METRICS:
         header += [f"{label.split()[0]} rho", "p"]
+        header_within += [f"{label.split()[0]} rho within", "permutation p"]
     return ["### Against the SLAM's error", "", "Spearman's rank correlation (scipy.stats.spearmanr) of each "
             "trial's tracking metric with its SLAM ATE, over the completed trials of the suite's templates pooled.",
-            "", *_table(header, body), ""]
+            "", *_table(header, body), "",
+            "Pooled, a correlation can come from the templates alone (a harder path has both the larger SLAM error "
+            "and the larger tracking error). Within templates: each template's trials ranked on their own, and "
+            f"the permutation test that shuffles within templates ({PERMUTATIONS:,} draws, seeded): the evidence the "
+            "analysis plan takes for a mechanism.", "", *_table(header_within, within), ""]
 
 
 def protocol_report(store, rows, header):

@@ -52,3 +52,37 @@ def spearman(a, b):
         return np.nan, np.nan
     result = stats.spearmanr([x for x, _ in pairs], [y for _, y in pairs])
     return float(result.statistic), float(result.pvalue)
+
+
+def within_group_spearman(a, b, groups, permutations=10_000, seed=0):
+    """(rho, p) of Spearman's correlation within groups (templates): each group's values are ranked on their own
+    and centred on the group's mean rank, and rho is the correlation of the pooled centred ranks, so that a
+    difference between the groups' levels adds nothing. p: the two-sided permutation test that shuffles b
+    within each group (`permutations` draws from a generator seeded with `seed`, (1 + as extreme) / (1 + draws)).
+    Triples with a missing value are left out; NaN when no group has 2 pairs with both sides varying."""
+    triples = [(x, y, g) for x, y, g in zip(a, b, groups)
+               if x is not None and y is not None and np.isfinite(x) and np.isfinite(y)]
+    ra, rb = [], []
+    for g in dict.fromkeys(g for _, _, g in triples):
+        xs = [x for x, _, h in triples if h == g]
+        ys = [y for _, y, h in triples if h == g]
+        if len(xs) < 2:
+            continue
+        for ranks, out in ((stats.rankdata(xs), ra), (stats.rankdata(ys), rb)):
+            out.append(ranks - ranks.mean())
+    if not ra or not any(np.any(r) for r in ra) or not any(np.any(r) for r in rb):
+        return np.nan, np.nan
+
+    def rho(b_parts):
+        x, y = np.concatenate(ra), np.concatenate(b_parts)
+        return float(x @ y / np.sqrt((x @ x) * (y @ y)))
+
+    observed = rho(rb)
+    rng = np.random.default_rng(seed)
+    x = np.concatenate(ra)
+    norm = np.sqrt((x @ x) * sum(float(r @ r) for r in rb))
+    # Each draw permutes every group's centred ranks of b on their own (rows of one matrix per group).
+    drawn = np.concatenate([rng.permuted(np.tile(r, (permutations, 1)), axis=1) for r in rb], axis=1)
+    null = drawn @ x / norm
+    p = (1 + int(np.sum(np.abs(null) >= abs(observed) - 1e-12))) / (1 + permutations)
+    return observed, float(p)
