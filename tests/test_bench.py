@@ -225,7 +225,8 @@ def test_bad_arguments_give_one_line_errors(tmp_path):
                           (["--suite", "fair", "--gains-from", str(tmp_path)],
                            f"--gains-from {tmp_path} holds no results of --suite gain_choice"),
                           (["--gains-from", str(tmp_path)], "--gains-from is for --suite fair"),
-                          (["--reuse-from", str(tmp_path)], f"--reuse-from {tmp_path} holds no bench results")):
+                          (["--reuse-from", str(tmp_path)], f"--reuse-from {tmp_path} holds no bench results"),
+                          (["--rerun-mixed"], "--rerun-mixed is for --resume")):
         done = bench(*args, "--out", str(tmp_path / "bad"), check=False)
         assert done.returncode == 2 and message in done.stderr, done.stderr
         assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr

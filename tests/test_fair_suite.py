@@ -1,6 +1,7 @@
 """--suite fair: the protocol at the gains a finished gain choice chose (the protocol's own trial where a gain
-is the one it runs anyway), and --reuse-from, which takes the records of those very trials from another folder
-instead of running them again."""
+is the one it runs anyway); --reuse-from, which takes the records of those very trials from another folder
+instead of running them again; and --rerun-mixed, which keeps each (template, seed)'s trials on one processor
+class."""
 
 import csv
 import json
@@ -103,3 +104,21 @@ def test_the_claims_name_the_gains_each_method_ran_at(tmp_path):
                                           methods=("po", "ts"))):
         _record(store, trial, "abc1234", "AMD")
     assert gains_line(gains_run(store)) == "Gains run: po k 2 on short, 2 on long; ts lambda 7 on short, 7 on long."
+
+
+def test_a_template_and_seed_on_two_processor_classes_has_its_other_class_trials_set_aside_to_run_again(tmp_path):
+    store = ResultStore(tmp_path / "protocol")
+    for d in (store.trials_dir, store.paths_dir):
+        d.mkdir(parents=True)
+    trials = [Trial(m, "SS", k) for k in (0, 1) for m in ("po", "ts")]
+    for trial in trials:
+        _record(store, trial, "abc1234", "Intel" if trial.key == "SS-ts-1" else "AMD")
+    assert store.set_aside_mixed(trials, "AMD") == 1  # seed 1 mixed: its Intel trial runs again here
+    assert store.finished() == {"SS-po-0", "SS-ts-0", "SS-po-1"}
+    assert (store.trials_dir / "other_processor" / "SS-ts-1.json").is_file()
+    assert store.set_aside_mixed(trials, "AMD") == 0
+    # On a third class every trial of a mixed seed runs again, and a record set aside before is kept beside.
+    _record(store, trials[3], "abc1234", "Intel")
+    assert store.set_aside_mixed(trials, "ARM") == 2
+    assert sorted(p.name for p in (store.trials_dir / "other_processor").iterdir()) == \
+        ["SS-po-1.json", "SS-ts-1.1.json", "SS-ts-1.json"]

@@ -5,8 +5,8 @@
     ts-drake bench [--suite short|long|all|fair|disturbances|ablation|gains|gain_choice|replenishment|slam]
                    [--methods ...] [--templates ...]
                    [--conditions ...] [--trials N] [--jobs N] [--executor local|ray] [--ray-address ADDR]
-                   [--scenario-text YAML] [--gains-from DIR] [--reuse-from DIR] [--out DIR]
-                   [--resume | --report-only]
+                   [--scenario-text YAML] [--gains-from DIR] [--reuse-from DIR] [--rerun-mixed]
+                   [--out DIR] [--resume | --report-only]
     ts-drake bench-perf [--main SCENARIO] [--long SCENARIO] [--bench-dir DIR ...] [--out DIR]
     ts-drake make-world [--seed N] [--out DIR]
     ts-drake foxglove-layout [--out FILE]
@@ -262,6 +262,9 @@ def _parser():
                                                         "gain_choice) whose chosen gains it runs")
     bench.add_argument("--reuse-from", type=Path, help="take from this bench folder the done records of this run's "
                                                         "very trials run at this commit, instead of running them")
+    bench.add_argument("--rerun-mixed", action="store_true",
+                       help="with --resume: run again here each (template, seed)'s trials that ran on another "
+                            "processor class where its trials ran on two (the old records kept aside)")
     bench.add_argument("--out", default=str(Path("out") / "bench"), help="results folder")
     bench.add_argument("--resume", action="store_true", help="keep the folder's finished trials and run the rest")
     bench.add_argument("--report-only", action="store_true",

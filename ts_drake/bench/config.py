@@ -31,6 +31,9 @@ class BenchConfig:
     # Take from this folder the done records of this run's very trials (the same trial, run at this commit)
     # instead of running them again: the reproduction's trials that the fair comparison shares.
     reuse_from: Path | None = None
+    # Run again here the trials of each (template, seed) whose records ran on more than one processor class,
+    # those not of this machine's class (their records kept in trials/other_processor/): pairs of one class.
+    rerun_mixed: bool = False
     # The results folder.
     out: Path = Path("out") / "bench"
     # Keep the folder's finished trials and run the rest.

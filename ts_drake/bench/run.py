@@ -60,6 +60,8 @@ def _check(args: BenchConfig):
             raise BenchError(f"--reuse-from {args.reuse_from} holds no bench results (no bench.json)")
         if Path(args.reuse_from).resolve() == Path(args.out).resolve():
             raise BenchError("--reuse-from is --out itself: name the folder to take trials from")
+    if args.rerun_mixed and not args.resume:
+        raise BenchError("--rerun-mixed is for --resume: it runs again trials a folder already holds")
     if args.executor == "local" and args.ray_address is not None:
         raise BenchError("--ray-address is for --executor ray; the local executor would ignore it")
     if args.trials < 1:
@@ -157,7 +159,7 @@ def bench(args: BenchConfig, command_line):
     """Runs what is missing in args.out and writes its report; returns the number of trials not done."""
     import dataclasses
 
-    from ts_drake.bench.provenance import commit, provenance
+    from ts_drake.bench.provenance import commit, cpu_model, provenance
 
     if args.report_only:
         _check_report_only(args)
@@ -174,11 +176,13 @@ def bench(args: BenchConfig, command_line):
     store = ResultStore(args.out)
     store.open(args.scenario_text, args.resume, renderer_of(trials), args.suite, trials)
     if args.reuse_from is not None:
-        from ts_drake.bench.provenance import cpu_model
-
         taken = store.take_from(ResultStore(args.reuse_from), trials, checkout, cpu_model())
         print(f"bench: took {taken} trials from {args.reuse_from} (the same trials, run at {checkout} on this "
               "processor class)", file=sys.stderr)
+    if args.rerun_mixed:
+        moved = store.set_aside_mixed(trials, cpu_model())
+        print(f"bench: {moved} trials of a (template, seed) that ran on two processor classes set aside in "
+              f"{store.trials_dir / 'other_processor'}, to run again here ({cpu_model()})", file=sys.stderr)
     done = store.finished()
     for path, reason in store.broken:
         print(f"bench: {path.relative_to(store.dir)} is unreadable ({reason}): its trial runs again", file=sys.stderr)

@@ -206,6 +206,32 @@ class ResultStore:
             taken += 1
         return taken
 
+    def set_aside_mixed(self, trials, cpu: str):
+        """For each (template, seed) whose done records of `trials` ran on more than one processor class, moves
+        those not run on `cpu` to trials/other_processor/ (kept, not lost), so that they run again here and
+        every pair of that (template, seed) is of one class. Returns how many were moved."""
+        records = self.records()
+        groups = {}
+        for trial in trials:
+            record = records.get(trial.key)
+            if record is not None and record["status"] == DONE:
+                worker = record.get("worker") if isinstance(record.get("worker"), dict) else {}
+                groups.setdefault((trial.trajectory, trial.seed), []).append((trial.key, worker.get("cpu") or ""))
+        aside = self.trials_dir / "other_processor"
+        moved = 0
+        for members in groups.values():
+            if len({c for _, c in members}) < 2:
+                continue
+            for key, c in members:
+                if c != cpu:
+                    aside.mkdir(exist_ok=True)
+                    target, n = aside / f"{key}.json", 1
+                    while target.exists():  # set aside before: both kept
+                        target, n = aside / f"{key}.{n}.json", n + 1
+                    os.replace(self.trials_dir / f"{key}.json", target)
+                    moved += 1
+        return moved
+
     def finished(self):
         return {k for k, r in self.records().items() if r["status"] == DONE}
 
