@@ -20,14 +20,14 @@ from ts_drake.trajectory.templates import LONG, SHORT
 CHOSEN = {"po": 2.0, "slam": 1.0, "ts": 7.0, "ts_po": 4.0}
 
 
-def write_gain_choice(folder, seeds=(100,), skip=None):
-    """A gain choice folder whose rule picks CHOSEN (the lowest ALE at the chosen gain, ACS the same everywhere);
+def write_gain_choice(folder, seeds=(100,), skip=None, chosen=CHOSEN):
+    """A gain choice folder whose rule picks `chosen` (the lowest ALE at the chosen gain, ACS the same everywhere);
     `skip`: a (method, gain) left out."""
     folder.mkdir()
     (folder / "bench.json").write_text(json.dumps({"scenario_text": "", "renderer": "moderngl",
                                                    "suite": "gain_choice"}))
     rows = [{"trajectory": t, "method": m, "trial": s, "seed": s, "status": "done", "failed": False,
-             "ale_cm": 1.0 if g == CHOSEN[m] else 2.0 + g / 10, "te_cm": 1.0, "acs": 0.1, "condition": f"k{g:g}"}
+             "ale_cm": 1.0 if g == chosen[m] else 2.0 + g / 10, "te_cm": 1.0, "acs": 0.1, "condition": f"k{g:g}"}
             for m in METHODS for g in GRIDS[controller_of(m)] for t in SHORT + LONG for s in seeds
             if (m, g) != skip]
     with open(folder / "results.csv", "w", newline="") as f:
@@ -122,3 +122,27 @@ def test_a_template_and_seed_on_two_processor_classes_has_its_other_class_trials
     assert store.set_aside_mixed(trials, "ARM") == 2
     assert sorted(p.name for p in (store.trials_dir / "other_processor").iterdir()) == \
         ["SS-po-1.json", "SS-ts-1.1.json", "SS-ts-1.json"]
+
+
+@pytest.mark.slow
+def test_the_fair_suite_end_to_end_takes_the_reproductions_trial_and_runs_the_changed_gain(tmp_path):
+    """po at the chosen k = 2 runs; at the protocol's k = 1 (ro follows po) it is the reproduction's trial,
+    taken from its folder when the checkout is clean (a dirty one is no commit: nothing is taken)."""
+    from test_bench import bench
+
+    from ts_drake.bench.provenance import commit
+
+    reproduction, fair = tmp_path / "reproduction", tmp_path / "fair"
+    bench("--suite", "all", "--methods", "po", "--templates", "SS", "--trials", "1", "--out", str(reproduction))
+    choice = write_gain_choice(tmp_path / "choice")
+    done = bench("--suite", "fair", "--gains-from", str(choice), "--methods", "po", "--templates", "SS", "--trials",
+                 "1", "--reuse-from", str(reproduction), "--out", str(fair))
+    assert "took 0 trials" in done.stderr and "1 to run" in done.stderr  # po's k changed: its trial is another
+    claims = (fair / "claims.md").read_text()
+    assert "Gains run: po k 2 on short." in claims
+    at_one = write_gain_choice(tmp_path / "choice_k1", chosen={**CHOSEN, "po": 1.0})
+    again = tmp_path / "again"
+    done = bench("--suite", "fair", "--gains-from", str(at_one), "--methods", "po", "--templates", "SS", "--trials",
+                 "1", "--reuse-from", str(reproduction), "--out", str(again))
+    clean = not commit().endswith("-dirty")
+    assert f"took {int(clean)} trials" in done.stderr and f"{1 - int(clean)} to run" in done.stderr, done.stderr
