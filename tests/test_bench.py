@@ -226,7 +226,9 @@ def test_bad_arguments_give_one_line_errors(tmp_path):
                            f"--gains-from {tmp_path} holds no results of --suite gain_choice"),
                           (["--gains-from", str(tmp_path)], "--gains-from is for --suite fair"),
                           (["--reuse-from", str(tmp_path)], f"--reuse-from {tmp_path} holds no bench results"),
-                          (["--rerun-mixed"], "--rerun-mixed is for --resume")):
+                          (["--rerun-mixed"], "--rerun-mixed is for --resume"),
+                          (["--suite", "fair", "--scenario-text", "{servo: {gain: 3}}"],
+                           "--scenario-text may not set servo.gain with --suite fair")):
         done = bench(*args, "--out", str(tmp_path / "bad"), check=False)
         assert done.returncode == 2 and message in done.stderr, done.stderr
         assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
@@ -296,15 +298,18 @@ def test_spearman_against_hand_computed_values():
 def test_the_within_template_correlation_against_an_exact_permutation_count():
     # Centred ranks: A's x -1 0 1 against y -1 1 0, B's x -1 0 1 against y -1 0 1: rho = (1 + 2) / 4 = 0.75.
     # Each group's 6 orders give x . y in {2, 1, 1, -2, -1, -1}; |sum| >= 3 in 10 of the 36 pairs of them.
-    rho, p = stats.within_group_spearman([1, 2, 3, 100, 200, 300], [10, 30, 20, 5, 6, 7], "AAABBB")
-    assert rho == pytest.approx(0.75) and p == pytest.approx(10 / 36, abs=0.015)
-    assert stats.within_group_spearman([1, 2, 3, 100, 200, 300], [10, 30, 20, 5, 6, 7], "AAABBB") == (rho, p)  # seeded
+    rho, p, groups = stats.within_group_spearman([1, 2, 3, 100, 200, 300], [10, 30, 20, 5, 6, 7], "AAABBB")
+    assert rho == pytest.approx(0.75) and p == pytest.approx(10 / 36, abs=0.015) and groups == 2
+    again = stats.within_group_spearman([1, 2, 3, 100, 200, 300], [10, 30, 20, 5, 6, 7], "AAABBB")
+    assert again == (rho, p, groups)  # seeded
     # Two templates' levels make a pooled correlation that is not there within either of them.
     rng = np.random.default_rng(3)
     level = np.repeat([0.0, 10.0, 20.0], 10)
     x, y = level + rng.normal(size=30), level + rng.normal(size=30)
     assert stats.spearman(x, y)[0] > 0.8 and stats.within_group_spearman(x, y, level)[1] > 0.05
     assert np.isnan(stats.within_group_spearman([1, 2], [1, 1], "AA")[0])  # one side constant
+    # x varies only in A and y only in B: no template has an order of both to correlate.
+    assert stats.within_group_spearman([1, 2, 5, 5], [3, 3, 1, 2], "AABB")[2] == 0
 
 
 def test_stats_correlate_each_methods_tracking_error_with_its_slam_error():

@@ -35,7 +35,7 @@ def noise(m, t, s):
 def test_holm_is_the_step_down_correction():
     assert np.allclose(holm([0.01, 0.04, 0.03, 0.005]), [0.03, 0.06, 0.06, 0.02])
     adjusted = holm([0.2, np.nan, 0.01])
-    assert np.isnan(adjusted[1]) and np.allclose(adjusted[[0, 2]], [0.2, 0.02])  # NaN is not in the family
+    assert np.isnan(adjusted[1]) and np.allclose(adjusted[[0, 2]], [0.4, 0.03])  # an untested claim still counts
 
 
 def test_a_known_difference_is_found_with_its_interval_and_the_papers_sign():
@@ -115,7 +115,9 @@ def test_a_disturbance_claim_tests_the_difference_of_log_ale_ratios_and_says_whi
     d = [np.log(ale("ts", t, s, "blackout") / ale("ts", t, s, UNDISTURBED))
          - np.log(ale("slam", t, s, "blackout") / ale("slam", t, s, UNDISTURBED)) for t in TEMPLATES for s in range(3)]
     assert blackout.pairs == 6 and blackout.mean == pytest.approx(np.mean(d))
-    assert np.exp(blackout.mean) == pytest.approx(0.6, rel=0.1) and blackout.verdict == "ts degrades less"
+    assert np.exp(blackout.mean) == pytest.approx(0.6, rel=0.1)
+    # Six pairs: the Wilcoxon p is at least 2/64, never below 0.05 after Holm over eleven.
+    assert blackout.verdict == "ts degrades less (Wilcoxon disagrees)" and blackout.wilcoxon_holm_p >= 0.05
     assert results["walkers"].verdict == "not resolved"
     assert blackout.holm_p == pytest.approx(min(1.0, 11 * blackout.p))  # the smallest p of the eleven
     assert f"| D9 | blackout | {np.exp(blackout.mean):.2f} [" in "\n".join(disturbance_claims_lines(rows))
@@ -127,14 +129,14 @@ def test_a_failed_disturbed_trial_is_its_methods_failure_and_a_failed_undisturbe
 
     rows = _disturbance_rows(ale,
                              failed={("slam", "STT", 0, "textureless"), ("slam", "STT", 1, "textureless"),
-                                     ("ts", "LRU", 2, UNDISTURBED)})
+                                     ("ts", "LRU", 2, UNDISTURBED), ("slam", "LRU", 2, UNDISTURBED)})
     textureless = next(r for r in evaluate_family(rows, DISTURBANCE_CLAIMS) if r.claim.condition == "textureless")
     assert (textureless.pairs, textureless.dropped, textureless.failures) == (3, 3, (0, 2))
     # The Wilcoxon test ranks slam's two failures as ts's largest wins.
     frame_drops = next(r for r in evaluate_family(rows, DISTURBANCE_CLAIMS) if r.claim.condition == "frame_drops")
-    assert (frame_drops.pairs, frame_drops.dropped, frame_drops.failures) == (5, 1, (0, 0))
+    assert (frame_drops.pairs, frame_drops.dropped, frame_drops.failures) == (5, 1, (0, 0))  # both references failed
     d = [np.log(ale(m, "LRU", s, "textureless") / ale(m, "LRU", s, UNDISTURBED)) * (1 if m == "ts" else -1)
-         for s in range(2) for m in ("ts", "slam")]  # LRU seed 2 dropped (ts undisturbed failed)
+         for s in range(2) for m in ("ts", "slam")]  # LRU seed 2 dropped (its undisturbed trials failed)
     d = [d[0] + d[1], d[2] + d[3], np.log(ale("ts", "STT", 2, "textureless") / ale("ts", "STT", 2, UNDISTURBED))
          - np.log(ale("slam", "STT", 2, "textureless") / ale("slam", "STT", 2, UNDISTURBED))]
     worst = max(abs(x) for x in d) + 1.0

@@ -10,7 +10,7 @@ import pytest
 
 from ts_drake.bench.config import BenchConfig
 from ts_drake.bench.fair_suite import chosen_gains, gain_text, gains_line, gains_run, suite_trials
-from ts_drake.bench.gain_choice import GRIDS, METHODS
+from ts_drake.bench.gain_choice import GRIDS, METHODS, SEEDS
 from ts_drake.bench.protocol import protocol_trials
 from ts_drake.bench.store import LEADING, BenchError, ResultStore
 from ts_drake.bench.sweeps import controller_of
@@ -20,7 +20,7 @@ from ts_drake.trajectory.templates import LONG, SHORT
 CHOSEN = {"po": 2.0, "slam": 1.0, "ts": 7.0, "ts_po": 4.0}
 
 
-def write_gain_choice(folder, seeds=(100,), skip=None, chosen=CHOSEN):
+def write_gain_choice(folder, seeds=SEEDS, skip=None, chosen=CHOSEN):
     """A gain choice folder whose rule picks `chosen` (the lowest ALE at the chosen gain, ACS the same everywhere);
     `skip`: a (method, gain) left out."""
     folder.mkdir()
@@ -65,9 +65,15 @@ def test_the_fair_suite_refuses_a_gain_choice_that_is_not_complete(tmp_path):
     with pytest.raises(BenchError, match="needs --gains-from"):
         suite_trials(BenchConfig(suite="fair", trials=1))
     folder = write_gain_choice(tmp_path / "choice", skip=("ts_po", 10.0))
-    with pytest.raises(BenchError, match=r"the gain choice of ts_po is not complete \(9 of 9 trials a gain, not "
+    with pytest.raises(BenchError, match=r"the gain choice of ts_po is not complete \(27 of 27 trials a gain, not "
                                          r"every gain run\)"):
         suite_trials(BenchConfig(suite="fair", trials=1, gains_from=folder))
+    one_seed = write_gain_choice(tmp_path / "one_seed", seeds=(100,))  # trial index outermost: seed 100 whole
+    with pytest.raises(BenchError, match=r"the gain choice of po is not complete \(9 of 27 trials a gain\)"):
+        suite_trials(BenchConfig(suite="fair", trials=1, gains_from=one_seed))
+    protocol_seeds = write_gain_choice(tmp_path / "protocol_seeds", seeds=(0, 1, 2))
+    with pytest.raises(BenchError, match=r"\(seeds 0, 1, 2 are not the plan's 100-102\)"):
+        suite_trials(BenchConfig(suite="fair", trials=1, gains_from=protocol_seeds))
     (tmp_path / "other").mkdir()
     with pytest.raises(BenchError, match="holds no results of --suite gain_choice"):
         chosen_gains(tmp_path / "other")
@@ -111,17 +117,23 @@ def test_a_template_and_seed_on_two_processor_classes_has_its_other_class_trials
     for d in (store.trials_dir, store.paths_dir):
         d.mkdir(parents=True)
     trials = [Trial(m, "SS", k) for k in (0, 1) for m in ("po", "ts")]
+    store.logs_dir.mkdir()
     for trial in trials:
         _record(store, trial, "abc1234", "Intel" if trial.key == "SS-ts-1" else "AMD")
+    (store.paths_dir / "SS-ts-1.npz").write_bytes(b"the Intel run's path")
+    (store.logs_dir / "SS-ts-1.log").write_text("the Intel run's log")
     assert store.set_aside_mixed(trials, "AMD") == 1  # seed 1 mixed: its Intel trial runs again here
     assert store.finished() == {"SS-po-0", "SS-ts-0", "SS-po-1"}
-    assert (store.trials_dir / "other_processor" / "SS-ts-1.json").is_file()
+    aside = store.trials_dir / "other_processor"
+    assert (aside / "SS-ts-1.json").is_file() and (aside / "SS-ts-1.npz").read_bytes() == b"the Intel run's path"
+    assert (aside / "SS-ts-1.log").read_text() == "the Intel run's log"
+    assert not (store.paths_dir / "SS-ts-1.npz").exists()
     assert store.set_aside_mixed(trials, "AMD") == 0
     # On a third class every trial of a mixed seed runs again, and a record set aside before is kept beside.
     _record(store, trials[3], "abc1234", "Intel")
     assert store.set_aside_mixed(trials, "ARM") == 2
-    assert sorted(p.name for p in (store.trials_dir / "other_processor").iterdir()) == \
-        ["SS-po-1.json", "SS-ts-1.1.json", "SS-ts-1.json"]
+    assert sorted(p.name for p in aside.iterdir()) == \
+        ["SS-po-1.json", "SS-ts-1.1.json", "SS-ts-1.json", "SS-ts-1.log", "SS-ts-1.npz"]
 
 
 @pytest.mark.slow
@@ -144,5 +156,5 @@ def test_the_fair_suite_end_to_end_takes_the_reproductions_trial_and_runs_the_ch
     again = tmp_path / "again"
     done = bench("--suite", "fair", "--gains-from", str(at_one), "--methods", "po", "--templates", "SS", "--trials",
                  "1", "--reuse-from", str(reproduction), "--out", str(again))
-    clean = not commit().endswith("-dirty")
+    clean = not commit().endswith("-dirty") and commit() != "unknown"
     assert f"took {int(clean)} trials" in done.stderr and f"{1 - int(clean)} to run" in done.stderr, done.stderr

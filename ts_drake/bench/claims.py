@@ -56,9 +56,10 @@ DISTURBANCE_CLAIMS = tuple(
 @dataclass(frozen=True)
 class Outcome:
     """What one method gave on one (template, seed): the value the claim compares, or a failure."""
-    value: float  # NaN when failed
+    value: float  # NaN when failed or unusable
     failed: bool
     cpu: str | None  # the processor class its trials ran on; None: on two
+    usable: bool = True  # False: nothing to compare and no failure of the claim's (a failed reference trial)
 
 
 @dataclass
@@ -75,6 +76,7 @@ class Result:
     p: float = float("nan")  # paired t-test
     wilcoxon_p: float = float("nan")  # failures as the worst outcome of their pair
     holm_p: float = float("nan")
+    wilcoxon_holm_p: float = float("nan")  # the Wilcoxon p, Holm-corrected alike
     verdict: str = "not tested"
 
 
@@ -91,8 +93,8 @@ def _cpu(row):
 
 def _outcomes(rows, claim, method):
     """{(template, seed): Outcome} of a method for a claim: its ALE [cm]; for a disturbance claim
-    log(ALE disturbed / ALE undisturbed), failed when the disturbed trial failed, and absent when the undisturbed
-    one did (no ratio to take, and no failure of the disturbance's)."""
+    log(ALE disturbed / ALE undisturbed), failed when the disturbed trial failed, and unusable when the
+    undisturbed one did (no ratio to take, and no failure of the disturbance's: its pair is dropped)."""
     if not claim.condition:
         return {k: Outcome(np.nan if r["failed"] else float(r["ale_cm"]), bool(r["failed"]), _cpu(r))
                 for k, r in _trials(rows, method, templates_of(claim.suite)).items()}
@@ -101,9 +103,10 @@ def _outcomes(rows, claim, method):
     out = {}
     for k in sorted(set(disturbed) & set(base)):
         d, b = disturbed[k], base[k]
-        if b["failed"]:
-            continue
         cpu = _cpu(d) if _cpu(d) == _cpu(b) else None
+        if b["failed"]:
+            out[k] = Outcome(np.nan, False, cpu, usable=False)
+            continue
         value = np.nan if d["failed"] else math.log(float(d["ale_cm"]) / float(b["ale_cm"]))
         out[k] = Outcome(value, bool(d["failed"]), cpu)
     return out
@@ -114,11 +117,13 @@ def evaluate_claim(claim, rows):
     first, second = (_outcomes(rows, claim, m) for m in (claim.first, claim.second))
     keys = sorted(set(first) & set(second))
     one_class = [k for k in keys if first[k].cpu is not None and first[k].cpu == second[k].cpu]
+    mixed = len(keys) - len(one_class)
+    one_class = [k for k in one_class if first[k].usable and second[k].usable]
     failed = {k: (first[k].failed, second[k].failed) for k in one_class}
     done = [k for k in one_class if not any(failed[k])]
     result = Result(claim, len(done), len(set(first) | set(second)) - len(done),
                     (sum(a for a, _ in failed.values()), sum(b for _, b in failed.values())),
-                    len(keys) - len(one_class), tuple(sorted({first[k].cpu for k in done})))
+                    mixed, tuple(sorted({first[k].cpu for k in done})))
     if len(done) < 2:
         return result
     a, b = ([outcomes[k].value for k in done] for outcomes in (first, second))
@@ -133,14 +138,15 @@ def evaluate_claim(claim, rows):
 
 
 def holm(p_values):
-    """Holm's step-down adjusted p-values (NaN stays NaN, and does not count in the family)."""
+    """Holm's step-down adjusted p-values over the whole family: a claim left untested (NaN, which stays NaN)
+    still counts in its size, as the plan fixes the family before the runs."""
     p = np.asarray(p_values, float)
     tested = np.flatnonzero(~np.isnan(p))
     adjusted = np.full(len(p), np.nan)
     order = tested[np.argsort(p[tested], kind="stable")]
     running = 0.0
     for rank, i in enumerate(order):
-        running = max(running, min(1.0, (len(order) - rank) * p[i]))
+        running = max(running, min(1.0, (len(p) - rank) * p[i]))
         adjusted[i] = running
     return adjusted
 
@@ -162,9 +168,12 @@ def verdict(result):
 def evaluate_family(rows, claims=CLAIMS):
     """Every claim's Result, corrected within the family."""
     results = [evaluate_claim(c, rows) for c in claims]
-    for result, adjusted in zip(results, holm([r.p for r in results])):
-        result.holm_p = float(adjusted)
+    for result, adjusted, wilcoxon in zip(results, holm([r.p for r in results]),
+                                          holm([np.nan if np.isnan(r.p) else r.wilcoxon_p for r in results])):
+        result.holm_p, result.wilcoxon_holm_p = float(adjusted), float(wilcoxon)
         result.verdict = verdict(result)
+        if not np.isnan(adjusted) and (adjusted < FAMILY_LEVEL) != (wilcoxon < FAMILY_LEVEL):
+            result.verdict += " (Wilcoxon disagrees)"  # the plan: the table says so, the primary decides
     return results
 
 
@@ -196,7 +205,9 @@ def claims_md(rows, header, notes=()):
     lines = [*(f"<!-- {h} -->" for h in header), "# The claims", "",
              "As docs/analysis_plan.md fixes them: ALE (cm), first minus second, paired by (template, seed) over the "
              "pairs both completed on one processor class; the paired t-test decides, Holm-corrected within the "
-             f"family of ten at {FAMILY_LEVEL:g}; the Wilcoxon test counts a failure as its pair's worst outcome.", "",
+             f"family of ten at {FAMILY_LEVEL:g} (an untested claim still counts in the ten); the Wilcoxon test counts "
+             "a failure as its pair's worst outcome, and where its p, corrected alike, falls on the other side of "
+             "the level the verdict says so.", "",
              *(line for note in notes for line in (note, "")),
              "| claim | suite | difference | the paper's | ours [95 % CI] | pairs (dropped) | processor | failures | "
              "Wilcoxon p | p | Holm p | verdict |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -220,7 +231,8 @@ def disturbance_claims_lines(rows):
              "undisturbed trial that failed drops its pair; a disturbed one that failed is its method's failure, "
              "the worst outcome of its pair in the Wilcoxon test). Shown as the ratio of the two ALE ratios "
              "(exp of the mean difference); the paired t-test decides, Holm-corrected within the family of "
-             f"{len(DISTURBANCE_CLAIMS)} at {FAMILY_LEVEL:g}.", "",
+             f"{len(DISTURBANCE_CLAIMS)} at {FAMILY_LEVEL:g}. With six pairs the Wilcoxon p is at least 2/64, so it "
+             "cannot pass that level: a claim the t-test resolves reads \"Wilcoxon disagrees\".", "",
              "| claim | disturbance | ts ratio / slam ratio [95 % CI] | pairs (dropped) | processor | failures | "
              "Wilcoxon p | p | Holm p | verdict |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in evaluate_family(rows, DISTURBANCE_CLAIMS):

@@ -78,6 +78,7 @@ def gains_run(store):
     lambda for a servo one), read from each record's own scenario."""
     from ts_drake.bench.sweeps import controller_of
     from ts_drake.bench.trials import Trial, trial_scenario
+    from ts_drake.scenario import ScenarioError
     from ts_drake.servo.controller import servo_gain
     from ts_drake.trajectory.templates import TEMPLATES
 
@@ -92,7 +93,10 @@ def gains_run(store):
     for trial in distinct:
         if trial.method not in GAIN_OF:
             continue
-        s = trial_scenario(trial)
+        try:
+            s = trial_scenario(trial)
+        except ScenarioError:
+            continue  # an old record whose scenario this code no longer reads: its gain is not known here
         gain = s.pose_controller.k_y if controller_of(trial.method) == "pose" else \
             servo_gain(s.servo, trial.trajectory, 0.0)
         seen.setdefault(trial.method, {}).setdefault(TEMPLATES[trial.trajectory].suite, set()).add(gain)

@@ -15,6 +15,7 @@ SUITE = "gain_choice"
 GRIDS = {"pose": (0.5, 1.0, 2.0, 4.0, 7.0), "servo": (1.0, 2.0, 4.0, 7.0, 10.0)}  # [1/s]
 PAPER_GAINS = {"pose": 1.0, "servo": 7.0}
 METHODS = ("po", "slam", "ts", "ts_po")
+SEEDS = (100, 101, 102)  # the plan's development seeds: --first-trial 100 --trials 103
 ACS_LIMIT = 2.0  # a gain's mean ACS may be at most this many times the paper gain's
 TIE_CM = 0.01  # mean ALEs closer than this are a tie
 
@@ -71,10 +72,13 @@ def chosen_gains(rows):
 
 
 def provisional(rows, method):
-    """What the method's choice still lacks ("" when every gain of its grid has every template on every seed of
-    the rows), e.g. "14-27 of 27 trials a gain, not every gain run"."""
+    """What the method's choice still lacks ("" when every gain of its grid has every template on each of the
+    plan's SEEDS), e.g. "14-27 of 27 trials a gain, not every gain run"; rows of other seeds are named."""
+    other = sorted({int(r["seed"]) for r in rows} - set(SEEDS))
+    if other:
+        return f"seeds {', '.join(map(str, other))} are not the plan's {SEEDS[0]}-{SEEDS[-1]}"
     figures = gain_figures(rows, method)
-    expected = len(SHORT + LONG) * len({int(r["seed"]) for r in rows})  # every template on every seed
+    expected = len(SHORT + LONG) * len(SEEDS)  # every template on every seed
     counts = sorted({f[4] for f in figures.values()})
     every_gain = len(figures) == len(GRIDS[controller_of(method)])
     if counts == [expected] and every_gain:

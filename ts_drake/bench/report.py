@@ -263,22 +263,22 @@ def slam_error_correlation(done, methods):
         if with_ate < 3:
             continue
         cells = [m, str(with_ate), _fmt(mean_of(mine, "slam_ate_cm"))]
-        inside = [m, str(with_ate), str(len({r["trajectory"] for r in mine if r.get("slam_ate_cm") is not None}))]
+        inside = [m, str(with_ate)]
         for key, _ in METRICS:
             rho, p = spearman([r.get(key) for r in mine], ate)
             cells += [_fmt(rho), "—" if not np.isfinite(p) else f"{p:.2g}"]
-            rho, p = within_group_spearman([r.get(key) for r in mine], ate, [r["trajectory"] for r in mine],
-                                           PERMUTATIONS)
-            inside += [_fmt(rho), "—" if not np.isfinite(p) else f"{p:.2g}"]
+            rho, p, groups = within_group_spearman([r.get(key) for r in mine], ate, [r["trajectory"] for r in mine],
+                                                   PERMUTATIONS)
+            inside += [str(groups), _fmt(rho), "—" if not np.isfinite(p) else f"{p:.2g}"]
         body.append(cells)
         within.append(inside)
     if not body:
         return []
     header = ["method", "trials", "SLAM ATE cm (mean)"]
-    header_within = ["method", "trials", "templates"]
+    header_within = ["method", "trials"]
     for _, label in METRICS:
         header += [f"{label.split()[0]} rho", "p"]
-        header_within += [f"{label.split()[0]} rho within", "permutation p"]
+        header_within += ["templates", f"{label.split()[0]} rho within", "permutation p"]
     return ["### Against the SLAM's error", "", "Spearman's rank correlation (scipy.stats.spearmanr) of each "
             "trial's tracking metric with its SLAM ATE, over the completed trials of the suite's templates pooled.",
             "", *_table(header, body), "",

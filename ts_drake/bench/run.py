@@ -17,6 +17,8 @@ from ts_drake.ending import ENDING_SIGNALS, Ended, end_if_received
 
 # Fields every trial sets from its own labels; --scenario-text may not set them.
 BENCH_FIELDS = {"method": "--methods", "random_seed": "--trials and --first-trial", "trajectory.name": "--templates"}
+# The gains --suite fair sets from its gain choice.
+FAIR_GAIN_FIELDS = ("servo.gain", "pose_controller.k_y", "pose_controller.k_theta")
 
 
 def _check(args: BenchConfig):
@@ -80,6 +82,10 @@ def _check(args: BenchConfig):
             if name in fields:
                 raise BenchError(f"--scenario-text may not set {name}: the bench sets it for each trial "
                                  f"(use {option})")
+        gains = sorted(set(fields) & set(FAIR_GAIN_FIELDS))
+        if args.suite == "fair" and gains:
+            raise BenchError(f"--scenario-text may not set {gains[0]} with --suite fair: it runs the gains "
+                             "--gains-from chose")
         # Its values are checked on each trial's scenario (_durations), not on the default one: a sensor
         # disturbance is valid for the trials' methods with an estimator, not for the default's `po`.
 
@@ -177,8 +183,10 @@ def bench(args: BenchConfig, command_line):
     store.open(args.scenario_text, args.resume, renderer_of(trials), args.suite, trials)
     if args.reuse_from is not None:
         taken = store.take_from(ResultStore(args.reuse_from), trials, checkout, cpu_model())
+        why = " (this checkout is no commit: with uncommitted changes every trial runs)" \
+            if checkout.endswith("-dirty") or checkout == "unknown" else ""
         print(f"bench: took {taken} trials from {args.reuse_from} (the same trials, run at {checkout} on this "
-              "processor class)", file=sys.stderr)
+              f"processor class){why}", file=sys.stderr)
     if args.rerun_mixed:
         moved = store.set_aside_mixed(trials, cpu_model())
         print(f"bench: {moved} trials of a (template, seed) that ran on two processor classes set aside in "

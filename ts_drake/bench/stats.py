@@ -59,19 +59,20 @@ def within_group_spearman(a, b, groups, permutations=10_000, seed=0):
     and centred on the group's mean rank, and rho is the correlation of the pooled centred ranks, so that a
     difference between the groups' levels adds nothing. p: the two-sided permutation test that shuffles b
     within each group (`permutations` draws from a generator seeded with `seed`, (1 + as extreme) / (1 + draws)).
-    Triples with a missing value are left out; NaN when no group has 2 pairs with both sides varying."""
+    Triples with a missing value are left out, and so is a group where either side does not vary (it has no
+    order to correlate). Returns (rho, p, the groups used); NaN when no group is left."""
     triples = [(x, y, g) for x, y, g in zip(a, b, groups)
                if x is not None and y is not None and np.isfinite(x) and np.isfinite(y)]
     ra, rb = [], []
     for g in dict.fromkeys(g for _, _, g in triples):
         xs = [x for x, _, h in triples if h == g]
         ys = [y for _, y, h in triples if h == g]
-        if len(xs) < 2:
+        if len(set(xs)) < 2 or len(set(ys)) < 2:
             continue
         for ranks, out in ((stats.rankdata(xs), ra), (stats.rankdata(ys), rb)):
             out.append(ranks - ranks.mean())
-    if not ra or not any(np.any(r) for r in ra) or not any(np.any(r) for r in rb):
-        return np.nan, np.nan
+    if not ra:
+        return np.nan, np.nan, 0
 
     def rho(b_parts):
         x, y = np.concatenate(ra), np.concatenate(b_parts)
@@ -85,4 +86,4 @@ def within_group_spearman(a, b, groups, permutations=10_000, seed=0):
     drawn = np.concatenate([rng.permuted(np.tile(r, (permutations, 1)), axis=1) for r in rb], axis=1)
     null = drawn @ x / norm
     p = (1 + int(np.sum(np.abs(null) >= abs(observed) - 1e-12))) / (1 + permutations)
-    return observed, float(p)
+    return observed, float(p), len(ra)

@@ -200,6 +200,8 @@ class ResultStore:
             if not (same_trial and record["row"].get("commit") == commit and worker.get("cpu") == cpu):
                 continue
             path = other.paths_dir / f"{trial.key}.npz"
+            if not path.is_file() and (self.paths_dir / path.name).is_file():
+                continue  # a path here from an attempt of its own, which a copy without one would leave stale
             if path.is_file():
                 write_atomic(self.paths_dir / path.name, path.read_bytes())
             write_atomic(self.trials_dir / f"{trial.key}.json", json.dumps(record, indent=1) + "\n")
@@ -208,8 +210,9 @@ class ResultStore:
 
     def set_aside_mixed(self, trials, cpu: str):
         """For each (template, seed) whose done records of `trials` ran on more than one processor class, moves
-        those not run on `cpu` to trials/other_processor/ (kept, not lost), so that they run again here and
-        every pair of that (template, seed) is of one class. Returns how many were moved."""
+        those not run on `cpu` to trials/other_processor/ (kept, not lost), with their driven path, log and
+        MCAP log beside them, so that they run again here and every pair of that (template, seed) is of one
+        class. Returns how many were moved."""
         records = self.records()
         groups = {}
         for trial in trials:
@@ -225,10 +228,13 @@ class ResultStore:
             for key, c in members:
                 if c != cpu:
                     aside.mkdir(exist_ok=True)
-                    target, n = aside / f"{key}.json", 1
-                    while target.exists():  # set aside before: both kept
-                        target, n = aside / f"{key}.{n}.json", n + 1
-                    os.replace(self.trials_dir / f"{key}.json", target)
+                    stem, n = key, 1
+                    while (aside / f"{stem}.json").exists():  # set aside before: both kept
+                        stem, n = f"{key}.{n}", n + 1
+                    for source, suffix in ((self.paths_dir, ".npz"), (self.logs_dir, ".log"),
+                                           (self.dir / "mcap", ".mcap"), (self.trials_dir, ".json")):
+                        if (source / f"{key}{suffix}").is_file():  # the record last: a cut leaves it in place
+                            os.replace(source / f"{key}{suffix}", aside / f"{stem}{suffix}")
                     moved += 1
         return moved
 
