@@ -10,6 +10,7 @@ from scipy import stats
 from ts_drake.bench.claims import (
     CLAIMS,
     DISTURBANCE_CLAIMS,
+    both_ways_lines,
     claims_md,
     disturbance_claims_lines,
     evaluate_claim,
@@ -142,3 +143,13 @@ def test_a_failed_disturbed_trial_is_its_methods_failure_and_a_failed_undisturbe
     worst = max(abs(x) for x in d) + 1.0
     assert textureless.wilcoxon_p == pytest.approx(stats.wilcoxon([*d, -worst, -worst]).pvalue)
     assert textureless.mean == pytest.approx(np.mean(d))
+
+
+def test_the_claims_both_ways_put_each_runs_answer_side_by_side():
+    # At the paper's gains ts is 0.5 cm below slam; at the chosen gains the two are equal.
+    reproduction = _rows(lambda m, t, s: 1.0 + (0.5 if m == "slam" else 0.0) + noise(m, t, s))
+    fair = _rows(lambda m, t, s: 1.0 + noise(m, t, s))
+    lines = both_ways_lines(reproduction, fair)
+    c1 = next(line for line in lines if line.startswith("| C1 |")).split(" | ")
+    assert c1[6] == "as in the paper" and c1[9].rstrip(" |") == "not resolved"
+    assert len(lines) == 2 + len(CLAIMS)

@@ -200,6 +200,29 @@ def _pairs_cell(r):
     return f"{r.pairs} ({r.dropped}) | {on}" + (f"; {r.mixed} on two, dropped" if r.mixed else "")
 
 
+def _paper(claim):
+    return "not run" if claim.paper is None else f"{claim.paper:+.2f}"
+
+
+def _ours(result):
+    """The mean difference with its 95 % interval."""
+    r = result
+    return "—" if np.isnan(r.mean) else f"{r.mean:+.2f} [{r.low:+.2f}, {r.high:+.2f}]"
+
+
+def both_ways_lines(reproduction, fair):
+    """The claims table answered both ways (markdown lines): from the rows of the reproduction (the paper's
+    gains) and of the fair comparison (each method's chosen gain), side by side."""
+    lines = ["| claim | suite | difference | the paper's | at the paper's gains [95 % CI] | Holm p | verdict | "
+             "at the chosen gains [95 % CI] | Holm p | verdict |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for a, b in zip(evaluate_family(reproduction), evaluate_family(fair)):
+        c = a.claim
+        lines.append(f"| {c.name} | {c.suite} | {c.first} - {c.second} | {_paper(c)} | {_ours(a)} | "
+                     f"{_number(a.holm_p, '.2g')} | {a.verdict} | {_ours(b)} | {_number(b.holm_p, '.2g')} | "
+                     f"{b.verdict} |")
+    return lines
+
+
 def claims_md(rows, header, notes=()):
     """claims.md: the family's table, after the plan's summary and `notes` (lines: the gains run, say)."""
     lines = [*(f"<!-- {h} -->" for h in header), "# The claims", "",
@@ -213,9 +236,7 @@ def claims_md(rows, header, notes=()):
              "Wilcoxon p | p | Holm p | verdict |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in evaluate_family(rows):
         c = r.claim
-        ours = "—" if np.isnan(r.mean) else f"{r.mean:+.2f} [{r.low:+.2f}, {r.high:+.2f}]"
-        lines.append(f"| {c.name} | {c.suite} | {c.first} - {c.second} | "
-                     f"{'not run' if c.paper is None else f'{c.paper:+.2f}'} | {ours} | {_pairs_cell(r)} | "
+        lines.append(f"| {c.name} | {c.suite} | {c.first} - {c.second} | {_paper(c)} | {_ours(r)} | {_pairs_cell(r)} | "
                      f"{r.failures[0]}, {r.failures[1]} | {_number(r.wilcoxon_p, '.2g')} | {_number(r.p, '.2g')} | "
                      f"{_number(r.holm_p, '.2g')} | {r.verdict} |")
     v1 = vs_plus_line(rows)
