@@ -153,3 +153,18 @@ def test_the_claims_both_ways_put_each_runs_answer_side_by_side():
     c1 = next(line for line in lines if line.startswith("| C1 |")).split(" | ")
     assert c1[6] == "as in the paper" and c1[9].rstrip(" |") == "not resolved"
     assert len(lines) == 2 + len(CLAIMS)
+
+
+def test_a_completed_trial_without_an_ale_drops_its_pair():
+    rows = _rows(lambda m, t, s: 1.0 + noise(m, t, s))
+    for r in rows:
+        if (r["method"], r["trajectory"], r["seed"]) == ("ts", "SS", 0):
+            r["ale_cm"] = None
+    c1 = evaluate_claim(CLAIMS[0], rows)
+    assert (c1.pairs, c1.dropped, c1.failures) == (24, 1, (0, 0)) and np.isfinite(c1.p)
+    disturbed = _disturbance_rows(lambda m, t, s, c: 1.0 + noise(m, t, f"{s}{c}"))
+    for r in disturbed:
+        if (r["method"], r["trajectory"], r["seed"], r["condition"]) == ("slam", "STT", 0, "walkers"):
+            r["ale_cm"] = None
+    walkers = next(r for r in evaluate_family(disturbed, DISTURBANCE_CLAIMS) if r.claim.condition == "walkers")
+    assert (walkers.pairs, walkers.dropped) == (5, 1) and np.isfinite(walkers.p)

@@ -91,12 +91,19 @@ def _cpu(row):
     return row.get("cpu") or ""
 
 
+def _ale(row):
+    """The row's ALE [cm]; NaN where a completed trial's record has none (a hand-made or broken one)."""
+    value = row.get("ale_cm")
+    return np.nan if value is None else float(value)
+
+
 def _outcomes(rows, claim, method):
     """{(template, seed): Outcome} of a method for a claim: its ALE [cm]; for a disturbance claim
     log(ALE disturbed / ALE undisturbed), failed when the disturbed trial failed, and unusable when the
     undisturbed one did (no ratio to take, and no failure of the disturbance's: its pair is dropped)."""
     if not claim.condition:
-        return {k: Outcome(np.nan if r["failed"] else float(r["ale_cm"]), bool(r["failed"]), _cpu(r))
+        return {k: Outcome(np.nan if r["failed"] else _ale(r), bool(r["failed"]), _cpu(r),
+                           bool(r["failed"]) or np.isfinite(_ale(r)))
                 for k, r in _trials(rows, method, templates_of(claim.suite)).items()}
     disturbed = _trials(rows, method, disturbance_suite.TEMPLATES, claim.condition)
     base = _trials(rows, method, disturbance_suite.TEMPLATES, disturbance_suite.UNDISTURBED)
@@ -104,10 +111,10 @@ def _outcomes(rows, claim, method):
     for k in sorted(set(disturbed) & set(base)):
         d, b = disturbed[k], base[k]
         cpu = _cpu(d) if _cpu(d) == _cpu(b) else None
-        if b["failed"]:
+        if b["failed"] or not _ale(b) > 0 or not (d["failed"] or _ale(d) > 0):
             out[k] = Outcome(np.nan, False, cpu, usable=False)
             continue
-        value = np.nan if d["failed"] else math.log(float(d["ale_cm"]) / float(b["ale_cm"]))
+        value = np.nan if d["failed"] else math.log(_ale(d) / _ale(b))
         out[k] = Outcome(value, bool(d["failed"]), cpu)
     return out
 
