@@ -64,7 +64,7 @@ def condition_names():
 
 def suite_trials(config):
     """The suite's trials (ts_drake.bench.trials.Trial) for a BenchConfig, trial index outermost."""
-    from ts_drake.bench.trials import Trial
+    from ts_drake.bench.trials import Trial, layered
 
     methods, scenario_text, only = config.methods, config.scenario_text, config.conditions
     out = []
@@ -74,10 +74,9 @@ def suite_trials(config):
             for variant, overrides in variants().items():
                 if name not in ONLY_ON.get(variant, (name,)) or (only and variant not in only):
                     continue
-                layers = tuple(t for t in (scenario_text, json.dumps(overrides) if overrides else "") if t)
+                text = layered(scenario_text, json.dumps(overrides) if overrides else "")
                 for method in methods or METHODS:
-                    out.append(Trial(method, name, DEV_SEED + k,
-                                     layers if len(layers) > 1 else (layers[0] if layers else ""), variant))
+                    out.append(Trial(method, name, DEV_SEED + k, text, variant))
     return out
 
 

@@ -265,8 +265,7 @@ def disturbance_claims_lines(rows):
              "Wilcoxon p | p | Holm p | verdict |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in evaluate_family(rows, DISTURBANCE_CLAIMS):
         ours = "—" if np.isnan(r.mean) else \
-            f"{math.exp(r.mean):.2f} [{_number(math.exp(r.low) if np.isfinite(r.low) else np.nan, '.2f')}, " \
-            f"{_number(math.exp(r.high) if np.isfinite(r.high) else np.nan, '.2f')}]"
+            f"{np.exp(r.mean):.2f} [{_number(np.exp(r.low), '.2f')}, {_number(np.exp(r.high), '.2f')}]"
         lines.append(f"| {r.claim.name} | {r.claim.condition} | {ours} | {_pairs_cell(r)} | "
                      f"{r.failures[0]}, {r.failures[1]} | {_number(r.wilcoxon_p, '.2g')} | {_number(r.p, '.2g')} | "
                      f"{_number(r.holm_p, '.2g')} | {r.verdict} |")

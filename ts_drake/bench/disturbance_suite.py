@@ -90,7 +90,7 @@ def condition_names():
 
 def suite_trials(config):
     """The suite's trials (ts_drake.bench.trials.Trial) for a BenchConfig, trial index outermost."""
-    from ts_drake.bench.trials import Trial
+    from ts_drake.bench.trials import Trial, layered
     from ts_drake.disturbances import DisturbanceConfig
     from ts_drake.methods import METHODS as ALL_METHODS
 
@@ -106,10 +106,9 @@ def suite_trials(config):
                 overrides = json.loads(text) if text else {}
                 on_images = bool(DisturbanceConfig(**overrides.get("disturbances", {})).sensor_fields_set()
                                  or overrides.get("camera"))
-                layers = tuple(t for t in (scenario_text, text) if t)
+                layers = layered(scenario_text, text)
                 for method in methods or suite_methods():
                     if on_images and not ALL_METHODS[method].needs_images:
                         continue  # a fault of the images and no estimator to receive them (po, ro): nothing to run
-                    out.append(Trial(method, name, k, layers if len(layers) > 1 else (layers[0] if layers else ""),
-                                     condition))
+                    out.append(Trial(method, name, k, layers, condition))
     return out

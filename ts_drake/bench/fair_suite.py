@@ -14,6 +14,8 @@ from pathlib import Path
 from ts_drake.bench import gain_choice
 from ts_drake.bench.protocol import protocol_trials
 from ts_drake.bench.store import BenchError
+from ts_drake.bench.sweeps import controller_of, gain_fields, gain_in
+from ts_drake.bench.trials import layered
 
 SUITE = "fair"
 GAIN_OF = {"po": "po", "ro": "po", "slam": "slam", "ts": "ts", "ts_po": "ts_po", "ts_plus": "ts"}  # whose choice
@@ -37,26 +39,19 @@ def chosen_gains(folder: Path):
 
 
 def protocol_gain(method, template):
-    """The gain the protocol runs a method at on a template: k = 1, or lambda from servo_gain's default."""
-    from ts_drake.bench.sweeps import controller_of
-    from ts_drake.servo.controller import ServoConfig, servo_gain
+    """The gain the protocol runs a method at on a template: the configs' defaults (k = 1; lambda 7 or 5)."""
+    from ts_drake.control.pose_controller import PoseControllerConfig
+    from ts_drake.servo.controller import ServoConfig
 
-    if controller_of(method) == "pose":
-        return gain_choice.PAPER_GAINS["pose"]
-    return servo_gain(ServoConfig(), template, 0.0)
+    return gain_in(method, PoseControllerConfig(), ServoConfig(), template)
 
 
 def gain_text(method, template, gains):
     """The scenario layer of a method's chosen gain on a template; "" where it is the protocol's there."""
-    from ts_drake.bench.sweeps import controller_of
-
     if method not in GAIN_OF or GAIN_OF[method] not in gains:
         return ""
     gain = gains[GAIN_OF[method]]
-    if gain == protocol_gain(method, template):
-        return ""
-    return (f"{{pose_controller: {{k_y: {gain:g}, k_theta: {gain:g}}}}}" if controller_of(method) == "pose"
-            else f"{{servo: {{gain: {gain:g}}}}}")
+    return "" if gain == protocol_gain(method, template) else f"{{{gain_fields(method, gain)}}}"
 
 
 def suite_trials(config):
@@ -67,19 +62,16 @@ def suite_trials(config):
     out = []
     for trial in protocol_trials("all", config.methods, config.trials, config.first_trial, config.templates,
                                  config.scenario_text):
-        layers = tuple(t for t in (trial.scenario_text, gain_text(trial.method, trial.trajectory, gains)) if t)
-        out.append(dataclasses.replace(trial, scenario_text=layers if len(layers) > 1 else (layers[0] if layers
-                                                                                              else "")))
+        text = layered(trial.scenario_text, gain_text(trial.method, trial.trajectory, gains))
+        out.append(dataclasses.replace(trial, scenario_text=text))
     return out
 
 
 def gains_run(store):
     """{method: {"short" or "long": sorted gains}} its trials in the folder ran at (k for a pose controller,
     lambda for a servo one), read from each record's own scenario."""
-    from ts_drake.bench.sweeps import controller_of
     from ts_drake.bench.trials import Trial, trial_scenario
     from ts_drake.scenario import ScenarioError
-    from ts_drake.servo.controller import servo_gain
     from ts_drake.trajectory.templates import TEMPLATES
 
     seen, distinct = {}, {}
@@ -97,16 +89,13 @@ def gains_run(store):
             s = trial_scenario(trial)
         except ScenarioError:
             continue  # an old record whose scenario this code no longer reads: its gain is not known here
-        gain = s.pose_controller.k_y if controller_of(trial.method) == "pose" else \
-            servo_gain(s.servo, trial.trajectory, 0.0)
+        gain = gain_in(trial.method, s.pose_controller, s.servo, trial.trajectory)
         seen.setdefault(trial.method, {}).setdefault(TEMPLATES[trial.trajectory].suite, set()).add(gain)
     return {m: {suite: sorted(g) for suite, g in sorted(by.items(), reverse=True)} for m, by in seen.items()}
 
 
 def gains_line(gains):
     """One line naming each method's gains by template suite, from gains_run's mapping."""
-    from ts_drake.bench.sweeps import controller_of
-
     def one(method, by):
         name = "k" if controller_of(method) == "pose" else "lambda"
         return f"{method} {name} " + ", ".join(f"{'/'.join(f'{g:g}' for g in gs)} on {suite}"

@@ -11,7 +11,7 @@ from tqdm import tqdm
 
 from ts_drake.bench.config import RUN_OPTIONS, BenchConfig
 from ts_drake.bench.executors import connect_ray, run_local, run_ray
-from ts_drake.bench.store import DONE, BenchError, ResultStore
+from ts_drake.bench.store import DONE, BenchError, ResultStore, is_commit
 from ts_drake.bench.suites import SUITES, write_report
 from ts_drake.ending import ENDING_SIGNALS, Ended, end_if_received
 
@@ -183,8 +183,7 @@ def bench(args: BenchConfig, command_line):
     store.open(args.scenario_text, args.resume, renderer_of(trials), args.suite, trials)
     if args.reuse_from is not None:
         taken = store.take_from(ResultStore(args.reuse_from), trials, checkout, cpu_model())
-        why = " (this checkout is no commit: with uncommitted changes every trial runs)" \
-            if checkout.endswith("-dirty") or checkout == "unknown" else ""
+        why = "" if is_commit(checkout) else " (this checkout is no commit: with uncommitted changes every trial runs)"
         print(f"bench: took {taken} trials from {args.reuse_from} (the same trials, run at {checkout} on this "
               f"processor class){why}", file=sys.stderr)
     if args.rerun_mixed:

@@ -74,14 +74,10 @@ def within_group_spearman(a, b, groups, permutations=10_000, seed=0):
     if not ra:
         return np.nan, np.nan, 0
 
-    def rho(b_parts):
-        x, y = np.concatenate(ra), np.concatenate(b_parts)
-        return float(x @ y / np.sqrt((x @ x) * (y @ y)))
-
-    observed = rho(rb)
+    x, y = np.concatenate(ra), np.concatenate(rb)
+    norm = np.sqrt((x @ x) * (y @ y))  # a permutation within groups changes neither norm
+    observed = float(x @ y / norm)
     rng = np.random.default_rng(seed)
-    x = np.concatenate(ra)
-    norm = np.sqrt((x @ x) * sum(float(r @ r) for r in rb))
     # Each draw permutes every group's centred ranks of b on their own (rows of one matrix per group).
     drawn = np.concatenate([rng.permuted(np.tile(r, (permutations, 1)), axis=1) for r in rb], axis=1)
     null = drawn @ x / norm

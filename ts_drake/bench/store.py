@@ -72,6 +72,17 @@ def _manifest_renderer(manifest: Path, scenario_text: str):
     return camera.get("renderer", "vtk") if isinstance(camera, dict) else "vtk"
 
 
+def record_cpu(record):
+    """The processor class a trial record ran on (its worker's), "" where it names none."""
+    worker = record.get("worker")
+    return (worker.get("cpu") or "") if isinstance(worker, dict) else ""
+
+
+def is_commit(checkout):
+    """Whether provenance.commit()'s answer names a commit, not a checkout with uncommitted changes or none."""
+    return not checkout.endswith("-dirty") and checkout != "unknown"
+
+
 class ResultStore:
     def __init__(self, out_dir: Path):
         self.dir = Path(out_dir)
@@ -188,7 +199,7 @@ class ResultStore:
         holds that very trial, run at `commit` on the processor class `cpu`: the records this run would write
         (a run is the same bits on one processor class and commit). Nothing is taken for a checkout with
         uncommitted changes. Returns how many were taken."""
-        if commit.endswith("-dirty") or commit == "unknown" or not other.trials_dir.is_dir():
+        if not is_commit(commit) or not other.trials_dir.is_dir():
             return 0
         held, done, taken = other.records(), self.finished(), 0
         for trial in trials:
@@ -196,8 +207,7 @@ class ResultStore:
             if trial.key in done or record is None or record["status"] != DONE or "trial" not in record:
                 continue
             same_trial = {**TRIAL_DEFAULTS, **record["trial"]} == json.loads(json.dumps(asdict(trial)))
-            worker = record.get("worker") if isinstance(record.get("worker"), dict) else {}
-            if not (same_trial and record["row"].get("commit") == commit and worker.get("cpu") == cpu):
+            if not (same_trial and record["row"].get("commit") == commit and record_cpu(record) == cpu):
                 continue
             path = other.paths_dir / f"{trial.key}.npz"
             if not path.is_file() and (self.paths_dir / path.name).is_file():
@@ -218,8 +228,7 @@ class ResultStore:
         for trial in trials:
             record = records.get(trial.key)
             if record is not None and record["status"] == DONE:
-                worker = record.get("worker") if isinstance(record.get("worker"), dict) else {}
-                groups.setdefault((trial.trajectory, trial.seed), []).append((trial.key, worker.get("cpu") or ""))
+                groups.setdefault((trial.trajectory, trial.seed), []).append((trial.key, record_cpu(record)))
         aside = self.trials_dir / "other_processor"
         moved = 0
         for members in groups.values():
@@ -310,8 +319,7 @@ class ResultStore:
 
         order = list(TEMPLATES)
         # The processor joins the row (results.csv's `cpu`): a trial that renders gives another run on another.
-        rows = [{**r["row"], **({"cpu": r["worker"]["cpu"]} if isinstance(r.get("worker"), dict)
-                                and r["worker"].get("cpu") else {})} for r in self.records().values()]
+        rows = [{**r["row"], **({"cpu": record_cpu(r)} if record_cpu(r) else {})} for r in self.records().values()]
         return sorted(rows, key=lambda r: (order.index(r["trajectory"]) if r["trajectory"] in order else 99,
                                            r["method"], r["trial"]))
 

@@ -31,13 +31,26 @@ def controller_of(method):
     return "pose" if METHODS[method].controller == "pose" else "servo"
 
 
-def gain_layer(method, condition):
-    """The scenario text of a gain condition for a method: eq. (14)'s gains for a pose-based method, eq. (13)'s
-    lambda for a servo method; without the slip, the plant does exactly what is commanded."""
-    k, slip = gain_of(condition)
-    gain = f"pose_controller: {{k_y: {k:g}, k_theta: {k:g}}}" if controller_of(method) == "pose" \
+def gain_fields(method, k):
+    """The scenario fields (YAML flow text, without braces) of gain k for a method: eq. (14)'s k_y = k_theta for
+    a pose-based method, eq. (13)'s lambda for a servo method."""
+    return f"pose_controller: {{k_y: {k:g}, k_theta: {k:g}}}" if controller_of(method) == "pose" \
         else f"servo: {{gain: {k:g}}}"
-    return f"{{{gain}{'' if slip else ', plant: {slip_std: 0.0}'}}}"
+
+
+def gain_in(method, pose_controller, servo, template):
+    """The gain a method runs at under these configs on a template: k (= k_y) of a pose controller, or the
+    servo's lambda (its default: the authors' per path length)."""
+    from ts_drake.servo.controller import servo_gain
+
+    return pose_controller.k_y if controller_of(method) == "pose" else servo_gain(servo, template, 0.0)
+
+
+def gain_layer(method, condition):
+    """The scenario text of a gain condition for a method (gain_fields); without the slip, the plant does
+    exactly what is commanded."""
+    k, slip = gain_of(condition)
+    return f"{{{gain_fields(method, k)}{'' if slip else ', plant: {slip_std: 0.0}'}}}"
 
 
 def replenishment_conditions():
@@ -58,7 +71,7 @@ def replenishment_layer(method, condition):
 def condition_trials(config, templates, methods, conditions, layer, runs=lambda method, condition: True):
     """Every (trial index, template, condition, method) of a sweep for which runs(method, condition), trial index
     outermost; trial k runs seed k."""
-    from ts_drake.bench.trials import Trial
+    from ts_drake.bench.trials import Trial, layered
 
     out = []
     names = [n for n in templates if not config.templates or n in config.templates]
@@ -69,8 +82,8 @@ def condition_trials(config, templates, methods, conditions, layer, runs=lambda 
                 for method in config.methods or methods:
                     if not runs(method, condition):
                         continue
-                    layers = tuple(t for t in (config.scenario_text, layer(method, condition)) if t)
-                    out.append(Trial(method, name, k, layers if len(layers) > 1 else layers[0], condition))
+                    out.append(Trial(method, name, k, layered(config.scenario_text, layer(method, condition)),
+                                     condition))
     return out
 
 

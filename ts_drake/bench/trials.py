@@ -22,6 +22,13 @@ class Trial:
         return f"{base}-{self.condition}" if self.condition else base
 
 
+def layered(*texts):
+    """A trial's scenario_text from scenario texts layered in turn, the empty ones left out: "" for none, the
+    text itself for one (a trial's key does not change with how its text was put together), a tuple for more."""
+    layers = tuple(t for t in texts if t)
+    return layers if len(layers) > 1 else (layers[0] if layers else "")
+
+
 def trial_scenario(trial: Trial):
     """The trial's Scenario: its method, template and seed, no replay, plots or MCAP log, then its scenario text."""
     from ts_drake.scenario import layer_text, load_scenario
