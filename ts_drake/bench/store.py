@@ -319,7 +319,7 @@ class ResultStore:
 
         order = list(TEMPLATES)
         # The processor joins the row (results.csv's `cpu`): a trial that renders gives another run on another.
-        rows = [{**r["row"], **({"cpu": record_cpu(r)} if record_cpu(r) else {})} for r in self.records().values()]
+        rows = [{**r["row"], **({"cpu": cpu} if (cpu := record_cpu(r)) else {})} for r in self.records().values()]
         return sorted(rows, key=lambda r: (order.index(r["trajectory"]) if r["trajectory"] in order else 99,
                                            r["method"], r["trial"]))
 
